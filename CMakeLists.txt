@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.22)
+project(waco_twin VERSION 0.1.0 LANGUAGES C CXX)
+
+# One build directory, -O2, ccache when present (see README).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(WACO_BUILD_TESTS "Build unit and scenario tests" ON)
+option(WACO_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+
+include(cmake/WacoDependencies.cmake)
+include(cmake/WacoHelpers.cmake)
+
+# Paths compiled into binaries so that tests and the CLI find the shipped data
+# wherever the build directory is.
+set(WACO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+execute_process(COMMAND git rev-parse --short HEAD
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+  OUTPUT_VARIABLE WACO_GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT WACO_GIT_REV)
+  set(WACO_GIT_REV "unknown")
+endif()
+
+add_subdirectory(hal_iface)
+add_subdirectory(stack)
+add_subdirectory(sim)
+add_subdirectory(render)
+add_subdirectory(apps)
+
+if(WACO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,43 @@
+#pragma once
+// Deterministic lockstep execution: one executor owns simulated time. Each physics
+// step it advances the simulator, then ticks every component whose period has
+// elapsed, in the order they were added. No threads, no wall clock: the same seed
+// on the same build gives bit-identical runs.
+//
+// A component is anything with a period and Tick(t): the scripted driver, the
+// recorder, and later the stack's estimator, MPC, controller and manager. A
+// real-time executor drives the same components from the wall clock instead.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "waco/sim/sim_robot.hpp"
+
+namespace waco::runner {
+
+class Component {
+ public:
+  virtual ~Component() = default;
+  virtual void Tick(double t_s) = 0;
+};
+
+class LockstepExecutor {
+ public:
+  explicit LockstepExecutor(sim::SimRobot& sim) : sim_(sim) {}
+  // `period_s` must be a whole number of physics steps (throws otherwise).
+  void Add(const std::string& name, Component* component, double period_s);
+  // Steps until Now() >= t_end_s or `stop()` returns true (checked every step).
+  void RunUntil(double t_end_s, const std::function<bool()>& stop = {});
+
+ private:
+  struct Entry {
+    std::string name;
+    Component* component;
+    std::uint64_t every_steps;
+  };
+  sim::SimRobot& sim_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace waco::runner

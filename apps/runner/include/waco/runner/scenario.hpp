@@ -1,0 +1,110 @@
+#pragma once
+// Scenario: everything one headless run needs, loaded from a scenario YAML.
+//
+//   name, description, seed, duration_s
+//   site:      path of a site YAML (relative to the scenario file)
+//   start:     base pose and arm posture at t = 0
+//   as_built:  deviations of the real site from its model (simulator only)
+//   sim:       physics and sensor overrides, injected dropouts and calibration errors
+//   driver:    the scripted driver's steps (stands in for the stack)
+//   record:    which streams go into the log
+//   render:    off-screen pictures written at the end
+//
+// Every error names the file, the field and the value (common::ConfigError).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "waco/sim/as_built.hpp"
+#include "waco/sim/mjcf_builder.hpp"
+#include "waco/sim/sim_robot.hpp"
+#include "waco/sim/site.hpp"
+
+namespace waco::runner {
+
+// One step of the scripted driver.
+//   drive  v_mps for duration_s           turn   omega_radps for duration_s
+//   arc    v_mps and omega_radps          stop   duration_s
+//   arm    joint target q_rad reached in duration_s (smooth profile, position mode)
+//   touch  drive forward at v_mps while triggering the laser head at trigger_hz,
+//          stop when lds_0 reads stop_range_m or less (or after timeout_s)
+//   lds    trigger the laser head `count` times at trigger_hz, standing still
+struct DriverStep {
+  std::string action;
+  double duration_s = 0.0;
+  double v_mps = 0.0;
+  double omega_radps = 0.0;
+  std::vector<double> q_rad;
+  double stop_range_m = 0.065;
+  double timeout_s = 30.0;
+  double trigger_hz = 10.0;
+  int count = 1;
+  template <class V>
+  void VisitFields(V& v) {
+    v("action", action);
+    v("duration_s", duration_s);
+    v("v_mps", v_mps);
+    v("omega_radps", omega_radps);
+    v("q_rad", q_rad);
+    v("stop_range_m", stop_range_m);
+    v("timeout_s", timeout_s);
+    v("trigger_hz", trigger_hz);
+    v("count", count);
+  }
+  void Validate() const;
+};
+
+struct RecordParams {
+  bool imu = true;
+  bool wheel_encoders = true;
+  bool arm_state = true;
+  bool laser_distance = true;
+  int lidar_every_n_scans = 10;      // 0: no point clouds in the log
+  double ground_truth_rate_hz = 50.0;
+  template <class V>
+  void VisitFields(V& v) {
+    v("imu", imu);
+    v("wheel_encoders", wheel_encoders);
+    v("arm_state", arm_state);
+    v("laser_distance", laser_distance);
+    v("lidar_every_n_scans", lidar_every_n_scans);
+    v("ground_truth_rate_hz", ground_truth_rate_hz);
+  }
+  void Validate() const;
+};
+
+struct RenderParams {
+  bool enabled = true;
+  int width = 960;
+  int height = 720;
+  template <class V>
+  void VisitFields(V& v) {
+    v("enabled", enabled);
+    v("width", width);
+    v("height", height);
+  }
+  void Validate() const;
+};
+
+struct Scenario {
+  std::string file;              // the scenario YAML
+  std::string name;
+  std::string description;
+  std::uint64_t seed = 0;
+  double duration_s = 10.0;
+  std::string site_file;         // resolved
+  sim::Site site;
+  sim::StartPose start;
+  sim::AsBuiltSpec as_built;
+  sim::SimParams sim;
+  std::vector<DriverStep> driver;
+  RecordParams record;
+  RenderParams render;
+};
+
+// Throws common::ConfigError (file:line: field: message) or std::runtime_error
+// naming a broken mesh.
+Scenario LoadScenario(const std::string& path);
+
+}  // namespace waco::runner

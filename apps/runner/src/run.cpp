@@ -1,0 +1,209 @@
+#include "waco/runner/run.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <memory>
+
+#include "waco/common/base_geometry.hpp"
+#include "waco/common/io.hpp"
+#include "waco/common/random.hpp"
+#include "waco/render/offscreen.hpp"
+#include "waco/runner/lockstep.hpp"
+#include "waco/runner/recorder.hpp"
+#include "waco/runner/scripted_driver.hpp"
+
+namespace waco::runner {
+
+using nlohmann::json;
+
+json BuildInfo() {
+  return {{"git", WACO_GIT_REV}, {"compiler", __VERSION__}, {"mujoco", mj_versionString()}};
+}
+
+namespace {
+
+json PoseJson(const Eigen::Isometry3d& T) {
+  const Eigen::Vector3d p = T.translation();
+  const Eigen::Quaterniond q(T.linear());
+  return {{"position_m", {p.x(), p.y(), p.z()}}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+          {"yaw_rad", std::atan2(T.linear()(1, 0), T.linear()(0, 0))}};
+}
+
+class Renders {
+ public:
+  Renders(const Scenario& s, const sim::SimRobot& sim, const std::string& dir, bool enabled)
+      : s_(s), sim_(sim), dir_(dir), enabled_(enabled && s.render.enabled) {}
+
+  void Shot(const std::string& name, const render::CameraView& view, const std::vector<render::Decoration>& extra = {}) {
+    if (!enabled_) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    struct AddTime {
+      std::chrono::steady_clock::time_point t0;
+      double& total;
+      ~AddTime() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+    } add{t0, seconds_};
+    try {
+      if (!renderer_)
+        renderer_ = std::make_unique<render::OffscreenRenderer>(sim_.physics().model(), s_.render.width, s_.render.height);
+      render::Image img = renderer_->Render(sim_.physics().data(), view, extra);
+      render::WritePng(img, dir_ + "/" + name + ".png");
+      written_.push_back(name + ".png");
+    } catch (const std::exception& e) {
+      errors_.push_back(name + ": " + e.what());
+      spdlog::error("render {}: {}", name, e.what());
+    }
+  }
+  std::vector<render::Decoration> DotDecorations() const {
+    std::vector<render::Decoration> out;
+    for (const auto& d : sim_.dots()) {
+      render::Decoration dec;
+      dec.shape = render::Decoration::Shape::kSphere;
+      dec.position_m = d.p_building_m;
+      dec.size_m = Eigen::Vector3d::Constant(0.004);
+      dec.rgba = Eigen::Vector4f(0.05f, 0.1f, 0.9f, 1.f);
+      out.push_back(dec);
+    }
+    return out;
+  }
+  void ToolCloseup(const std::string& name) {
+    const sim::GroundTruth g = sim_.Truth();
+    render::CameraView v;
+    v.lookat = g.T_building_marker_tip.translation();
+    v.distance_m = 0.9;
+    // Look from the side of the tool, slightly from above.
+    const Eigen::Vector3d axis = g.T_building_ee.linear().col(2);
+    v.azimuth_rad = std::atan2(axis.y(), axis.x()) + 0.9;   // from behind and beside the tool
+    v.elevation_rad = -0.3;
+    Shot(name, v, DotDecorations());
+  }
+  const std::vector<std::string>& written() const { return written_; }
+  double seconds() const { return seconds_; }
+  const std::vector<std::string>& errors() const { return errors_; }
+
+ private:
+  const Scenario& s_;
+  const sim::SimRobot& sim_;
+  std::string dir_;
+  bool enabled_;
+  std::unique_ptr<render::OffscreenRenderer> renderer_;
+  std::vector<std::string> written_, errors_;
+  double seconds_ = 0.0;
+};
+
+}  // namespace
+
+json RunScenario(const Scenario& s, const RunOptions& opt) {
+  common::MakeDirectories(opt.out_dir);
+  const std::string log_dir = opt.out_dir + "/log";
+  const auto wall0 = std::chrono::steady_clock::now();
+
+  const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
+  const common::DriveParams drives = common::LoadDriveParams(common::DefaultDrivesPath());
+  auto world = std::make_shared<const sim::AsBuiltWorld>(s.site, s.as_built, common::DeriveSeed(s.seed, "surface"));
+  sim::SimRobot sim(robot, drives, world, s.sim, s.start, s.seed);
+  RecordingRobot rec(sim, s.record, log_dir);
+  if (rec.Configure() != hal::Status::kOk || rec.Activate() != hal::Status::kOk)
+    throw std::runtime_error("simulated robot failed to activate: " + rec.LastError());
+
+  ScriptedDriver driver(rec, common::BaseGeometryFromModel(robot), s.driver);
+  GroundTruthRecorder gt(sim, log_dir);
+  LockstepExecutor exec(sim);
+  exec.Add("driver", &driver, 0.01);
+  exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
+
+  Renders renders(s, sim, opt.out_dir, opt.render);
+  std::size_t dots_seen = 0;
+  bool closeup_done = false;
+  double next_progress = s.duration_s / 10.0;
+  std::string status = "ok";
+  exec.RunUntil(s.duration_s, [&]() {
+    if (sim.dots().size() > dots_seen) {
+      dots_seen = sim.dots().size();
+      if (!closeup_done) {
+        renders.ToolCloseup("tool_closeup");
+        closeup_done = true;
+      }
+    }
+    if (opt.progress && s.duration_s >= 30.0 && sim.Now() >= next_progress) {
+      spdlog::info("{}: {:.0f}% ({:.1f} of {:.1f} s simulated)", s.name, 100.0 * sim.Now() / s.duration_s, sim.Now(),
+                   s.duration_s);
+      next_progress += s.duration_s / 10.0;
+    }
+    if (sim.mujoco_warnings() > 0) {
+      status = "sim_error";
+      return true;
+    }
+    return false;
+  });
+  // Off-screen rendering is not simulation: its time is reported on its own.
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() - renders.seconds();
+  rec.Flush();
+
+  // Pictures: the site from above with the robot, the robot, the tool at the wall.
+  const sim::GroundTruth g = sim.Truth();
+  const Eigen::AlignedBox3d b = s.site.model.Bounds();
+  render::CameraView overview;
+  overview.lookat = Eigen::Vector3d(b.center().x(), b.center().y(), 0.0);
+  overview.distance_m = 1.15 * (b.max() - b.min()).head<2>().norm();
+  overview.azimuth_rad = M_PI / 2;   // looking north: the building's +y is up in the picture
+  overview.elevation_rad = -1.05;
+  renders.Shot("overview", overview, renders.DotDecorations());
+  render::CameraView robot_view;
+  robot_view.lookat = g.T_building_base.translation() + Eigen::Vector3d(0, 0, 0.6);
+  robot_view.distance_m = 3.0;
+  // From behind the robot and to its side: it usually faces a wall.
+  robot_view.azimuth_rad = std::atan2(g.T_building_base.linear()(1, 0), g.T_building_base.linear()(0, 0)) + 0.8;
+  robot_view.elevation_rad = -0.4;
+  renders.Shot("robot", robot_view, renders.DotDecorations());
+  if (!closeup_done) renders.ToolCloseup("tool_closeup");
+
+  const StreamCounts& c = rec.counts();
+  json dots = json::array();
+  for (const auto& d : sim.dots())
+    dots.push_back({{"t_s", d.t_s}, {"p_building_m", {d.p_building_m.x(), d.p_building_m.y(), d.p_building_m.z()}},
+                    {"component", d.component}});
+  json contacts = json::array();
+  for (const auto& k : sim.contacts())
+    contacts.push_back(
+        {{"t_s", k.t_s}, {"robot_link", k.robot_link}, {"world_geom", k.world_geom}, {"penetration_m", k.penetration_m}});
+  json events = json::array();
+  for (const auto& e : driver.events()) events.push_back({{"t_s", e.t_s}, {"what", e.what}});
+
+  json r;
+  r["scenario"] = s.name;
+  r["scenario_file"] = s.file;
+  r["seed"] = s.seed;
+  r["status"] = status;
+  r["build"] = BuildInfo();
+  r["sim_time_s"] = sim.Now();
+  r["wall_time_s"] = wall_s;
+  r["real_time_factor"] = wall_s > 0 ? sim.Now() / wall_s : 0.0;
+  r["render_wall_time_s"] = renders.seconds();
+  r["physics_timestep_s"] = sim.timestep_s();
+  r["sensors"] = {{"imu_samples", c.imu},
+                  {"wheel_encoder_samples", c.wheel_encoders},
+                  {"arm_states", c.arm_states},
+                  {"lidar_scans", c.lidar_scans},
+                  {"lidar_points_per_scan_mean", c.lidar_scans ? double(c.lidar_points) / c.lidar_scans : 0.0},
+                  {"laser_distance_readings", c.laser_readings},
+                  {"laser_no_returns", c.laser_no_returns},
+                  {"commands", c.commands},
+                  {"rejected_commands", c.rejected_commands}};
+  r["ground_truth"] = {{"final_base_pose", PoseJson(g.T_building_base)},
+                       {"final_ee_pose", PoseJson(g.T_building_ee)},
+                       {"distance_travelled_m", gt.distance_travelled_m()},
+                       {"dots", dots},
+                       {"contacts", contacts},
+                       {"collisions", contacts.size()}};
+  r["driver"] = {{"steps_total", s.driver.size()}, {"completed", driver.Done()}, {"hal_errors", driver.hal_errors()}};
+  r["mujoco_warnings"] = sim.mujoco_warnings();
+  r["renders"] = renders.written();
+  if (!renders.errors().empty()) r["render_errors"] = renders.errors();
+  r["events"] = events;
+  common::WriteFileAtomic(opt.out_dir + "/results.json", r.dump(2) + "\n");
+  return r;
+}
+
+}  // namespace waco::runner

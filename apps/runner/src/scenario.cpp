@@ -1,0 +1,116 @@
+#include "waco/runner/scenario.hpp"
+
+#include <set>
+
+#include "waco/common/config.hpp"
+#include "waco/common/io.hpp"
+
+namespace waco::runner {
+
+using common::ConfigContext;
+
+void DriverStep::Validate() const {
+  static const std::set<std::string> kActions = {"drive", "turn", "arc", "stop", "arm", "touch", "lds"};
+  if (!kActions.count(action)) {
+    std::string known;
+    for (const auto& a : kActions) known += " " + a;
+    throw std::invalid_argument("action = '" + action + "': unknown; one of:" + known);
+  }
+  common::RequireNonNegative(duration_s, "duration_s");
+  if ((action == "drive" || action == "turn" || action == "arc" || action == "stop" || action == "arm") &&
+      !(duration_s > 0))
+    throw std::invalid_argument("duration_s must be positive for action '" + action + "'");
+  if (action == "arm" && q_rad.size() != 6)
+    throw std::invalid_argument("q_rad (or q_deg) needs 6 joint angles for action 'arm', got " +
+                                std::to_string(q_rad.size()));
+  if (action == "touch") {
+    common::RequirePositive(v_mps, "v_mps");
+    common::RequirePositive(stop_range_m, "stop_range_m");
+    common::RequirePositive(timeout_s, "timeout_s");
+  }
+  if (action == "touch" || action == "lds") common::RequirePositive(trigger_hz, "trigger_hz");
+  if (action == "lds" && count < 1) throw std::invalid_argument("count must be at least 1");
+}
+
+void RecordParams::Validate() const {
+  if (lidar_every_n_scans < 0) throw std::invalid_argument("lidar_every_n_scans must be >= 0");
+  common::RequirePositive(ground_truth_rate_hz, "ground_truth_rate_hz");
+}
+
+void RenderParams::Validate() const {
+  if (width < 64 || height < 64 || width > 4096 || height > 4096)
+    throw std::invalid_argument("width/height must be within 64..4096 pixels");
+}
+
+Scenario LoadScenario(const std::string& path) {
+  const YAML::Node root = common::LoadYamlFile(path);
+  const ConfigContext ctx{path, ""};
+  if (!root.IsMap()) common::ThrowConfigError(ctx, root, "a scenario file must be a mapping");
+  Scenario s;
+  s.file = path;
+  std::string site;
+  common::FieldReader r(root, ctx);
+  r("name", s.name);
+  r("description", s.description);
+  r("seed", s.seed);
+  r("duration_s", s.duration_s);
+  r("site", site);
+  r("start", s.start);
+  r("as_built", s.as_built);
+  r("sim", s.sim);
+  r("driver", s.driver);
+  r("record", s.record);
+  r("render", s.render);
+  r.RejectUnknownKeys();
+  if (s.name.empty()) common::ThrowConfigError(ctx.Child("name"), root["name"], "the scenario needs a name");
+  if (!(s.duration_s > 0) || s.duration_s > 24 * 3600)
+    common::ThrowConfigError(ctx.Child("duration_s"), root["duration_s"],
+                             "must be in (0, 86400] s, got " + std::to_string(s.duration_s));
+  if (site.empty()) common::ThrowConfigError(ctx.Child("site"), root["site"], "the scenario must name a site file");
+  s.site_file = common::ResolvePath(path, site);
+  try {
+    s.site = sim::LoadSite(s.site_file);
+  } catch (const common::ConfigError& e) {
+    common::ThrowConfigError(ctx.Child("site"), root["site"], std::string("cannot load site: ") + e.what());
+  } catch (const std::runtime_error& e) {
+    common::ThrowConfigError(ctx.Child("site"), root["site"], std::string("cannot load site: ") + e.what());
+  }
+  common::ValidateAt(s.sim, root["sim"], ctx.Child("sim"));
+  // As-built deviations must name components that exist.
+  for (std::size_t i = 0; i < s.as_built.components.size(); ++i) {
+    const auto& c = s.as_built.components[i].component;
+    if (s.site.model.FindComponent(c) < 0) {
+      std::string known;
+      for (const auto& comp : s.site.model.components()) known += " " + comp.name;
+      common::ThrowConfigError(ctx.Child("as_built").Child("components").Index(i).Child("component"),
+                               root["as_built"]["components"][i]["component"],
+                               "no component '" + c + "' in " + s.site.mesh_path + "; components:" + known);
+    }
+  }
+  // Materials must exist in the site's library.
+  auto check_material = [&](const std::string& mat, const ConfigContext& c, const YAML::Node& n) {
+    if (mat.empty() || s.site.materials.count(mat)) return;
+    std::string known;
+    for (const auto& kv : s.site.materials) known += " " + kv.first;
+    common::ThrowConfigError(c, n, "unknown material '" + mat + "'; known:" + known);
+  };
+  const YAML::Node ab = root["as_built"];
+  const ConfigContext abc = ctx.Child("as_built");
+  for (std::size_t i = 0; i < s.as_built.components.size(); ++i)
+    check_material(s.as_built.components[i].material, abc.Child("components").Index(i).Child("material"),
+                   ab["components"][i]["material"]);
+  for (std::size_t i = 0; i < s.as_built.objects.size(); ++i)
+    check_material(s.as_built.objects[i].material, abc.Child("objects").Index(i).Child("material"),
+                   ab["objects"][i]["material"]);
+  for (std::size_t i = 0; i < s.as_built.dynamic_obstacles.size(); ++i)
+    check_material(s.as_built.dynamic_obstacles[i].material, abc.Child("dynamic_obstacles").Index(i).Child("material"),
+                   ab["dynamic_obstacles"][i]["material"]);
+  const auto bounds = s.site.model.Bounds();
+  if (!bounds.contains(Eigen::Vector3d(s.start.x_m, s.start.y_m, bounds.center().z())))
+    common::ThrowConfigError(ctx.Child("start"), root["start"],
+                             "start (" + std::to_string(s.start.x_m) + ", " + std::to_string(s.start.y_m) +
+                                 ") lies outside the site's bounds");
+  return s;
+}
+
+}  // namespace waco::runner

@@ -1,0 +1,141 @@
+// waco: the command-line front end of waco-twin.
+//   waco run <scenario.yaml> --out DIR     run a scenario headless, write results and pictures
+//   waco validate <scenario.yaml>          load and check a scenario, print what it would run
+//   waco bench sim [--json]                simulator speed figures
+//   waco export-mjcf <scenario.yaml> -o F  write the generated MuJoCo model (for MuJoCo's viewer)
+//   waco check <results.json> -r REF       compare a run with a committed reference
+// Exit codes: 0 ok, 1 runtime error, 2 usage or configuration error (the message
+// names file, field and value), 3 the run ended in a simulation fault, 4 a
+// regression check failed.
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "waco/common/config.hpp"
+#include "waco/common/drives.hpp"
+#include "waco/common/io.hpp"
+#include "waco/runner/bench.hpp"
+#include "waco/runner/check.hpp"
+#include "waco/runner/run.hpp"
+#include "waco/runner/scenario.hpp"
+#include "waco/sim/mjcf_builder.hpp"
+
+namespace {
+
+int CmdRun(const std::string& scenario_path, const std::string& out, bool no_render, bool quiet) {
+  const waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path);
+  waco::runner::RunOptions opt;
+  opt.out_dir = out;
+  opt.render = !no_render;
+  opt.progress = !quiet;
+  const auto r = waco::runner::RunScenario(s, opt);
+  if (!quiet)
+    std::printf("%s: %.1f s simulated in %.1f s (real-time factor %.1f), %s; results in %s/results.json\n",
+                s.name.c_str(), r["sim_time_s"].get<double>(), r["wall_time_s"].get<double>(),
+                r["real_time_factor"].get<double>(), r["status"].get<std::string>().c_str(), out.c_str());
+  return r["status"] == "ok" ? 0 : 3;
+}
+
+int CmdValidate(const std::string& scenario_path) {
+  const waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path);
+  std::printf("%s: ok (site %s with %zu components, %zu driver steps, %.1f s, seed %llu)\n", scenario_path.c_str(),
+              s.site.name.c_str(), s.site.model.components().size(), s.driver.size(), s.duration_s,
+              static_cast<unsigned long long>(s.seed));
+  return 0;
+}
+
+int CmdCheck(const std::string& results_path, const std::string& reference_path) {
+  auto read_json = [](const std::string& p) {
+    std::ifstream in(p);
+    if (!in) throw std::runtime_error(p + ": cannot open");
+    try {
+      return nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(p + ": not valid JSON: " + e.what());
+    }
+  };
+  const auto results = read_json(results_path);
+  const auto reference = read_json(reference_path);
+  const auto failures = waco::runner::CheckResults(results, reference);
+  for (const auto& f : failures) std::fprintf(stderr, "FAIL %s\n", f.c_str());
+  std::printf("%s: %zu of %zu checks passed against %s\n", results_path.c_str(),
+              reference["checks"].size() - failures.size(), reference["checks"].size(), reference_path.c_str());
+  return failures.empty() ? 0 : 4;
+}
+
+int CmdExportMjcf(const std::string& scenario_path, const std::string& out) {
+  const waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path);
+  const auto robot = waco::common::RobotModel::LoadUrdf(waco::common::DefaultUrdfPath());
+  const auto drives = waco::common::LoadDriveParams(waco::common::DefaultDrivesPath());
+  waco::sim::AsBuiltWorld world(s.site, s.as_built, 1);
+  waco::common::WriteFileAtomic(out, waco::sim::BuildMjcf(robot, drives, world, s.sim.physics).xml);
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"waco-twin: digital twin and autonomy stack of the Waco construction robot"};
+  app.require_subcommand(1);
+  std::string scenario, out, what;
+  bool no_render = false, quiet = false, json = false;
+  double sim_seconds = 20.0;
+
+  auto* run = app.add_subcommand("run", "run a scenario headless in deterministic lockstep");
+  run->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  run->add_option("--out,-o", out, "output directory (results.json, log/, *.png)")->required();
+  run->add_flag("--no-render", no_render, "skip the off-screen pictures");
+  run->add_flag("--quiet,-q", quiet, "no progress output");
+
+  auto* validate = app.add_subcommand("validate", "check a scenario file without running it");
+  validate->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+
+  auto* bench = app.add_subcommand("bench", "print speed figures measured on this machine");
+  bench->add_option("what", what, "sim")->required()->check(CLI::IsMember({"sim"}));
+  bench->add_flag("--json", json, "one JSON object on stdout");
+  bench->add_option("--sim-seconds", sim_seconds, "simulated time of the real-time-factor run");
+
+  std::string reference;
+  auto* check = app.add_subcommand("check", "compare a results.json with a committed reference");
+  check->add_option("results", out, "results.json of a run")->required()->check(CLI::ExistingFile);
+  check->add_option("--reference,-r", reference, "reference JSON (scenarios/reference/)")->required()->check(CLI::ExistingFile);
+
+  auto* mjcf = app.add_subcommand("export-mjcf", "write the generated MuJoCo model of a scenario");
+  mjcf->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  mjcf->add_option("--out,-o", out, "output MJCF file")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // Usage errors (a missing file, a bad flag) share exit code 2 with
+    // configuration errors; --help exits 0.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    if (*run) return CmdRun(scenario, out, no_render, quiet);
+    if (*validate) return CmdValidate(scenario);
+    if (*mjcf) return CmdExportMjcf(scenario, out);
+    if (*check) return CmdCheck(out, reference);
+    if (*bench) {
+      if (json) spdlog::set_level(spdlog::level::warn);
+      waco::runner::BenchOptions opt;
+      opt.sim_seconds = sim_seconds;
+      const auto r = waco::runner::BenchSim(opt);
+      if (json) std::cout << r.dump() << std::endl;
+      else std::cout << r.dump(2) << std::endl;
+      return 0;
+    }
+  } catch (const waco::common::ConfigError& e) {
+    std::fprintf(stderr, "waco: configuration error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "waco: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

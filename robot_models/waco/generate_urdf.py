@@ -1,0 +1,274 @@
+#!/usr/bin/env python3
+"""Writes waco.urdf from the numbers below (run it after changing them; the URDF
+is the committed source of truth that the stack and the simulator read).
+
+Base: a four-wheel skid-steer base of the Inspectorbots Super Mega Bot class.
+Arm: Kinova Jaco2 6-DoF non-spherical wrist (j2n6s300) with Kinova's DH geometry.
+Joint variables are in Kinova's angle convention (candle = all joints at pi).
+"""
+import math
+import os
+
+OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "waco.urdf")
+
+# ---------------- base ----------------
+WHEEL_RADIUS = 0.165      # 13 in pneumatic tyre
+WHEEL_WIDTH = 0.12
+WHEEL_BASE = 0.48         # front-rear axle distance
+TRACK = 0.58              # left-right wheel centre distance
+WHEEL_MASS = 2.0
+CHASSIS = (0.74, 0.46, 0.22)   # l, w, h
+CHASSIS_BOTTOM = 0.09          # ground clearance
+CHASSIS_MASS = 38.0
+DECK = (0.70, 0.44, 0.02)
+DECK_MASS = 8.0                # batteries, computer, mounting plate
+ARM_MOUNT_XY = (0.20, 0.0)
+MAST_XY = (-0.26, 0.0)
+MAST_HEIGHT = 0.72             # above the deck
+MAST_MASS = 1.2
+LIDAR_MASS = 0.83              # VLP-16
+IMU_POS = (0.0, 0.0, 0.22)
+
+# ---------------- Jaco2 j2n6s300 (kinova-ros DH) ----------------
+D1, D2, D3, D4, D5, D6, E2 = 0.2755, 0.41, 0.2073, 0.0741, 0.0741, 0.160, 0.0098
+AA = math.radians(30.0)
+K = math.sin(AA) / math.sin(2 * AA)
+ALPHA = [math.pi / 2, math.pi, math.pi / 2, 2 * AA, 2 * AA, math.pi]
+A = [0.0, D2, 0.0, 0.0, 0.0, 0.0]
+D = [D1, 0.0, -E2, -(D3 + K * D4), -K * (D4 + D5), -(K * D5 + D6)]
+SIGN = [-1, 1, 1, 1, 1, 1]
+OFFSET = [0.0, -math.pi / 2, math.pi / 2, 0.0, -math.pi, math.pi / 2]
+LIMITS_DEG = [None, (47.0, 313.0), (19.0, 341.0), None, None, None]
+VEL_DEG = [36, 36, 36, 48, 48, 48]
+EFFORT = [40.0, 80.0, 40.0, 20.0, 20.0, 20.0]
+LINK_MASS = [0.748, 0.99, 0.676, 0.426, 0.426, 0.99]   # shoulder .. hand (tool + sensor head)
+ARM_BASE_MASS = 0.468
+LINK_RADIUS = [0.045, 0.040, 0.035, 0.032, 0.032, 0.035]
+
+# ---------------- tool and sensor head (in the flange frame, z out of the wrist) ----------------
+TOOL_LENGTH = 0.10        # flange to marker tip at rest (frame `ee`)
+SPRING_TRAVEL = 0.015
+MARKER_MASS = 0.02
+# Laser distance sensors: position in the flange frame and beam direction (+z of lds_i).
+LDS = [
+    ("lds_0", (0.045, 0.0, 0.020), (0.0, 0.0, 1.0)),    # along the tool axis, 8 cm behind the tip
+    ("lds_1", (0.055, 0.030, 0.030), (1.0, 0.0, 0.0)),  # along flange +x
+    ("lds_2", (0.0, 0.055, 0.030), (0.0, 1.0, 0.0)),    # along flange +y
+]
+
+
+def mat_mul(a, b):
+    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+
+def rot_x(t):
+    c, s = math.cos(t), math.sin(t)
+    return [[1, 0, 0], [0, c, -s], [0, s, c]]
+
+
+def rot_z(t):
+    c, s = math.cos(t), math.sin(t)
+    return [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+
+
+def rpy_of(R):
+    """URDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), exact at gimbal lock."""
+    if abs(R[2][0]) > 1.0 - 1e-12:
+        # pitch = -+90 deg: only roll -+ yaw is defined; take yaw = 0.
+        if R[2][0] < 0:
+            return math.atan2(R[0][1], R[1][1]), math.pi / 2, 0.0
+        return math.atan2(-R[0][1], R[1][1]), -math.pi / 2, 0.0
+    pitch = math.asin(-R[2][0])
+    roll = math.atan2(R[2][1], R[2][2])
+    yaw = math.atan2(R[1][0], R[0][0])
+    return roll, pitch, yaw
+
+
+def rot_z_to(d):
+    """Rotation whose z axis is the unit vector d."""
+    n = math.sqrt(sum(x * x for x in d))
+    z = [x / n for x in d]
+    ref = [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0]
+    x = [ref[1] * z[2] - ref[2] * z[1], ref[2] * z[0] - ref[0] * z[2], ref[0] * z[1] - ref[1] * z[0]]
+    xn = math.sqrt(sum(v * v for v in x))
+    x = [v / xn for v in x]
+    y = [z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]]
+    return [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
+
+
+def f(v):
+    return " ".join("%.12g" % (0.0 if abs(x) < 1e-15 else x) for x in v)
+
+
+def origin(xyz, rpy=(0, 0, 0)):
+    return '<origin xyz="%s" rpy="%s"/>' % (f(xyz), f(rpy))
+
+
+def box_inertia(m, sx, sy, sz):
+    return (m * (sy * sy + sz * sz) / 12, m * (sx * sx + sz * sz) / 12, m * (sx * sx + sy * sy) / 12)
+
+
+def rod_inertia_tensor(m, r, l, R):
+    """Inertia of a solid cylinder (axis = z of R) expressed in the parent axes."""
+    ip = m * (3 * r * r + l * l) / 12
+    ia = m * r * r / 2
+    Il = [[ip, 0, 0], [0, ip, 0], [0, 0, ia]]
+    Rt = [[R[j][i] for j in range(3)] for i in range(3)]
+    return mat_mul(mat_mul(R, Il), Rt)
+
+
+def inertial(m, com, I):
+    return ('<inertial>%s<mass value="%.12g"/><inertia ixx="%.12g" ixy="%.12g" ixz="%.12g" iyy="%.12g" iyz="%.12g" izz="%.12g"/></inertial>'
+            % (origin(com), m, I[0][0], I[0][1], I[0][2], I[1][1], I[1][2], I[2][2]))
+
+
+def diag(v):
+    return [[v[0], 0, 0], [0, v[1], 0], [0, 0, v[2]]]
+
+
+out = []
+w = out.append
+w('<?xml version="1.0"?>')
+w('<!-- Generated by generate_urdf.py; edit the numbers there. Waco: skid-steer base + Kinova Jaco2 j2n6s300. -->')
+w('<robot name="waco">')
+for name, rgba in [("chassis_grey", "0.25 0.27 0.3 1"), ("deck_grey", "0.5 0.52 0.55 1"), ("tyre", "0.05 0.05 0.05 1"),
+                   ("jaco_black", "0.12 0.12 0.14 1"), ("jaco_ring", "0.55 0.55 0.6 1"), ("tool_orange", "0.95 0.45 0.05 1"),
+                   ("sensor_red", "0.8 0.1 0.1 1"), ("lidar_grey", "0.7 0.7 0.72 1"), ("marker_blue", "0.1 0.2 0.9 1")]:
+    w('  <material name="%s"><color rgba="%s"/></material>' % (name, rgba))
+
+# base_link: on the ground plane, centred between the four wheel contacts, x forward.
+cz = CHASSIS_BOTTOM + CHASSIS[2] / 2
+deck_z = CHASSIS_BOTTOM + CHASSIS[2] + DECK[2] / 2
+deck_top = CHASSIS_BOTTOM + CHASSIS[2] + DECK[2]
+mb = CHASSIS_MASS + DECK_MASS
+Ic = box_inertia(CHASSIS_MASS, *CHASSIS)
+Id = box_inertia(DECK_MASS, *DECK)
+com_z = (CHASSIS_MASS * cz + DECK_MASS * deck_z) / mb
+Ib = [Ic[i] + Id[i] for i in range(3)]
+Ib[0] += CHASSIS_MASS * (cz - com_z) ** 2 + DECK_MASS * (deck_z - com_z) ** 2
+Ib[1] += CHASSIS_MASS * (cz - com_z) ** 2 + DECK_MASS * (deck_z - com_z) ** 2
+w('  <link name="base_link">')
+w('    ' + inertial(mb, (0, 0, com_z), diag(Ib)))
+w('    <visual>%s<geometry><box size="%s"/></geometry><material name="chassis_grey"/></visual>' % (origin((0, 0, cz)), f(CHASSIS)))
+w('    <visual>%s<geometry><box size="%s"/></geometry><material name="deck_grey"/></visual>' % (origin((0, 0, deck_z)), f(DECK)))
+w('    <collision>%s<geometry><box size="%s"/></geometry></collision>' % (origin((0, 0, cz)), f(CHASSIS)))
+w('    <collision>%s<geometry><box size="%s"/></geometry></collision>' % (origin((0, 0, deck_z)), f(DECK)))
+w('  </link>')
+
+wheels = [("front_left", WHEEL_BASE / 2, TRACK / 2), ("front_right", WHEEL_BASE / 2, -TRACK / 2),
+          ("rear_left", -WHEEL_BASE / 2, TRACK / 2), ("rear_right", -WHEEL_BASE / 2, -TRACK / 2)]
+Iw = (WHEEL_MASS * (3 * WHEEL_RADIUS ** 2 + WHEEL_WIDTH ** 2) / 12, WHEEL_MASS * WHEEL_RADIUS ** 2 / 2)
+for name, x, y in wheels:
+    w('  <link name="wheel_%s">' % name)
+    w('    ' + inertial(WHEEL_MASS, (0, 0, 0), diag((Iw[0], Iw[1], Iw[0]))))
+    w('    <visual>%s<geometry><cylinder radius="%.12g" length="%.12g"/></geometry><material name="tyre"/></visual>'
+      % (origin((0, 0, 0), (math.pi / 2, 0, 0)), WHEEL_RADIUS, WHEEL_WIDTH))
+    # A sphere of the tyre radius: smooth point contact, so skid-steer slip is physical.
+    w('    <collision>%s<geometry><sphere radius="%.12g"/></geometry></collision>' % (origin((0, 0, 0)), WHEEL_RADIUS))
+    w('  </link>')
+    w('  <joint name="wheel_%s" type="continuous"><parent link="base_link"/><child link="wheel_%s"/>%s<axis xyz="0 1 0"/>'
+      '<limit effort="30" velocity="6.5"/><dynamics damping="0.0" friction="0.0"/></joint>'
+      % (name, name, origin((x, y, WHEEL_RADIUS))))
+
+# IMU
+w('  <link name="imu"><visual>%s<geometry><box size="0.06 0.04 0.02"/></geometry><material name="tool_orange"/></visual></link>' % origin((0, 0, 0)))
+w('  <joint name="imu_mount" type="fixed"><parent link="base_link"/><child link="imu"/>%s</joint>' % origin(IMU_POS))
+
+# Mast and VLP-16
+mast_len = MAST_HEIGHT
+w('  <link name="mast">')
+w('    ' + inertial(MAST_MASS, (0, 0, mast_len / 2), diag(box_inertia(MAST_MASS, 0.04, 0.04, mast_len))))
+w('    <visual>%s<geometry><box size="0.04 0.04 %.12g"/></geometry><material name="deck_grey"/></visual>' % (origin((0, 0, mast_len / 2)), mast_len))
+w('    <collision>%s<geometry><box size="0.04 0.04 %.12g"/></geometry></collision>' % (origin((0, 0, mast_len / 2)), mast_len))
+w('  </link>')
+w('  <joint name="mast_mount" type="fixed"><parent link="base_link"/><child link="mast"/>%s</joint>' % origin((MAST_XY[0], MAST_XY[1], deck_top)))
+lidar_r, lidar_h = 0.0515, 0.0717
+w('  <link name="lidar">')
+w('    ' + inertial(LIDAR_MASS, (0, 0, 0), diag((LIDAR_MASS * (3 * lidar_r ** 2 + lidar_h ** 2) / 12,) * 2 + (LIDAR_MASS * lidar_r ** 2 / 2,))))
+w('    <visual>%s<geometry><cylinder radius="%.12g" length="%.12g"/></geometry><material name="lidar_grey"/></visual>' % (origin((0, 0, 0)), lidar_r, lidar_h))
+w('    <collision>%s<geometry><cylinder radius="%.12g" length="%.12g"/></geometry></collision>' % (origin((0, 0, 0)), lidar_r, lidar_h))
+w('  </link>')
+w('  <joint name="lidar_mount" type="fixed"><parent link="mast"/><child link="lidar"/>%s</joint>' % origin((0, 0, mast_len + lidar_h / 2)))
+
+# Arm base (Kinova's DH frame 0, z up, x forward)
+w('  <link name="arm_base">')
+w('    ' + inertial(ARM_BASE_MASS, (0, 0, 0.08), diag(box_inertia(ARM_BASE_MASS, 0.08, 0.08, 0.16))))
+w('    <visual>%s<geometry><cylinder radius="0.045" length="0.16"/></geometry><material name="jaco_black"/></visual>' % origin((0, 0, 0.08)))
+w('    <collision>%s<geometry><cylinder radius="0.045" length="0.16"/></geometry></collision>' % origin((0, 0, 0.08)))
+w('  </link>')
+w('  <joint name="arm_mount" type="fixed"><parent link="base_link"/><child link="arm_base"/>%s</joint>' % origin((ARM_MOUNT_XY[0], ARM_MOUNT_XY[1], deck_top)))
+
+parent = "arm_base"
+prev_R = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+prev_t = (0.0, 0.0, 0.0)
+for i in range(6):
+    link = "arm_link_%d" % (i + 1)
+    # Joint origin in the parent link: previous DH X_{i-1} (Tz d, Tx a, Rx alpha), then Rz(offset_i).
+    R0 = mat_mul(prev_R, rot_z(OFFSET[i]))
+    w('  <joint name="j%d" type="%s"><parent link="%s"/><child link="%s"/>%s<axis xyz="0 0 %d"/>'
+      % (i + 1, "revolute" if LIMITS_DEG[i] else "continuous", parent, link, origin(prev_t, rpy_of(R0)), SIGN[i]))
+    lim = LIMITS_DEG[i]
+    if lim:
+        w('    <limit lower="%.12g" upper="%.12g" effort="%.12g" velocity="%.12g"/>'
+          % (math.radians(lim[0]), math.radians(lim[1]), EFFORT[i], math.radians(VEL_DEG[i])))
+    else:
+        w('    <limit effort="%.12g" velocity="%.12g"/>' % (EFFORT[i], math.radians(VEL_DEG[i])))
+    w('    <dynamics damping="0.0" friction="0.0"/>')
+    w('  </joint>')
+    # Link i geometry: the segment from its origin to (a_i, 0, d_i).
+    seg = (A[i], 0.0, D[i])
+    length = math.sqrt(seg[0] ** 2 + seg[2] ** 2)
+    m = LINK_MASS[i]
+    r = LINK_RADIUS[i]
+    w('  <link name="%s">' % link)
+    if length > 0.02:
+        Rs = rot_z_to(seg)
+        com = (seg[0] / 2, 0.0, seg[2] / 2)
+        I = rod_inertia_tensor(m, r, length, Rs)
+        w('    ' + inertial(m, com, I))
+        w('    <visual>%s<geometry><cylinder radius="%.12g" length="%.12g"/></geometry><material name="jaco_black"/></visual>'
+          % (origin(com, rpy_of(Rs)), r, length))
+        w('    <collision>%s<geometry><cylinder radius="%.12g" length="%.12g"/></geometry></collision>'
+          % (origin(com, rpy_of(Rs)), r * 0.9, length * 0.8))
+    else:
+        I = [[0.4 * m * r * r if a == b else 0.0 for b in range(3)] for a in range(3)]
+        w('    ' + inertial(m, (0, 0, 0), I))
+    # Actuator ring at the joint.
+    w('    <visual>%s<geometry><cylinder radius="%.12g" length="%.12g"/></geometry><material name="jaco_ring"/></visual>'
+      % (origin((0, 0, 0)), r * 1.1, 0.02))
+    w('  </link>')
+    parent = link
+    prev_R = rot_x(ALPHA[i])
+    prev_t = (A[i], 0.0, D[i])
+
+# Flange = Kinova's end-effector frame (DH frame 6).
+w('  <link name="flange"/>')
+w('  <joint name="flange_mount" type="fixed"><parent link="arm_link_6"/><child link="flange"/>%s</joint>' % origin(prev_t, rpy_of(prev_R)))
+# Tool body (its mass is in arm_link_6, the "hand" of kinova-ros) and the sensor head.
+w('  <link name="tool_body">')
+w('    <visual>%s<geometry><cylinder radius="0.025" length="%.12g"/></geometry><material name="tool_orange"/></visual>' % (origin((0, 0, (TOOL_LENGTH - 0.01) / 2)), TOOL_LENGTH - 0.01))
+w('    <visual>%s<geometry><box size="0.13 0.13 0.03"/></geometry><material name="tool_orange"/></visual>' % origin((0.02, 0.02, 0.03)))
+w('    <collision>%s<geometry><cylinder radius="0.025" length="%.12g"/></geometry></collision>' % (origin((0, 0, (TOOL_LENGTH - 0.02) / 2)), TOOL_LENGTH - 0.02))
+w('  </link>')
+w('  <joint name="tool_mount" type="fixed"><parent link="flange"/><child link="tool_body"/>%s</joint>' % origin((0, 0, 0)))
+w('  <link name="ee"/>')
+w('  <joint name="ee_frame" type="fixed"><parent link="flange"/><child link="ee"/>%s</joint>' % origin((0, 0, TOOL_LENGTH)))
+# Marker on a spring: compresses along -z of `ee` (positive joint value = compression).
+w('  <link name="marker">')
+w('    ' + inertial(MARKER_MASS, (0, 0, -0.02), diag((2e-6, 2e-6, 5e-7))))
+w('    <visual>%s<geometry><cylinder radius="0.004" length="0.04"/></geometry><material name="marker_blue"/></visual>' % origin((0, 0, -0.02)))
+w('    <collision>%s<geometry><sphere radius="0.003"/></geometry></collision>' % origin((0, 0, -0.003)))
+w('  </link>')
+w('  <joint name="marker_spring" type="prismatic"><parent link="ee"/><child link="marker"/>%s<axis xyz="0 0 -1"/>'
+  '<limit lower="0" upper="%.12g" effort="50" velocity="1"/><dynamics damping="2.0" friction="0.0"/></joint>' % (origin((0, 0, 0)), SPRING_TRAVEL))
+w('  <link name="marker_tip"/>')
+w('  <joint name="marker_tip_frame" type="fixed"><parent link="marker"/><child link="marker_tip"/>%s</joint>' % origin((0, 0, 0)))
+for name, pos, d in LDS:
+    R = rot_z_to(d)
+    w('  <link name="%s"><visual>%s<geometry><box size="0.03 0.03 0.04"/></geometry><material name="sensor_red"/></visual></link>' % (name, origin((0, 0, -0.02))))
+    w('  <joint name="%s_mount" type="fixed"><parent link="flange"/><child link="%s"/>%s</joint>' % (name, name, origin(pos, rpy_of(R))))
+w('</robot>')
+
+with open(OUT, "w") as fh:
+    fh.write("\n".join(out) + "\n")
+print("wrote", OUT)

@@ -1,0 +1,189 @@
+#pragma once
+// The as-built world: the as-planned building model with the deviations that only
+// the simulator knows (moved or tilted components, other materials, unmodelled
+// objects, glass, people and boxes moving on scripted paths). The simulator senses
+// and collides with this world; the stack never sees it.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "waco/common/building_model.hpp"
+#include "waco/common/ray_caster.hpp"
+#include "waco/sim/site.hpp"
+
+namespace waco::sim {
+
+// A per-component deviation: rigid offset and rotation (roll, pitch, yaw about
+// `pivot_m`, default the component's centroid), a different material, or removal.
+struct ComponentDeviation {
+  std::string component;
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();
+  std::vector<double> pivot_m;       // empty: centroid of the component
+  std::string material;              // empty: as planned
+  bool removed = false;
+  template <class V>
+  void VisitFields(V& v) {
+    v("component", component);
+    v("offset_m", offset_m);
+    v("rotation_rad", rotation_rad);
+    v("pivot_m", pivot_m);
+    v("material", material);
+    v("removed", removed);
+  }
+  void Validate() const;
+};
+
+// An object the building model does not know (pipe, clutter box, pallet).
+struct StaticObject {
+  std::string name;
+  std::string shape = "box";                     // box | cylinder
+  Eigen::Vector3d size_m{0.5, 0.5, 0.5};         // box: full edge lengths
+  double radius_m = 0.05;                        // cylinder
+  double length_m = 1.0;                         // cylinder, along its local z
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();   // centre
+  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero(); // roll, pitch, yaw
+  std::string material = "cardboard";
+  template <class V>
+  void VisitFields(V& v) {
+    v("name", name);
+    v("shape", shape);
+    v("size_m", size_m);
+    v("radius_m", radius_m);
+    v("length_m", length_m);
+    v("position_m", position_m);
+    v("rotation_rad", rotation_rad);
+    v("material", material);
+  }
+  void Validate() const;
+};
+
+struct Waypoint {
+  double t_s = 0.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double yaw_rad = 0.0;
+  template <class V>
+  void VisitFields(V& v) {
+    v("t_s", t_s);
+    v("x_m", x_m);
+    v("y_m", y_m);
+    v("yaw_rad", yaw_rad);
+  }
+};
+
+// A box (a person, a cart) moving on a piecewise-linear path on the floor.
+struct DynamicObstacle {
+  std::string name;
+  Eigen::Vector3d size_m{0.5, 0.4, 1.8};
+  std::vector<Waypoint> path;
+  bool loop = false;
+  std::string material = "fabric";
+  template <class V>
+  void VisitFields(V& v) {
+    v("name", name);
+    v("size_m", size_m);
+    v("path", path);
+    v("loop", loop);
+    v("material", material);
+  }
+  void Validate() const;
+  // Planar pose (x, y, yaw) at time t: before the first waypoint at the first,
+  // after the last at the last (or wrapped when looping).
+  Eigen::Vector3d PoseAt(double t_s) const;
+};
+
+struct AsBuiltSpec {
+  std::vector<ComponentDeviation> components;
+  std::vector<StaticObject> objects;
+  std::vector<DynamicObstacle> dynamic_obstacles;
+  template <class V>
+  void VisitFields(V& v) {
+    v("components", components);
+    v("objects", objects);
+    v("dynamic_obstacles", dynamic_obstacles);
+  }
+};
+
+// A convex piece for physics: a box when the piece is one, else its vertices (the
+// physics engine collides their convex hull).
+struct CollisionPiece {
+  std::string component;
+  common::ComponentKind kind = common::ComponentKind::kOther;
+  int material = 0;
+  bool is_box = false;
+  bool is_cylinder = false;
+  Eigen::Isometry3d T_world_piece = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d half_size_m = Eigen::Vector3d::Zero();   // box; cylinder: (r, r, half length)
+  std::vector<Eigen::Vector3d> vertices;                  // in the piece frame (non-box)
+  std::vector<Eigen::Vector3i> faces;                     // for rendering non-box pieces
+};
+
+// What a laser sees along a ray.
+struct SensedHit {
+  bool hit = false;              // false: nothing within range
+  double range_m = 0.0;          // to the real (rough) surface
+  double planar_range_m = 0.0;   // to the modelled face of the as-built geometry
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();   // facing the ray origin
+  int material = 0;
+  int component = -1;            // as-built component index; -1 for dynamic obstacles
+  int dynamic_obstacle = -1;
+};
+
+class AsBuiltWorld {
+ public:
+  // Throws common::ConfigError/std::runtime_error naming the bad deviation.
+  AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint64_t surface_seed);
+
+  const common::BuildingModel& mesh() const { return mesh_; }
+  const std::vector<std::string>& material_names() const { return material_names_; }
+  const Material& material(int i) const { return materials_[i]; }
+  int ComponentMaterial(int component) const { return component_material_[component]; }
+  const std::vector<CollisionPiece>& pieces() const { return pieces_; }
+  const std::vector<DynamicObstacle>& dynamic_obstacles() const { return dynamic_; }
+  const common::RayCaster& static_caster() const { return *caster_; }
+
+  // First surface along origin + t dir (dir unit) at time t_s, including dynamic
+  // obstacles. Transparent surfaces are returned too (the sensor decides).
+  // Roughness is applied when asked (millimetre sensors); a centimetre-noise
+  // LiDAR skips it, which saves most of the cost of a hit.
+  std::optional<SensedHit> Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_s,
+                                double t_min, double t_max, bool with_roughness = true) const;
+  // What a centimetre-class scanner needs of a hit: no roughness, float range.
+  struct ScanHit {
+    float range_m = 0.f;
+    float cos_incidence = 0.f;
+    int material = -1;   // -1: no hit
+  };
+  // A packet of up to 16 rays (the first `count`), each with its own origin and
+  // time (a LiDAR laser over 16 consecutive firings).
+  void CastScan16(const std::array<Eigen::Vector3d, 16>& origins, const std::array<Eigen::Vector3d, 16>& dirs,
+                  const std::array<double, 16>& t_s, int count, double t_min, double t_max,
+                  std::array<ScanHit, 16>& out) const;
+
+  // Height of the as-built floor under (x, y): the highest floor-kind surface
+  // below z = 1 m; nullopt off the floor.
+  std::optional<double> FloorHeight(double x_m, double y_m) const;
+
+ private:
+  SensedHit Finish(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const common::RayHit& hit, double t_s,
+                   double t_max, bool with_roughness) const;
+  void BuildPieces();
+  common::BuildingModel mesh_;
+  // Intersects one dynamic obstacle's box at time t_s; range and unit normal.
+  bool HitDynamic(std::size_t i, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_s, double t_max,
+                  double& range_m, Eigen::Vector3d& normal) const;
+  std::vector<int> component_material_;
+  std::vector<int> triangle_material_;
+  std::vector<std::string> material_names_;
+  std::vector<Material> materials_;
+  std::vector<CollisionPiece> pieces_;
+  std::vector<DynamicObstacle> dynamic_;
+  std::vector<int> dynamic_material_;
+  std::unique_ptr<common::RayCaster> caster_;
+  std::uint64_t surface_seed_;
+};
+
+}  // namespace waco::sim

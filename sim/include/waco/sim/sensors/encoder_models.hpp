@@ -1,0 +1,55 @@
+#pragma once
+// Wheel encoders (quadrature counts, quantization only) and the arm's joint
+// sensors (position encoders with finite resolution, velocity estimate and joint
+// torque sensors with white noise). Pure functions of the truth and an Rng.
+
+#include <array>
+
+#include "waco/common/random.hpp"
+#include "waco/hal_iface/types.hpp"
+#include "waco/sim/sensors/common.hpp"
+
+namespace waco::sim {
+
+struct WheelEncoderParams {
+  double rate_hz = 100.0;
+  double ticks_per_rev = 4096.0;   // from drives.yaml unless overridden
+  DropoutWindows dropouts_s;
+  template <class V>
+  void VisitFields(V& v) {
+    v("rate_hz", rate_hz);
+    v("ticks_per_rev", ticks_per_rev);
+    v("dropouts_s", dropouts_s);
+  }
+  void Validate() const;
+};
+
+// Wheel angles (rad, positive forward) to counts: floor(angle / 2 pi * ticks).
+hal::WheelEncoderSample SampleWheelEncoders(const WheelEncoderParams& p, double t_s,
+                                            const std::array<double, hal::kNumWheels>& wheel_angle_rad);
+
+struct ArmStateParams {
+  double rate_hz = 100.0;                  // Jaco2 reports at 100 Hz
+  double position_resolution_rad = 1e-4;   // from drives.yaml unless overridden
+  double velocity_noise_radps = 0.002;
+  double torque_noise_Nm = 0.05;
+  DropoutWindows dropouts_s;
+  template <class V>
+  void VisitFields(V& v) {
+    v("rate_hz", rate_hz);
+    v("position_resolution_rad", position_resolution_rad);
+    v("velocity_noise_radps", velocity_noise_radps);
+    v("torque_noise_Nm", torque_noise_Nm);
+    v("dropouts_s", dropouts_s);
+  }
+  void Validate() const;
+};
+
+struct ArmTruth {
+  hal::ArmVector q_rad{}, dq_radps{}, tau_Nm{};
+  bool position_mode = true;
+};
+
+hal::ArmJointState SampleArmState(const ArmStateParams& p, double t_s, const ArmTruth& truth, common::Rng& rng);
+
+}  // namespace waco::sim

@@ -1,0 +1,399 @@
+#include "waco/sim/as_built.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "waco/common/config.hpp"
+#include "waco/common/geometry.hpp"
+
+namespace waco::sim {
+
+using common::BuildingModel;
+using common::ComponentKind;
+
+void ComponentDeviation::Validate() const {
+  if (component.empty()) throw std::invalid_argument("component must be named");
+  if (!pivot_m.empty() && pivot_m.size() != 3) throw std::invalid_argument("pivot_m must have 3 numbers");
+  if (rotation_rad.cwiseAbs().maxCoeff() > 0.5)
+    throw std::invalid_argument("rotation_rad larger than 0.5 rad (28 deg): as-built deviations are small");
+}
+
+void StaticObject::Validate() const {
+  if (name.empty()) throw std::invalid_argument("name must be set");
+  if (shape != "box" && shape != "cylinder")
+    throw std::invalid_argument("shape = '" + shape + "': must be 'box' or 'cylinder'");
+  if (shape == "box" && !(size_m.minCoeff() > 0)) throw std::invalid_argument("size_m must be positive");
+  if (shape == "cylinder") {
+    common::RequirePositive(radius_m, "radius_m");
+    common::RequirePositive(length_m, "length_m");
+  }
+}
+
+void DynamicObstacle::Validate() const {
+  if (name.empty()) throw std::invalid_argument("name must be set");
+  if (!(size_m.minCoeff() > 0)) throw std::invalid_argument("size_m must be positive");
+  if (path.empty()) throw std::invalid_argument("path needs at least one waypoint");
+  for (std::size_t i = 1; i < path.size(); ++i)
+    if (!(path[i].t_s > path[i - 1].t_s))
+      throw std::invalid_argument("path[" + std::to_string(i) + "].t_s = " + std::to_string(path[i].t_s) +
+                                  ": waypoint times must increase");
+  if (loop && path.size() < 2) throw std::invalid_argument("a looping path needs two waypoints");
+}
+
+Eigen::Vector3d DynamicObstacle::PoseAt(double t) const {
+  const Waypoint& first = path.front();
+  const Waypoint& last = path.back();
+  if (loop && t > last.t_s) {
+    const double period = last.t_s - first.t_s;
+    t = first.t_s + std::fmod(t - first.t_s, period);
+  }
+  if (t <= first.t_s) return {first.x_m, first.y_m, first.yaw_rad};
+  if (t >= last.t_s) return {last.x_m, last.y_m, last.yaw_rad};
+  auto it = std::upper_bound(path.begin(), path.end(), t, [](double tt, const Waypoint& w) { return tt < w.t_s; });
+  const Waypoint& b = *it;
+  const Waypoint& a = *(it - 1);
+  const double s = (t - a.t_s) / (b.t_s - a.t_s);
+  return {a.x_m + s * (b.x_m - a.x_m), a.y_m + s * (b.y_m - a.y_m),
+          a.yaw_rad + s * common::WrapAngle(b.yaw_rad - a.yaw_rad)};
+}
+
+namespace {
+
+void AppendBox(const Eigen::Isometry3d& T, const Eigen::Vector3d& half, std::vector<Eigen::Vector3d>& v,
+               std::vector<Eigen::Vector3i>& f) {
+  const int b = static_cast<int>(v.size());
+  for (int i = 0; i < 8; ++i) {
+    Eigen::Vector3d c((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(), (i & 4) ? half.z() : -half.z());
+    v.push_back(T * c);
+  }
+  // Outward winding: corners indexed by bits (x, y, z).
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& quad : q) {
+    f.emplace_back(b + quad[0], b + quad[1], b + quad[2]);
+    f.emplace_back(b + quad[0], b + quad[2], b + quad[3]);
+  }
+}
+
+void AppendCylinder(const Eigen::Isometry3d& T, double r, double half_len, int n, std::vector<Eigen::Vector3d>& v,
+                    std::vector<Eigen::Vector3i>& f) {
+  const int b = static_cast<int>(v.size());
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * M_PI * i / n;
+    v.push_back(T * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), -half_len));
+    v.push_back(T * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), half_len));
+  }
+  const int cb = static_cast<int>(v.size());
+  v.push_back(T * Eigen::Vector3d(0, 0, -half_len));
+  v.push_back(T * Eigen::Vector3d(0, 0, half_len));
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    const int b0 = b + 2 * i, t0 = b0 + 1, b1 = b + 2 * j, t1 = b1 + 1;
+    f.emplace_back(b0, b1, t1);
+    f.emplace_back(b0, t1, t0);
+    f.emplace_back(cb, b1, b0);
+    f.emplace_back(cb + 1, t0, t1);
+  }
+}
+
+Eigen::Isometry3d PoseFrom(const Eigen::Vector3d& p, const Eigen::Vector3d& rpy) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = common::RotationFromRpy(rpy.x(), rpy.y(), rpy.z());
+  T.translation() = p;
+  return T;
+}
+
+// Recognizes an (oriented) box from a closed piece of 12 triangles.
+bool FitBox(const BuildingModel& m, const std::vector<int>& tris, CollisionPiece& piece) {
+  std::vector<Eigen::Vector3d> pts;
+  for (int t : tris)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& p = m.vertices()[m.triangles()[t][k]];
+      bool dup = false;
+      for (const auto& q : pts) dup = dup || (q - p).norm() < 1e-7;
+      if (!dup) pts.push_back(p);
+    }
+  if (tris.size() != 12 || pts.size() != 8) return false;
+  std::vector<Eigen::Vector3d> axes;
+  for (int t : tris) {
+    Eigen::Vector3d n = m.TriangleNormal(t);
+    bool known = false;
+    for (const auto& a : axes) known = known || std::abs(std::abs(a.dot(n)) - 1.0) < 1e-6;
+    if (!known) axes.push_back(n);
+  }
+  if (axes.size() != 3) return false;
+  if (std::abs(axes[0].dot(axes[1])) > 1e-6 || std::abs(axes[0].dot(axes[2])) > 1e-6 ||
+      std::abs(axes[1].dot(axes[2])) > 1e-6)
+    return false;
+  Eigen::Matrix3d R;
+  R.col(0) = axes[0];
+  R.col(1) = axes[1];
+  R.col(2) = axes[0].cross(axes[1]);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d q = R.transpose() * p;
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  for (const auto& p : pts) {
+    const Eigen::Vector3d q = R.transpose() * p;
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(q[k] - lo[k]) > 1e-6 && std::abs(q[k] - hi[k]) > 1e-6) return false;
+  }
+  piece.is_box = true;
+  piece.half_size_m = 0.5 * (hi - lo);
+  piece.T_world_piece = Eigen::Isometry3d::Identity();
+  piece.T_world_piece.linear() = R;
+  piece.T_world_piece.translation() = R * (0.5 * (hi + lo));
+  return true;
+}
+
+}  // namespace
+
+AsBuiltWorld::AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint64_t surface_seed)
+    : mesh_(site.model), surface_seed_(surface_seed) {
+  std::map<std::string, int> mat_index;
+  for (const auto& [name, m] : site.materials) {
+    mat_index[name] = static_cast<int>(materials_.size());
+    material_names_.push_back(name);
+    materials_.push_back(m);
+  }
+  auto material_id = [&](const std::string& name, const std::string& where) {
+    auto it = mat_index.find(name);
+    if (it == mat_index.end()) {
+      std::string known;
+      for (const auto& n : material_names_) known += " " + n;
+      throw common::ConfigError(where + ": unknown material '" + name + "'; known:" + known);
+    }
+    return it->second;
+  };
+  for (const auto& c : mesh_.components())
+    component_material_.push_back(material_id(site.MaterialOf(c.name), site.yaml_path));
+
+  std::set<int> removed;
+  for (std::size_t i = 0; i < spec.components.size(); ++i) {
+    const ComponentDeviation& d = spec.components[i];
+    const std::string where = "as_built.components[" + std::to_string(i) + "]";
+    const int ci = mesh_.FindComponent(d.component);
+    if (ci < 0) {
+      std::string known;
+      for (const auto& c : mesh_.components()) known += " " + c.name;
+      throw common::ConfigError(where + ".component: no component '" + d.component + "' in " + site.mesh_path +
+                                "; components:" + known);
+    }
+    if (!d.material.empty()) component_material_[ci] = material_id(d.material, where + ".material");
+    if (d.removed) removed.insert(ci);
+    const Eigen::Vector3d pivot =
+        d.pivot_m.empty() ? mesh_.ComponentCentroid(ci) : Eigen::Vector3d(d.pivot_m[0], d.pivot_m[1], d.pivot_m[2]);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translate(pivot + d.offset_m);
+    T.rotate(common::RotationFromRpy(d.rotation_rad.x(), d.rotation_rad.y(), d.rotation_rad.z()));
+    T.translate(-pivot);
+    if (!T.isApprox(Eigen::Isometry3d::Identity())) mesh_.TransformComponent(ci, T);
+  }
+  if (!removed.empty()) {
+    std::vector<bool> keep(mesh_.components().size(), true);
+    std::vector<int> kept_material;
+    for (std::size_t ci = 0; ci < keep.size(); ++ci) {
+      keep[ci] = !removed.count(static_cast<int>(ci));
+      if (keep[ci]) kept_material.push_back(component_material_[ci]);
+    }
+    mesh_ = mesh_.Subset(keep);
+    component_material_ = kept_material;
+  }
+  for (std::size_t i = 0; i < spec.objects.size(); ++i) {
+    const StaticObject& o = spec.objects[i];
+    if (mesh_.FindComponent(o.name) >= 0)
+      throw common::ConfigError("as_built.objects[" + std::to_string(i) + "].name: '" + o.name +
+                                "' is already a component of the building model");
+    std::vector<Eigen::Vector3d> v;
+    std::vector<Eigen::Vector3i> f;
+    const Eigen::Isometry3d T = PoseFrom(o.position_m, o.rotation_rad);
+    if (o.shape == "box") AppendBox(T, 0.5 * o.size_m, v, f);
+    else AppendCylinder(T, o.radius_m, 0.5 * o.length_m, 24, v, f);
+    mesh_.AddComponent(o.name, ComponentKind::kOther, v, f);
+    component_material_.push_back(material_id(o.material, "as_built.objects[" + std::to_string(i) + "].material"));
+  }
+  for (std::size_t i = 0; i < spec.dynamic_obstacles.size(); ++i) {
+    dynamic_.push_back(spec.dynamic_obstacles[i]);
+    dynamic_material_.push_back(
+        material_id(spec.dynamic_obstacles[i].material, "as_built.dynamic_obstacles[" + std::to_string(i) + "].material"));
+  }
+  mesh_.Validate("as-built world of " + site.yaml_path);
+  caster_ = std::make_unique<common::RayCaster>(mesh_);
+  triangle_material_.resize(mesh_.triangles().size());
+  for (std::size_t t = 0; t < triangle_material_.size(); ++t)
+    triangle_material_[t] = component_material_[mesh_.triangle_component()[t]];
+  BuildPieces();
+  // Cylindrical objects keep their exact primitive for physics.
+  for (const StaticObject& o : spec.objects) {
+    for (auto& p : pieces_) {
+      if (p.component != o.name || o.shape != "cylinder") continue;
+      p.is_box = false;
+      p.is_cylinder = true;
+      p.T_world_piece = PoseFrom(o.position_m, o.rotation_rad);
+      p.half_size_m = {o.radius_m, o.radius_m, 0.5 * o.length_m};
+    }
+  }
+}
+
+void AsBuiltWorld::BuildPieces() {
+  pieces_.clear();
+  for (std::size_t ci = 0; ci < mesh_.components().size(); ++ci) {
+    const auto& comp = mesh_.components()[ci];
+    for (const auto& tris : mesh_.ConnectedPieces(static_cast<int>(ci))) {
+      CollisionPiece piece;
+      piece.component = comp.name;
+      piece.kind = comp.kind;
+      piece.material = component_material_[ci];
+      if (!FitBox(mesh_, tris, piece)) {
+        // General convex hull: vertices relative to their centroid.
+        std::map<int, int> remap;
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        std::vector<Eigen::Vector3d> v;
+        for (int t : tris)
+          for (int k = 0; k < 3; ++k) {
+            const int vi = mesh_.triangles()[t][k];
+            if (remap.emplace(vi, static_cast<int>(v.size())).second) v.push_back(mesh_.vertices()[vi]);
+          }
+        for (const auto& p : v) c += p;
+        c /= static_cast<double>(v.size());
+        piece.T_world_piece.translation() = c;
+        for (auto& p : v) p -= c;
+        piece.vertices = v;
+        for (int t : tris) {
+          const auto& tri = mesh_.triangles()[t];
+          piece.faces.emplace_back(remap[tri[0]], remap[tri[1]], remap[tri[2]]);
+        }
+      }
+      pieces_.push_back(std::move(piece));
+    }
+  }
+}
+
+SensedHit AsBuiltWorld::Finish(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const common::RayHit& hit,
+                               double t_s, double t_max, bool with_roughness) const {
+  SensedHit best;
+  bool& have = best.hit;
+  if (hit.Hit()) {
+    best.planar_range_m = hit.range_m;
+    best.normal = hit.normal.dot(d) > 0 ? Eigen::Vector3d(-hit.normal) : hit.normal;
+    best.component = mesh_.triangle_component()[hit.triangle];
+    best.material = component_material_[best.component];
+    have = true;
+  }
+  // Dynamic obstacles: in front of the static hit, the nearest wins.
+  for (std::size_t i = 0; i < dynamic_.size(); ++i) {
+    double r;
+    Eigen::Vector3d n;
+    if (!HitDynamic(i, o, d, t_s, have ? best.planar_range_m : t_max, r, n)) continue;
+    best.planar_range_m = r;
+    best.normal = n;
+    best.component = -1;
+    best.dynamic_obstacle = static_cast<int>(i);
+    best.material = dynamic_material_[i];
+    have = true;
+  }
+  if (!have) return best;
+  const Material& m = materials_[best.material];
+  best.range_m = best.planar_range_m;
+  if (with_roughness && !m.transparent && (m.roughness_rms_m > 0 || m.unit_length_m > 0)) {
+    const Eigen::Vector3d p = o + best.planar_range_m * d;
+    const double disp = SurfaceDisplacement(m, p, best.normal, surface_seed_);
+    const double cos_inc = std::max(0.2, std::abs(best.normal.dot(d)));
+    best.range_m = best.planar_range_m - disp / cos_inc;
+  }
+  return best;
+}
+
+std::optional<SensedHit> AsBuiltWorld::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_s,
+                                            double t_min, double t_max, bool with_roughness) const {
+  auto hit = caster_->Cast(o, d, t_min, t_max);
+  SensedHit h = Finish(o, d, hit ? *hit : common::RayHit{}, t_s, t_max, with_roughness);
+  if (!h.hit) return std::nullopt;
+  return h;
+}
+
+bool AsBuiltWorld::HitDynamic(std::size_t i, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_s,
+                              double t_max, double& range_m, Eigen::Vector3d& normal) const {
+  // Slab test in the box's frame at time t_s.
+  const Eigen::Vector3d pose = dynamic_[i].PoseAt(t_s);
+  const Eigen::Vector3d half = 0.5 * dynamic_[i].size_m;
+  const double c = std::cos(pose.z()), s = std::sin(pose.z());
+  const Eigen::Vector3d rel = o - Eigen::Vector3d(pose.x(), pose.y(), half.z());
+  const Eigen::Vector3d lo(c * rel.x() + s * rel.y(), -s * rel.x() + c * rel.y(), rel.z());
+  const Eigen::Vector3d ld(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  double t0 = 0.0, t1 = t_max;
+  int axis = -1;
+  double sign = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(ld[k]) < 1e-12) {
+      if (std::abs(lo[k]) > half[k]) return false;
+      continue;
+    }
+    double ta = (-half[k] - lo[k]) / ld[k], tb = (half[k] - lo[k]) / ld[k];
+    double sg = -1.0;
+    if (ta > tb) {
+      std::swap(ta, tb);
+      sg = 1.0;
+    }
+    if (ta > t0) {
+      t0 = ta;
+      axis = k;
+      sign = sg;
+    }
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  if (axis < 0) return false;   // origin inside the box
+  Eigen::Vector3d n_local = Eigen::Vector3d::Zero();
+  n_local[axis] = sign;
+  range_m = t0;
+  normal = Eigen::Vector3d(c * n_local.x() - s * n_local.y(), s * n_local.x() + c * n_local.y(), n_local.z());
+  return true;
+}
+
+void AsBuiltWorld::CastScan16(const std::array<Eigen::Vector3d, 16>& origins,
+                              const std::array<Eigen::Vector3d, 16>& dirs, const std::array<double, 16>& t_s,
+                              int count, double t_min, double t_max, std::array<ScanHit, 16>& out) const {
+  std::array<float, 16> range;
+  std::array<int, 16> tri;
+  caster_->Cast16Fast(origins, dirs, count, t_min, t_max, range, tri);
+  for (int i = 0; i < count; ++i) {
+    ScanHit& h = out[i];
+    h.material = -1;
+    if (tri[i] >= 0) {
+      h.range_m = range[i];
+      h.cos_incidence = static_cast<float>(std::abs(caster_->Normal(tri[i]).dot(dirs[i])));
+      h.material = triangle_material_[tri[i]];
+    }
+    for (std::size_t k = 0; k < dynamic_.size(); ++k) {
+      double r;
+      Eigen::Vector3d n;
+      if (!HitDynamic(k, origins[i], dirs[i], t_s[i], h.material >= 0 ? h.range_m : t_max, r, n)) continue;
+      h.range_m = static_cast<float>(r);
+      h.cos_incidence = static_cast<float>(std::abs(n.dot(dirs[i])));
+      h.material = dynamic_material_[k];
+    }
+  }
+}
+
+std::optional<double> AsBuiltWorld::FloorHeight(double x, double y) const {
+  // Cast down from 1 m; walls/objects hit first are skipped by continuing below them.
+  Eigen::Vector3d o(x, y, 1.0);
+  const Eigen::Vector3d d(0, 0, -1);
+  double t = 0.0;
+  for (int guard = 0; guard < 16; ++guard) {
+    auto hit = caster_->Cast(o, d, t + 1e-6, 5.0);
+    if (!hit) return std::nullopt;
+    const int comp = mesh_.triangle_component()[hit->triangle];
+    if (mesh_.components()[comp].kind == ComponentKind::kFloor && hit->normal.z() > 0.5)
+      return o.z() - hit->range_m;
+    t = hit->range_m;
+  }
+  return std::nullopt;
+}
+
+}  // namespace waco::sim

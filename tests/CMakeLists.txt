@@ -1,0 +1,51 @@
+# Tests mirror the module tree: tests/<module>/... for <module>/...
+include(GoogleTest)
+add_library(waco_test_support INTERFACE)
+target_include_directories(waco_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+waco_test(test_sim
+  SOURCES sim/sim_robot_test.cpp sim/vlp16_test.cpp sim/laser_distance_test.cpp sim/sensor_models_test.cpp
+  DEPS waco_sim waco_test_support)
+
+waco_test(test_robot_models
+  SOURCES robot_models/urdf_mjcf_agreement_test.cpp
+  DEPS waco_sim waco_test_support)
+
+waco_test(test_common
+  SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp
+  DEPS waco_sim waco_test_support)
+
+waco_test(test_hal_iface
+  SOURCES hal_iface/mock_robot_test.cpp
+  DEPS waco_hal_iface)
+
+waco_test(test_render
+  SOURCES render/offscreen_test.cpp
+  DEPS waco_render waco_sim waco_test_support PNG::PNG)
+
+waco_test(test_apps
+  SOURCES apps/scenario_test.cpp apps/determinism_test.cpp
+  DEPS waco_runner waco_test_support)
+
+# The command line: errors name file, field and value, with a non-zero exit.
+set(WACO_CLI $<TARGET_FILE:waco>)
+set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh)
+add_test(NAME cli.bad_scenario_is_named
+  COMMAND ${EXPECT} 2 "bad_scenario.yaml:6: driver\\[1\\].*'fly'" ${WACO_CLI} run ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/bad)
+add_test(NAME cli.missing_scenario_file
+  COMMAND ${EXPECT} 2 "does not exist" ${WACO_CLI} run /no/such/scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/none)
+add_test(NAME cli.bench_sim_json
+  COMMAND ${EXPECT} 0 "\"real_time_factor\":.*\"vlp16_revolution_ms\":" ${WACO_CLI} bench sim --json --sim-seconds 2)
+
+# Scenario regression: run the scenario headless, then compare its metrics with
+# the committed reference (scenarios/reference/, see docs/testing.md).
+function(waco_scenario_test name)
+  add_test(NAME scenario.${name}.run
+    COMMAND ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/${name}.yaml --out ${CMAKE_BINARY_DIR}/test_out/${name} -q)
+  add_test(NAME scenario.${name}.check
+    COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/${name}/results.json
+            -r ${WACO_SOURCE_DIR}/scenarios/reference/${name}.json)
+  set_tests_properties(scenario.${name}.run PROPERTIES FIXTURES_SETUP ${name}_run TIMEOUT 900)
+  set_tests_properties(scenario.${name}.check PROPERTIES FIXTURES_REQUIRED ${name}_run)
+endfunction()
+waco_scenario_test(smoke)

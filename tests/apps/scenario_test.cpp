@@ -1,0 +1,82 @@
+// Scenario loading: a malformed scenario stops with a message that names the
+// file, the field and the value.
+
+#include "waco/runner/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "support/fixtures.hpp"
+#include "waco/common/config.hpp"
+
+namespace waco::runner {
+namespace {
+
+std::string Write(const std::string& name, const std::string& body) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << body;
+  return path;
+}
+
+const std::string kSite = "site: " + std::string(WACO_SOURCE_DIR) + "/scenes/hall/site.yaml\n";
+
+std::string ErrorOf(const std::string& body) {
+  const std::string path = Write("scenario_under_test.yaml", body);
+  try {
+    LoadScenario(path);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void ExpectMentions(const std::string& error, std::initializer_list<const char*> parts) {
+  EXPECT_FALSE(error.empty()) << "no error raised";
+  for (const char* p : parts) EXPECT_NE(error.find(p), std::string::npos) << "'" << p << "' missing from: " << error;
+}
+
+TEST(Scenario, ShippedScenariosLoad) {
+  const Scenario s = LoadScenario(test::SourcePath("scenarios/smoke.yaml"));
+  EXPECT_EQ(s.name, "smoke");
+  EXPECT_EQ(s.seed, 42u);
+  EXPECT_EQ(s.site.name, "hall");
+  EXPECT_FALSE(s.driver.empty());
+  EXPECT_NEAR(s.start.yaw_rad, -M_PI / 2, 1e-12);
+  EXPECT_EQ(s.as_built.objects.size(), 2u);
+}
+
+TEST(Scenario, MalformedScenariosNameFileFieldAndValue) {
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "durtion_s: 3\n"),
+                 {"scenario_under_test.yaml:3", "unknown key 'durtion_s'"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "duration_s: -3\n"), {"scenario_under_test.yaml", "duration_s", "-3"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "driver:\n  - {action: drive, v_mps: 1, duration_s: 1}\n  - {action: jump}\n"),
+                 {"scenario_under_test.yaml:5", "driver[1]", "'jump'", "one of"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "driver: [{action: arm, q_deg: [1, 2, 3], duration_s: 2}]\n"),
+                 {"driver[0]", "6 joint angles", "got 3"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "seed: lots\n"), {"seed", "'lots'"});
+  ExpectMentions(ErrorOf("name: x\nsite: nowhere/site.yaml\n"), {"scenario_under_test.yaml:2", "site", "nowhere/site.yaml"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "as_built:\n  components:\n    - {component: wall_Z, offset_m: [0, 0, 0.01]}\n"),
+                 {"as_built.components[0].component", "wall_Z", "wall_A"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "start: {x_m: 40, y_m: 3}\n"), {"start", "outside"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "sim: {sensors: {imu: {rate_hz: 300}}}\n"),
+                 {"sim", "sensors.imu.rate_hz", "300", "divide"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "sim: {sensors: {lidar: {rate_hz: 50}}}\n"),
+                 {"sim.sensors.lidar", "rate_hz", "50"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "as_built: {objects: [{name: box, shape: sphere}]}\n"),
+                 {"as_built.objects[0]", "'sphere'"});
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "as_built: {components: [{component: wall_A, material: cheese}]}\n"),
+                 {"material", "cheese", "brick"});
+  ExpectMentions(ErrorOf("name: [x\n"), {"scenario_under_test.yaml", "YAML syntax error"});
+}
+
+TEST(Scenario, BrokenMeshInTheSiteIsNamed) {
+  const std::string mesh = Write("broken.obj", "o wall_a\nv 0 0 0\nv nan 1 0\nv 0 1 1\nf 1 2 3\n");
+  const std::string site = Write("broken_site.yaml", "name: broken\nmesh: broken.obj\n");
+  const std::string e = ErrorOf("name: x\nsite: " + site + "\n");
+  ExpectMentions(e, {"scenario_under_test.yaml:2", "site", "broken.obj", "triangles"});
+  (void)mesh;
+}
+
+}  // namespace
+}  // namespace waco::runner

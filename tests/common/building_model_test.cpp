@@ -1,0 +1,148 @@
+// Building models from every supported format, named components, and clear
+// errors for broken files.
+
+#include "waco/common/building_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "support/fixtures.hpp"
+
+namespace waco::common {
+namespace {
+
+std::string WriteTemp(const std::string& name, const std::string& content) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << content;
+  return path;
+}
+
+std::string ErrorOf(const std::string& path) {
+  try {
+    BuildingModel::Load(path);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(BuildingModel, ShippedHallHasTheNamedComponents) {
+  const BuildingModel m = BuildingModel::Load(test::SourcePath("scenes/hall/hall.obj"));
+  for (const char* c : {"floor_main", "floor_C", "wall_A", "wall_B", "wall_C", "wall_east", "wall_west", "window_west",
+                        "column_1"})
+    EXPECT_GE(m.FindComponent(c), 0) << c;
+  EXPECT_EQ(m.components()[m.ComponentIndex("floor_C")].kind, ComponentKind::kFloor);
+  EXPECT_EQ(m.components()[m.ComponentIndex("wall_A")].kind, ComponentKind::kWall);
+  EXPECT_EQ(m.components()[m.ComponentIndex("window_west")].kind, ComponentKind::kOpening);
+  EXPECT_EQ(m.components()[m.ComponentIndex("column_3")].kind, ComponentKind::kColumn);
+  // Objects named like Blender duplicates (wall_west.001) join their component,
+  // each as its own piece.
+  EXPECT_EQ(m.ConnectedPieces(m.ComponentIndex("wall_west")).size(), 4u);
+  EXPECT_EQ(m.ConnectedPieces(m.ComponentIndex("floor_main")).size(), 3u);
+  const auto b = m.Bounds();
+  EXPECT_NEAR(b.min().x(), -0.25, 1e-9);
+  EXPECT_NEAR(b.max().x(), 24.25, 1e-9);
+  EXPECT_NEAR(b.max().z(), 3.0, 1e-9);
+}
+
+// The paper's lateral references: 1.7 m (A), 11.5 m (B), 4 m (C).
+TEST(BuildingModel, HallReproducesThePapersReferenceDistances) {
+  const auto& site = test::HallSite();
+  const auto dist = [&](const char* loc) {
+    const auto& rp = site.reference_points.at(loc);
+    const auto box = site.model.ComponentBounds(site.model.ComponentIndex(rp.lateral_reference));
+    const double x = rp.point_m.x();
+    return std::min(std::abs(x - box.min().x()), std::abs(x - box.max().x()));
+  };
+  EXPECT_NEAR(dist("A"), 1.7, 1e-9);
+  EXPECT_NEAR(dist("B"), 11.5, 1e-9);
+  EXPECT_NEAR(dist("C"), 4.0, 1e-9);
+}
+
+TEST(BuildingModel, ReadsStlPlyAndGltf) {
+  const std::string stl = WriteTemp("walls.stl",
+                                    "solid wall_x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+                                    "endloop\nendfacet\nendsolid wall_x\nsolid floor_y\nfacet normal 0 0 1\nouter loop\n"
+                                    "vertex 0 0 -1\nvertex 1 0 -1\nvertex 0 1 -1\nendloop\nendfacet\nendsolid floor_y\n");
+  BuildingModel a = BuildingModel::Load(stl);
+  EXPECT_GE(a.FindComponent("wall_x"), 0);
+  EXPECT_EQ(a.components()[a.ComponentIndex("floor_y")].kind, ComponentKind::kFloor);
+
+  const std::string ply = WriteTemp("slab_1.ply",
+                                    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                    "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                    "end_header\n0 0 0\n2 0 0\n0 2 0\n3 0 1 2\n");
+  BuildingModel b = BuildingModel::Load(ply);
+  ASSERT_EQ(b.components().size(), 1u);
+  EXPECT_EQ(b.components()[0].name, "slab_1") << "unnamed meshes take the file's name";
+  EXPECT_NEAR(b.TotalArea(), 2.0, 1e-9);
+
+  // glTF 2.0: one triangle in an embedded buffer, node named wall_g, translated.
+  const std::string gltf = WriteTemp("one.gltf", R"({
+    "asset": {"version": "2.0"},
+    "scene": 0, "scenes": [{"nodes": [0]}],
+    "nodes": [{"name": "wall_g", "mesh": 0, "translation": [10, 0, 0]}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                   "min": [0, 0, 0], "max": [1, 1, 0]}],
+    "bufferViews": [{"buffer": 0, "byteLength": 36}],
+    "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]
+  })");
+  BuildingModel c = BuildingModel::Load(gltf);
+  ASSERT_GE(c.FindComponent("wall_g"), 0);
+  EXPECT_NEAR(c.Bounds().min().x(), 10.0, 1e-6);
+}
+
+TEST(BuildingModel, ReadsIfcWallsAndSlabsAsComponents) {
+  const BuildingModel m = BuildingModel::Load(test::SourcePath("tests/data/two_walls_slab.ifc"));
+  ASSERT_EQ(m.components().size(), 3u);
+  EXPECT_EQ(m.components()[m.ComponentIndex("WallA")].kind, ComponentKind::kWall);
+  EXPECT_EQ(m.components()[m.ComponentIndex("WallB")].kind, ComponentKind::kWall);
+  EXPECT_EQ(m.components()[m.ComponentIndex("Groundslab")].kind, ComponentKind::kFloor);
+  // Placements are applied: wall B stands at x = 7..7.25 m, y = 0.5..4.5 m.
+  const auto b = m.ComponentBounds(m.ComponentIndex("WallB"));
+  EXPECT_NEAR(b.min().x(), 7.0, 1e-6);
+  EXPECT_NEAR(b.max().y(), 4.5, 1e-6);
+  EXPECT_NEAR(m.ComponentBounds(m.ComponentIndex("Groundslab")).max().z(), 0.0, 1e-6);
+}
+
+TEST(BuildingModel, BrokenFilesGiveErrorsNamingTheFile) {
+  std::string e = ErrorOf("/no/such/model.obj");
+  EXPECT_NE(e.find("/no/such/model.obj"), std::string::npos) << e;
+  const std::string garbage = WriteTemp("garbage.obj", "this is not an obj file\n\x01\x02\n");
+  e = ErrorOf(garbage);
+  EXPECT_NE(e.find("garbage.obj"), std::string::npos) << e;
+  const std::string nan = WriteTemp("nan.obj", "o wall_n\nv 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+  e = ErrorOf(nan);
+  EXPECT_NE(e.find("nan.obj"), std::string::npos) << e;
+  EXPECT_NE(e.find("not finite"), std::string::npos) << e;
+  const std::string flat = WriteTemp("flat.obj", "o wall_f\nv 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+  e = ErrorOf(flat);
+  EXPECT_NE(e.find("degenerate"), std::string::npos) << e;
+  const std::string mm = WriteTemp("millimetres.obj", "o wall_m\nv 0 0 0\nv 24000 0 0\nv 0 16000 0\nf 1 2 3\n");
+  e = ErrorOf(mm);
+  EXPECT_NE(e.find("millimetres"), std::string::npos) << e;
+}
+
+TEST(BuildingModel, TransformOneComponentOnly) {
+  BuildingModel m = BuildingModel::Load(test::SourcePath("scenes/hall/hall.obj"));
+  const int c = m.ComponentIndex("wall_east");
+  const auto before_other = m.ComponentBounds(m.ComponentIndex("wall_south"));
+  const auto before = m.ComponentBounds(c);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() << 0.02, 0, 0;
+  m.TransformComponent(c, T);
+  EXPECT_NEAR(m.ComponentBounds(c).min().x(), before.min().x() + 0.02, 1e-12);
+  EXPECT_TRUE(m.ComponentBounds(m.ComponentIndex("wall_south")).isApprox(before_other));
+}
+
+TEST(BuildingModel, ComponentNameOfStripsDuplicateSuffixes) {
+  EXPECT_EQ(BuildingModel::ComponentNameOf("wall_west.001"), "wall_west");
+  EXPECT_EQ(BuildingModel::ComponentNameOf("wall_west"), "wall_west");
+  EXPECT_EQ(BuildingModel::ComponentNameOf("v1.2b"), "v1.2b");
+}
+
+}  // namespace
+}  // namespace waco::common

@@ -1,0 +1,68 @@
+#include "waco/hal_iface/mock_robot.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace waco::hal {
+namespace {
+
+TEST(MockRobot, LifecycleIsEnforced) {
+  MockRobot r;
+  Readings rd;
+  EXPECT_EQ(r.Read(rd), Status::kNotActive);
+  EXPECT_EQ(r.Activate(), Status::kNotConfigured);
+  EXPECT_EQ(r.Configure(), Status::kOk);
+  EXPECT_EQ(r.State(), LifecycleState::kInactive);
+  EXPECT_EQ(r.Activate(), Status::kOk);
+  EXPECT_EQ(r.Read(rd), Status::kOk);
+  EXPECT_EQ(r.Deactivate(), Status::kOk);
+  EXPECT_EQ(r.Write(Commands{}), Status::kNotActive);
+}
+
+TEST(MockRobot, MirrorsCommandsIntoStates) {
+  MockRobot r;
+  r.Configure();
+  r.Activate();
+  Commands c;
+  c.wheels = WheelVelocityCommand{{2 * M_PI, 2 * M_PI, -2 * M_PI, 0.0}};
+  ArmCommand arm;
+  arm.position_rad = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  c.arm = arm;
+  c.trigger_laser_distance = true;
+  r.SetLaserRanges({1.5, std::nullopt, 0.9});
+  ASSERT_EQ(r.Write(c), Status::kOk);
+  for (int i = 0; i < 100; ++i) r.Advance(0.01);
+  Readings rd;
+  ASSERT_EQ(r.Read(rd), Status::kOk);
+  EXPECT_NEAR(rd.t_s, 1.0, 1e-9);
+  ASSERT_FALSE(rd.wheel_encoders.empty());
+  EXPECT_NEAR(rd.wheel_encoders.back().ticks[0], 4096, 1);   // one revolution
+  EXPECT_NEAR(rd.wheel_encoders.back().ticks[2], -4096, 1);
+  ASSERT_TRUE(rd.arm);
+  EXPECT_EQ(rd.arm->position_rad, arm.position_rad);
+  ASSERT_EQ(rd.laser_distances.size(), 1u);
+  EXPECT_EQ(rd.laser_distances[0].range_m[0], 1.5);
+  EXPECT_FALSE(rd.laser_distances[0].range_m[1]);
+  EXPECT_EQ(rd.imu.size(), 251u);   // samples at t = 0, 4 ms, ..., 1 s
+  EXPECT_DOUBLE_EQ(rd.imu.back().specific_force_mps2[2], 9.81);
+}
+
+TEST(MockRobot, RejectsNonFiniteCommandsAndKeepsThePreviousOne) {
+  MockRobot r;
+  r.Configure();
+  r.Activate();
+  Commands good;
+  good.wheels = WheelVelocityCommand{{1, 1, 1, 1}};
+  ASSERT_EQ(r.Write(good), Status::kOk);
+  Commands bad;
+  ArmCommand arm;
+  arm.torque_Nm[3] = std::numeric_limits<double>::infinity();
+  bad.arm = arm;
+  EXPECT_EQ(r.Write(bad), Status::kInvalidCommand);
+  EXPECT_NE(r.LastError().find("arm.torque_Nm[3]"), std::string::npos);
+  EXPECT_EQ(r.LastWheelCommand().velocity_radps[0], 1.0);
+}
+
+}  // namespace
+}  // namespace waco::hal
