@@ -2,10 +2,21 @@
 # the `waco` command-line tool.
 waco_module(waco_runner
   SOURCES runner/src/scenario.cpp runner/src/lockstep.cpp runner/src/recorder.cpp
-          runner/src/scripted_driver.cpp runner/src/run.cpp runner/src/bench.cpp runner/src/check.cpp
-  DEPS waco_sim waco_render waco_common nlohmann_json::nlohmann_json
+          runner/src/scripted_driver.cpp runner/src/run.cpp runner/src/bench.cpp runner/src/check.cpp runner/src/stack_components.cpp
+  DEPS waco_sim waco_render waco_common waco_estimation nlohmann_json::nlohmann_json
   PRIVATE_DEPS spdlog::spdlog)
 target_include_directories(waco_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include)
+
+# The ICP peer comparison (waco bench localization) is built only when Open3D is
+# installed, so the main build stays lean.
+option(WACO_PEER_OPEN3D "Compare ICP with Open3D's in benchmarks" ${Open3D_FOUND})
+if(WACO_PEER_OPEN3D AND Open3D_FOUND)
+  target_sources(waco_runner PRIVATE runner/src/peer_open3d.cpp)
+  target_link_libraries(waco_runner PRIVATE Open3D::Open3D)
+  message(STATUS "waco: ICP peer comparison with Open3D ${Open3D_VERSION}")
+else()
+  target_sources(waco_runner PRIVATE runner/src/peer_none.cpp)
+endif()
 target_compile_definitions(waco_runner PRIVATE WACO_GIT_REV="${WACO_GIT_REV}")
 
 add_executable(waco waco/main.cpp)

@@ -22,3 +22,5 @@ endif()
 if(WACO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+# Optional: the ICP peer of `waco bench localization` (libopen3d-dev; not in deps.txt).
+find_package(Open3D QUIET)

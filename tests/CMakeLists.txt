@@ -23,6 +23,14 @@ waco_test(test_render
   SOURCES render/offscreen_test.cpp
   DEPS waco_render waco_sim waco_test_support PNG::PNG)
 
+waco_test(test_localization
+  SOURCES localization/icp_test.cpp
+  DEPS waco_localization waco_sim waco_test_support)
+
+waco_test(test_estimation
+  SOURCES estimation/factors_test.cpp estimation/mhe_test.cpp
+  DEPS waco_estimation)
+
 waco_test(test_apps
   SOURCES apps/scenario_test.cpp apps/determinism_test.cpp
   DEPS waco_runner waco_test_support)
@@ -34,6 +42,8 @@ add_test(NAME cli.bad_scenario_is_named
   COMMAND ${EXPECT} 2 "bad_scenario.yaml:6: driver\\[1\\].*'fly'" ${WACO_CLI} run ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/bad)
 add_test(NAME cli.missing_scenario_file
   COMMAND ${EXPECT} 2 "does not exist" ${WACO_CLI} run /no/such/scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/none)
+add_test(NAME cli.bench_localization_json
+  COMMAND ${EXPECT} 0 "\"icp_ms_median\":.*\"mhe_update_ms_median\":" ${WACO_CLI} bench localization --json --sim-seconds 1)
 add_test(NAME cli.bench_sim_json
   COMMAND ${EXPECT} 0 "\"real_time_factor\":.*\"vlp16_revolution_ms\":" ${WACO_CLI} bench sim --json --sim-seconds 2)
 
@@ -49,3 +59,4 @@ function(waco_scenario_test name)
   set_tests_properties(scenario.${name}.check PROPERTIES FIXTURES_REQUIRED ${name}_run)
 endfunction()
 waco_scenario_test(smoke)
+waco_scenario_test(estimation_drive)

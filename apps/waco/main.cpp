@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
   validate->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
 
   auto* bench = app.add_subcommand("bench", "print speed figures measured on this machine");
-  bench->add_option("what", what, "sim")->required()->check(CLI::IsMember({"sim"}));
+  bench->add_option("what", what, "sim | localization")->required()->check(CLI::IsMember({"sim", "localization"}));
   bench->add_flag("--json", json, "one JSON object on stdout");
   bench->add_option("--sim-seconds", sim_seconds, "simulated time of the real-time-factor run");
 
@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
       if (json) spdlog::set_level(spdlog::level::warn);
       waco::runner::BenchOptions opt;
       opt.sim_seconds = sim_seconds;
-      const auto r = waco::runner::BenchSim(opt);
+      const auto r = what == "sim" ? waco::runner::BenchSim(opt) : waco::runner::BenchLocalization(opt);
       if (json) std::cout << r.dump() << std::endl;
       else std::cout << r.dump(2) << std::endl;
       return 0;

@@ -66,3 +66,37 @@ TEST(MockRobot, RejectsNonFiniteCommandsAndKeepsThePreviousOne) {
 
 }  // namespace
 }  // namespace waco::hal
+
+#include "waco/hal_iface/multiplexer.hpp"
+
+namespace waco::hal {
+namespace {
+
+TEST(Multiplexer, EveryClientSeesEveryReadingOnce) {
+  MockRobot robot;
+  Multiplexer mux(robot);
+  RobotInterface& a = mux.NewClient("a");
+  RobotInterface& b = mux.NewClient("b");
+  ASSERT_EQ(a.Configure(), Status::kOk);
+  ASSERT_EQ(b.Configure(), Status::kOk);
+  ASSERT_EQ(a.Activate(), Status::kOk);
+  ASSERT_EQ(b.Activate(), Status::kOk);
+  robot.Advance(0.1);
+  Readings ra, rb;
+  a.Read(ra);
+  robot.Advance(0.1);
+  a.Read(ra);   // a drains again; b has not read yet
+  b.Read(rb);
+  EXPECT_EQ(rb.imu.size(), 51u);       // all of 0..0.2 s at 250 Hz
+  EXPECT_EQ(ra.imu.size(), 25u);       // only the second interval
+  Readings rb2;
+  b.Read(rb2);
+  EXPECT_TRUE(rb2.imu.empty()) << "nothing twice";
+  Commands c;
+  c.wheels = WheelVelocityCommand{{1, 2, 3, 4}};
+  ASSERT_EQ(b.Write(c), Status::kOk);
+  EXPECT_EQ(robot.LastWheelCommand().velocity_radps[3], 4.0);
+}
+
+}  // namespace
+}  // namespace waco::hal

@@ -5,13 +5,23 @@
 
 #include "waco/common/base_geometry.hpp"
 #include "waco/common/drives.hpp"
+#include "waco/localization/deskew.hpp"
 #include "waco/runner/lockstep.hpp"
+#include "waco/runner/peer_icp.hpp"
+#include "waco/runner/run.hpp"
 #include "waco/runner/scripted_driver.hpp"
 #include "waco/sim/sim_robot.hpp"
 
 namespace waco::runner {
 
 using Clock = std::chrono::steady_clock;
+}  // namespace waco::runner
+
+#include "waco/common/random.hpp"
+#include "waco/localization/icp.hpp"
+#include "waco/sim/sensors/vlp16_model.hpp"
+
+namespace waco::runner {
 
 namespace {
 
@@ -101,6 +111,88 @@ nlohmann::json BenchSim(const BenchOptions& opt) {
           {"vlp16_revolution_ms_min", *std::min_element(rev_ms.begin(), rev_ms.end())},
           {"vlp16_points_per_revolution", points},
           {"mujoco_warnings", sim.mujoco_warnings()}};
+}
+
+nlohmann::json BenchLocalization(const BenchOptions& opt) {
+  const sim::Site site = sim::LoadSite(std::string(WACO_SOURCE_DIR) + "/scenes/hall/site.yaml");
+  const Scenario drive = LoadScenario(std::string(WACO_SOURCE_DIR) + "/scenarios/estimation_drive.yaml");
+  auto world = std::make_shared<const sim::AsBuiltWorld>(site, drive.as_built, 1);
+  const estimation::EstimatorNodeParams params = drive.stack.estimator_params;
+  const localization::ModelMap map(site.model, params.map);
+  const localization::Icp icp(map, params.icp);
+
+  // 1. ICP per sweep, at poses across the hall, from a guess 2 cm and 0.3 deg off
+  //    (what the estimator's prediction gives), including de-skew.
+  sim::Vlp16Model lidar(sim::Vlp16Params{});
+  common::Rng rng(21);
+  std::vector<double> ours_ms, ours_err, peer_ms, peer_err;
+  struct Case {
+    std::vector<Eigen::Vector3f> points;
+    common::Rigidd truth, guess;
+  };
+  std::vector<Case> cases;
+  const int n = std::max(10, opt.revolutions);
+  for (int i = 0; i < n; ++i) {
+    common::Rigidd truth;
+    truth.R = common::RotZ(rng.Uniform(-M_PI, M_PI));
+    // Free spots in the south-east and north lanes of the hall.
+    truth.p = i % 2 ? Eigen::Vector3d(rng.Uniform(13.5, 21.5), rng.Uniform(1.5, 6.5), 1.1)
+                    : Eigen::Vector3d(rng.Uniform(3.0, 21.0), rng.Uniform(13.5, 14.8), 1.1);
+    const hal::LidarScan scan = lidar.Revolution(0.0, common::ToIsometry(truth), *world, &rng);
+    common::Rigidd guess = truth;
+    guess.p += Eigen::Vector3d(rng.Normal(0, 0.014), rng.Normal(0, 0.014), rng.Normal(0, 0.005));
+    guess.R = common::RotZ(rng.Normal(0, 0.005)) * guess.R;
+    const auto t0 = Clock::now();
+    const auto pts = icp.Filter(localization::Deskew(scan, 0.0, [&](double) { return truth; }));
+    const auto res = icp.Align(pts, guess, 0.02);
+    ours_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    ours_err.push_back((res.T_building_lidar.p - truth.p).norm());
+    cases.push_back({pts, truth, guess});
+  }
+  auto peer = MakePeerIcp(map.points(), map.normals());
+  if (peer) {
+    for (const auto& c : cases) {
+      const auto t0 = Clock::now();
+      const common::Rigidd T = peer->Align(c.points, c.guess, params.icp.outlier_rejection.final_max_distance_m, 30);
+      peer_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      peer_err.push_back((T.p - c.truth.p).norm());
+    }
+  }
+
+  // 2. The estimator in a 30 s stretch of the acceptance drive (update = solve +
+  //    covariance), and the ICP as it runs in the loop.
+  Scenario s = drive;
+  s.duration_s = std::min(s.duration_s, std::max(10.0, opt.sim_seconds + 10.0));
+  s.render.enabled = false;
+  s.record.lidar_every_n_scans = 0;
+  RunOptions ro;
+  ro.out_dir = std::string("/tmp/waco_bench_localization");
+  ro.render = false;
+  ro.progress = false;
+  const nlohmann::json r = RunScenario(s, ro);
+  const auto& e = r["estimator"];
+
+  nlohmann::json out = {{"icp_ms_median", Median(ours_ms)},
+                        {"icp_ms_max", *std::max_element(ours_ms.begin(), ours_ms.end())},
+                        {"icp_error_mm_median", 1000 * Median(ours_err)},
+                        {"icp_sweeps", ours_ms.size()},
+                        {"icp_in_loop_ms_median", e["icp"]["ms_median"]},
+                        {"mhe_update_ms_median", e["update_ms_median"]},
+                        {"mhe_update_ms_p95", e["update_ms_p95"]},
+                        {"mhe_solve_ms_median", e["solve_ms_median"]},
+                        {"mhe_window_keyframes", s.stack.estimator_params.mhe.window_size},
+                        {"drive_sim_s", r["sim_time_s"]},
+                        {"drive_position_rmse_m", e["position_rmse_m"]}};
+  if (peer) {
+    out["peer"] = peer->name();
+    out["peer_icp_ms_median"] = Median(peer_ms);
+    out["peer_icp_error_mm_median"] = 1000 * Median(peer_err);
+    out["peer_time_ratio"] = Median(peer_ms) / Median(ours_ms);
+    out["peer_error_ratio"] = Median(peer_err) / std::max(1e-9, Median(ours_err));
+  } else {
+    out["peer"] = "none (install libopen3d-dev and rebuild to compare)";
+  }
+  return out;
 }
 
 }  // namespace waco::runner

@@ -12,6 +12,8 @@
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/recorder.hpp"
 #include "waco/runner/scripted_driver.hpp"
+#include "waco/runner/stack_components.hpp"
+#include "waco/hal_iface/multiplexer.hpp"
 
 namespace waco::runner {
 
@@ -106,10 +108,26 @@ json RunScenario(const Scenario& s, const RunOptions& opt) {
   if (rec.Configure() != hal::Status::kOk || rec.Activate() != hal::Status::kOk)
     throw std::runtime_error("simulated robot failed to activate: " + rec.LastError());
 
-  ScriptedDriver driver(rec, common::BaseGeometryFromModel(robot), s.driver);
+  // Every consumer of the robot gets its own view of the readings.
+  hal::Multiplexer mux(rec);
+  ScriptedDriver driver(mux.NewClient("driver"), common::BaseGeometryFromModel(robot), s.driver);
   GroundTruthRecorder gt(sim, log_dir);
   LockstepExecutor exec(sim);
   exec.Add("driver", &driver, 0.01);
+  std::unique_ptr<EstimatorComponent> estimator;
+  std::unique_ptr<EstimatorMetrics> est_metrics;
+  if (s.stack.estimator) {
+    auto node = std::make_unique<estimation::EstimatorNode>(s.stack.estimator_params, s.site.model, robot,
+                                                            sim.Info().wheel_encoder_ticks_per_rev);
+    common::Rigidd start;
+    start.R = common::RotZ(s.start.yaw_rad + s.stack.initial_pose_error.yaw_rad);
+    start.p << s.start.x_m + s.stack.initial_pose_error.x_m, s.start.y_m + s.stack.initial_pose_error.y_m, 0.0;
+    node->Initialize(0.0, start);
+    estimator = std::make_unique<EstimatorComponent>(mux.NewClient("estimator"), std::move(node));
+    exec.Add("estimator", estimator.get(), 0.01);
+    est_metrics = std::make_unique<EstimatorMetrics>(sim, estimator->node(), s.metrics, log_dir);
+    exec.Add("estimator_metrics", est_metrics.get(), 0.02);
+  }
   exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
 
   Renders renders(s, sim, opt.out_dir, opt.render);
@@ -198,6 +216,7 @@ json RunScenario(const Scenario& s, const RunOptions& opt) {
                        {"contacts", contacts},
                        {"collisions", contacts.size()}};
   r["driver"] = {{"steps_total", s.driver.size()}, {"completed", driver.Done()}, {"hal_errors", driver.hal_errors()}};
+  if (est_metrics) r["estimator"] = est_metrics->Summary();
   r["mujoco_warnings"] = sim.mujoco_warnings();
   r["renders"] = renders.written();
   if (!renders.errors().empty()) r["render_errors"] = renders.errors();

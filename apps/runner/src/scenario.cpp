@@ -61,7 +61,25 @@ Scenario LoadScenario(const std::string& path) {
   r("driver", s.driver);
   r("record", s.record);
   r("render", s.render);
+  r("metrics", s.metrics);
+  r.Known("stack");
   r.RejectUnknownKeys();
+  if (const YAML::Node stack = root["stack"]) {
+    const ConfigContext sc = ctx.Child("stack");
+    common::FieldReader sr(stack, sc);
+    sr.Known("estimator");
+    sr.RejectUnknownKeys();
+    if (const YAML::Node est = stack["estimator"]) {
+      s.stack.estimator = true;
+      const ConfigContext ec = sc.Child("estimator");
+      YAML::Node params = YAML::Clone(est);
+      if (params["initial_pose_error"]) {
+        common::LoadParams(params["initial_pose_error"], ec.Child("initial_pose_error"), s.stack.initial_pose_error);
+        params.remove("initial_pose_error");
+      }
+      s.stack.estimator_params = estimation::LoadEstimatorNodeParams(params, ec);
+    }
+  }
   if (s.name.empty()) common::ThrowConfigError(ctx.Child("name"), root["name"], "the scenario needs a name");
   if (!(s.duration_s > 0) || s.duration_s > 24 * 3600)
     common::ThrowConfigError(ctx.Child("duration_s"), root["duration_s"],

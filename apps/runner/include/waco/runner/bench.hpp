@@ -16,4 +16,10 @@ struct BenchOptions {
 // time of one VLP-16 revolution in the shipped hall.
 nlohmann::json BenchSim(const BenchOptions& options);
 
+// Localization: ICP per VLP-16 sweep (de-skew, filters, alignment) on one core
+// over sweeps taken across the hall, the estimator's update time in a drive, and,
+// when the build found Open3D, Open3D's point-to-plane ICP on the same sweeps
+// with the same map, downsampling and initial guesses (time and error ratios).
+nlohmann::json BenchLocalization(const BenchOptions& options);
+
 }  // namespace waco::runner

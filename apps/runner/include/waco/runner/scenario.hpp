@@ -9,6 +9,8 @@
 //   driver:    the scripted driver's steps (stands in for the stack)
 //   record:    which streams go into the log
 //   render:    off-screen pictures written at the end
+//   stack:     which stack components run (estimator: {initial_pose_error, ...params})
+//   metrics:   windows over which the runner measures the stack against ground truth
 //
 // Every error names the file, the field and the value (common::ConfigError).
 
@@ -16,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "waco/estimation/estimator_node.hpp"
 #include "waco/sim/as_built.hpp"
 #include "waco/sim/mjcf_builder.hpp"
 #include "waco/sim/sim_robot.hpp"
@@ -87,6 +90,39 @@ struct RenderParams {
   void Validate() const;
 };
 
+// The rough start pose the stack is given: the true start plus this error.
+struct PoseError {
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
+  template <class V>
+  void VisitFields(V& v) {
+    v("x_m", x_m);
+    v("y_m", y_m);
+    v("yaw_rad", yaw_rad);
+  }
+};
+
+// Which parts of the stack run, and their configuration.
+struct StackConfig {
+  bool estimator = false;
+  estimation::EstimatorNodeParams estimator_params;
+  PoseError initial_pose_error;
+};
+
+// What the runner measures against ground truth (results.json).
+struct MetricsParams {
+  double estimator_settle_s = 2.0;                  // errors before this are not counted
+  std::vector<std::array<double, 2>> standstill_windows_s;   // estimate drift measured over each
+  std::vector<std::array<double, 2>> dropout_windows_s;      // max error within, and recovery after
+  double recovery_time_s = 5.0;
+  template <class V>
+  void VisitFields(V& v) {
+    v("estimator_settle_s", estimator_settle_s);
+    v("standstill_windows_s", standstill_windows_s);
+    v("dropout_windows_s", dropout_windows_s);
+    v("recovery_time_s", recovery_time_s);
+  }
+};
+
 struct Scenario {
   std::string file;              // the scenario YAML
   std::string name;
@@ -101,6 +137,8 @@ struct Scenario {
   std::vector<DriverStep> driver;
   RecordParams record;
   RenderParams render;
+  StackConfig stack;
+  MetricsParams metrics;
 };
 
 // Throws common::ConfigError (file:line: field: message) or std::runtime_error

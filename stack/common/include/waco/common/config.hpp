@@ -129,6 +129,8 @@ class FieldReader {
       ScaleDegrees(field);
     }
   }
+  // Declares a key that the caller reads by hand.
+  void Known(const std::string& key) { known_.insert(key); }
   void RejectUnknownKeys() const {
     if (!node_.IsMap()) return;
     for (const auto& kv : node_) {

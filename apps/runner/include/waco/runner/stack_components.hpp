@@ -1,0 +1,51 @@
+#pragma once
+// The stack's components as the lockstep executor drives them, and the runner's
+// measurements of them against ground truth (which the stack never sees).
+
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "waco/estimation/estimator_node.hpp"
+#include "waco/hal_iface/robot_interface.hpp"
+#include "waco/runner/lockstep.hpp"
+#include "waco/runner/scenario.hpp"
+
+namespace waco::runner {
+
+// Reads the robot and runs the estimator node.
+class EstimatorComponent final : public Component {
+ public:
+  EstimatorComponent(hal::RobotInterface& robot, std::unique_ptr<estimation::EstimatorNode> node)
+      : robot_(robot), node_(std::move(node)) {}
+  void Tick(double t_s) override;
+  const estimation::EstimatorNode& node() const { return *node_; }
+
+ private:
+  hal::RobotInterface& robot_;
+  std::unique_ptr<estimation::EstimatorNode> node_;
+  hal::Readings readings_;
+};
+
+// Compares the estimate handed to the controller with ground truth at a fixed rate
+// and writes log/estimate.csv.
+class EstimatorMetrics final : public Component {
+ public:
+  EstimatorMetrics(const sim::SimRobot& sim, const estimation::EstimatorNode& node, const MetricsParams& params,
+                   const std::string& log_dir);
+  void Tick(double t_s) override;
+  nlohmann::json Summary() const;
+
+ private:
+  struct Sample {
+    double t, pos_err, yaw_err;
+    Eigen::Vector3d p_est;
+  };
+  const sim::SimRobot& sim_;
+  const estimation::EstimatorNode& node_;
+  MetricsParams params_;
+  std::ofstream out_;
+  std::vector<Sample> samples_;
+};
+
+}  // namespace waco::runner

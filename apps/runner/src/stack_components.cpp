@@ -1,0 +1,114 @@
+#include "waco/runner/stack_components.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "waco/common/io.hpp"
+
+namespace waco::runner {
+
+void EstimatorComponent::Tick(double t) {
+  robot_.Read(readings_);
+  node_->Ingest(readings_);
+  node_->Tick(t);
+}
+
+EstimatorMetrics::EstimatorMetrics(const sim::SimRobot& sim, const estimation::EstimatorNode& node,
+                                   const MetricsParams& params, const std::string& log_dir)
+    : sim_(sim), node_(node), params_(params) {
+  common::MakeDirectories(log_dir);
+  const std::string path = log_dir + "/estimate.csv";
+  out_.open(path, std::ios::trunc);
+  if (!out_) throw std::runtime_error(path + ": cannot open log file for writing");
+  out_ << "t_s,x_m,y_m,z_m,yaw_rad,sigma_x_m,sigma_y_m,sigma_yaw_rad,position_error_m,yaw_error_rad\n";
+}
+
+void EstimatorMetrics::Tick(double t) {
+  const auto e = node_.Estimate(t);
+  if (!e) return;
+  const sim::GroundTruth g = sim_.Truth();
+  const Eigen::Vector3d p_true = g.T_building_base.translation();
+  const double pos_err = (e->T_building_base.p - p_true).norm();
+  const double yaw_err = common::WrapAngle(common::YawOf(e->T_building_base.R) - common::YawOf(g.T_building_base.linear()));
+  samples_.push_back({t, pos_err, yaw_err, e->T_building_base.p});
+  char line[256];
+  std::snprintf(line, sizeof(line), "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", t, e->T_building_base.p.x(),
+                e->T_building_base.p.y(), e->T_building_base.p.z(), common::YawOf(e->T_building_base.R),
+                std::sqrt(e->covariance(0, 0)), std::sqrt(e->covariance(1, 1)), std::sqrt(e->covariance(5, 5)), pos_err,
+                yaw_err);
+  out_ << line;
+}
+
+namespace {
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
+}
+}  // namespace
+
+nlohmann::json EstimatorMetrics::Summary() const {
+  double se = 0, sy = 0, maxe = 0;
+  int n = 0;
+  for (const auto& s : samples_) {
+    if (s.t < params_.estimator_settle_s) continue;
+    se += s.pos_err * s.pos_err;
+    sy += s.yaw_err * s.yaw_err;
+    maxe = std::max(maxe, s.pos_err);
+    ++n;
+  }
+  nlohmann::json j;
+  j["samples"] = n;
+  j["position_rmse_m"] = n ? std::sqrt(se / n) : 0.0;
+  j["yaw_rmse_deg"] = n ? std::sqrt(sy / n) * 180.0 / M_PI : 0.0;
+  j["max_position_error_m"] = maxe;
+  nlohmann::json standstill = nlohmann::json::array();
+  for (const auto& w : params_.standstill_windows_s) {
+    const Sample* a = nullptr;
+    const Sample* b = nullptr;
+    double max_dev = 0.0;
+    for (const auto& s : samples_) {
+      if (s.t < w[0] || s.t > w[1]) continue;
+      if (!a) a = &s;
+      b = &s;
+      max_dev = std::max(max_dev, (s.p_est - a->p_est).norm());
+    }
+    if (a && b)
+      standstill.push_back({{"window_s", {w[0], w[1]}}, {"drift_m", (b->p_est - a->p_est).norm()}, {"max_deviation_m", max_dev}});
+  }
+  j["standstill"] = standstill;
+  nlohmann::json dropouts = nlohmann::json::array();
+  for (const auto& w : params_.dropout_windows_s) {
+    double in_max = 0.0, after = 0.0;
+    for (const auto& s : samples_) {
+      if (s.t >= w[0] && s.t <= w[1]) in_max = std::max(in_max, s.pos_err);
+      if (s.t > w[1] + params_.recovery_time_s - 1.0 && s.t <= w[1] + params_.recovery_time_s)
+        after = std::max(after, s.pos_err);
+    }
+    dropouts.push_back({{"window_s", {w[0], w[1]}}, {"max_position_error_m", in_max},
+                        {"position_error_after_recovery_m", after}, {"recovery_time_s", params_.recovery_time_s}});
+  }
+  j["dropouts"] = dropouts;
+  const auto& st = node_.stats();
+  j["icp"] = {{"scans", st.scans},         {"ok", st.icp_ok},
+              {"failed", st.icp_failed},   {"rejected_by_estimator", st.icp_rejected},
+              {"status", st.icp_status},   {"ms_median", Median(st.icp_ms)},
+              {"ms_p95", Percentile(st.icp_ms, 0.95)}};
+  j["update_ms_median"] = Median(st.update_ms);
+  j["update_ms_p95"] = Percentile(st.update_ms, 0.95);
+  j["solve_ms_median"] = Median(st.solve_ms);
+  j["covariance_ms_median"] = Median(st.covariance_ms);
+  j["iterations_median"] = Median(st.iterations);
+  j["iterations_p95"] = Percentile(st.iterations, 0.95);
+  j["keyframes"] = node_.mhe().stats().keyframes;
+  j["marginalized"] = node_.mhe().stats().marginalized;
+  return j;
+}
+
+}  // namespace waco::runner

@@ -1,0 +1,72 @@
+#include "waco/localization/model_map.hpp"
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "waco/common/config.hpp"
+#include "waco/common/random.hpp"
+
+namespace waco::localization {
+
+void ModelMapParams::Validate() const { common::RequireInRange(density_per_m2, 1.0, 1e5, "density_per_m2"); }
+
+struct ModelMap::Tree {
+  struct Adaptor {
+    const std::vector<Eigen::Vector3f>* pts;
+    std::size_t kdtree_get_point_count() const { return pts->size(); }
+    float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
+    template <class BBox>
+    bool kdtree_get_bbox(BBox&) const {
+      return false;
+    }
+  };
+  using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>, Adaptor, 3>;
+  Adaptor adaptor;
+  Index index;
+  explicit Tree(const std::vector<Eigen::Vector3f>* pts)
+      : adaptor{pts}, index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {
+    index.buildIndex();
+  }
+};
+
+ModelMap::ModelMap(const common::BuildingModel& model, const ModelMapParams& params) {
+  params.Validate();
+  common::Rng rng(params.seed, "localization.map");
+  std::vector<bool> excluded(model.components().size(), false);
+  for (const auto& name : params.exclude_components) excluded[model.ComponentIndex(name)] = true;
+  for (std::size_t t = 0; t < model.triangles().size(); ++t) {
+    if (excluded[model.triangle_component()[t]]) continue;
+    const double area = model.TriangleArea(static_cast<int>(t));
+    if (area <= 0) continue;
+    // Stochastic rounding keeps the expected density exact on small triangles.
+    const double expected = area * params.density_per_m2;
+    const int n = static_cast<int>(std::floor(expected + rng.Uniform()));
+    const auto& tri = model.triangles()[t];
+    const Eigen::Vector3d& a = model.vertices()[tri[0]];
+    const Eigen::Vector3d& b = model.vertices()[tri[1]];
+    const Eigen::Vector3d& c = model.vertices()[tri[2]];
+    const Eigen::Vector3f normal = model.TriangleNormal(static_cast<int>(t)).cast<float>();
+    for (int k = 0; k < n; ++k) {
+      // Uniform on the triangle: sqrt-warped barycentrics.
+      const double r1 = std::sqrt(rng.Uniform()), r2 = rng.Uniform();
+      const Eigen::Vector3d p = (1 - r1) * a + r1 * (1 - r2) * b + r1 * r2 * c;
+      points_.push_back(p.cast<float>());
+      normals_.push_back(normal);
+    }
+  }
+  tree_ = std::make_unique<Tree>(&points_);
+}
+
+ModelMap::~ModelMap() = default;
+
+bool ModelMap::Nearest(const Eigen::Vector3f& q, std::uint32_t& index, float& dist2) const {
+  if (points_.empty()) return false;
+  nanoflann::KNNResultSet<float, std::uint32_t> result(1);
+  result.init(&index, &dist2);
+  tree_->index.findNeighbors(result, q.data(), nanoflann::SearchParams(10));
+  return result.size() == 1;
+}
+
+}  // namespace waco::localization

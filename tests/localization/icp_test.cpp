@@ -1,0 +1,203 @@
+// ICP against the building model: recovery of a known offset on the shipped
+// site, robustness to clutter, failure on a degenerate corridor, deskewing, the
+// YAML pipeline.
+
+#include "waco/localization/icp.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+#include "support/fixtures.hpp"
+#include "waco/localization/deskew.hpp"
+#include "waco/sim/sensors/vlp16_model.hpp"
+
+namespace waco::localization {
+namespace {
+
+common::Rigidd Pose(double x, double y, double z, double yaw) {
+  common::Rigidd T;
+  T.R = common::RotZ(yaw);
+  T.p << x, y, z;
+  return T;
+}
+
+Eigen::Isometry3d Iso(const common::Rigidd& T) { return common::ToIsometry(T); }
+
+const ModelMap& HallMap() {
+  static const ModelMap map(test::HallSite().model, ModelMapParams{});
+  return map;
+}
+
+
+std::vector<Eigen::Vector3f> Scan(const sim::AsBuiltWorld& world, const common::Rigidd& T, std::uint64_t seed) {
+  sim::Vlp16Model lidar(sim::Vlp16Params{});
+  common::Rng rng(seed);
+  return RawPoints(lidar.Revolution(0.0, Iso(T), world, &rng));
+}
+
+double AngleOf(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle(); }
+
+TEST(IcpScratch, Speed) {
+  const auto world = test::HallWorld();
+  for (double density : {100.0, 25.0}) {
+    ModelMapParams mp;
+    mp.density_per_m2 = density;
+    const ModelMap map(test::HallSite().model, mp);
+    for (double voxel : {0.2, 0.3}) {
+      IcpParams ip;
+      ip.filters[1].size_m = voxel;
+      Icp icp(map, ip);
+      const common::Rigidd truth = Pose(14.0, 12.0, 1.1, -2.0);
+      const auto pts = icp.Filter(Scan(*world, truth, 5));
+      common::Rigidd guess = truth;
+      guess.p += Eigen::Vector3d(0.02, 0.01, 0.0);
+      const auto t0 = std::chrono::steady_clock::now();
+      IcpResult r;
+      for (int k = 0; k < 10; ++k) r = icp.Align(pts, guess, 0.02);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 10;
+      std::printf("density %.0f voxel %.2f: %.2f ms, %d it, %d pts, %d nn, err %.2f mm %s %.4f\n", density, voxel, ms, r.iterations, r.points,
+                  r.nearest_neighbour_queries, 1000 * (r.T_building_lidar.p - truth.p).norm(), ToString(r.status), r.min_translation_constraint);
+    }
+  }
+}
+
+TEST(ModelMap, SamplesAreaUniformlyWithNormals) {
+  const ModelMap& map = HallMap();
+  const double area = test::HallSite().model.TotalArea();
+  EXPECT_NEAR(static_cast<double>(map.size()), area * 100.0, 4.0 * std::sqrt(area * 100.0));
+  for (std::size_t i = 0; i < map.size(); i += 997) EXPECT_NEAR(map.normals()[i].norm(), 1.0f, 1e-5f);
+  std::uint32_t idx;
+  float d2;
+  ASSERT_TRUE(map.Nearest(Eigen::Vector3f(5.0f, 5.0f, 0.02f), idx, d2));
+  EXPECT_LT(d2, 0.15f * 0.15f) << "the floor is sampled densely";
+}
+
+// The issue's acceptance: ICP recovers an offset of 0.3 m and 5 deg on the site.
+TEST(Icp, RecoversKnownOffsetOnTheShippedSite) {
+  const auto world = test::HallWorld();
+  Icp icp(HallMap(), IcpParams{});
+  for (const auto& truth : {Pose(4.0, 3.0, 1.1, 0.3), Pose(14.0, 12.0, 1.1, -2.0), Pose(20.0, 5.5, 1.1, 1.2)}) {
+    const auto pts = icp.Filter(Scan(*world, truth, 5));
+    common::Rigidd guess = truth;
+    guess.p += Eigen::Vector3d(0.3 * std::cos(0.7), 0.3 * std::sin(0.7), 0.0);
+    guess.R = common::RotZ(5.0 * M_PI / 180) * guess.R;
+    const auto t0 = std::chrono::steady_clock::now();
+    const IcpResult r = icp.Align(pts, guess);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(Usable(r.status)) << ToString(r.status);
+    EXPECT_LT((r.T_building_lidar.p - truth.p).norm(), 0.01) << "at " << truth.p.transpose();
+    EXPECT_LT(AngleOf(r.T_building_lidar.R.transpose() * truth.R), 0.1 * M_PI / 180);
+    EXPECT_GT(r.inliers, 1000);
+    // The reported covariance is consistent with the error it made (loosely).
+    EXPECT_LT((r.covariance.bottomRightCorner<3, 3>().trace()), 1e-3);
+    std::printf("icp %.2f ms, %d iterations, %d points, %d inliers, error %.1f mm\n", ms, r.iterations, r.points,
+                r.inliers, 1000 * (r.T_building_lidar.p - truth.p).norm());
+  }
+}
+
+TEST(Icp, ClutterAndAPersonDoNotPullTheEstimate) {
+  sim::AsBuiltSpec spec;
+  for (int i = 0; i < 6; ++i) {
+    sim::StaticObject box;
+    box.name = "crate_" + std::to_string(i);
+    box.size_m = {1.0, 0.8, 1.2};
+    box.position_m = {3.0 + 1.5 * i, 5.0 + 0.7 * (i % 2), 0.6};
+    spec.objects.push_back(box);
+  }
+  sim::DynamicObstacle person;
+  person.name = "person";
+  person.path = {{0.0, 6.0, 2.0, 0.0}};
+  spec.dynamic_obstacles.push_back(person);
+  const auto world = test::HallWorld(spec);
+  Icp icp(HallMap(), IcpParams{});
+  const common::Rigidd truth = Pose(5.0, 3.0, 1.1, 0.5);
+  common::Rigidd guess = truth;
+  guess.p += Eigen::Vector3d(0.1, -0.1, 0.0);
+  const IcpResult r = icp.Align(icp.Filter(Scan(*world, truth, 6)), guess);
+  ASSERT_TRUE(Usable(r.status)) << ToString(r.status);
+  EXPECT_LT((r.T_building_lidar.p - truth.p).norm(), 0.015);
+}
+
+// A long featureless corridor leaves the translation along it unconstrained:
+// ICP must say so instead of returning a pose.
+TEST(Icp, ReportsDegenerateCorridor) {
+  const sim::Site corridor = test::BoxRoomSite(200.0, 3.0, 3.0);
+  const ModelMap map(corridor.model, ModelMapParams{});
+  const sim::AsBuiltWorld world(corridor, {}, 1);
+  Icp icp(map, IcpParams{});
+  const common::Rigidd truth = Pose(100.0, 1.5, 1.2, 0.0);
+  common::Rigidd guess = truth;
+  guess.p.x() += 0.3;
+  const IcpResult r = icp.Align(icp.Filter(Scan(world, truth, 7)), guess);
+  EXPECT_EQ(r.status, IcpStatus::kDegenerate) << ToString(r.status) << " constraint " << r.min_translation_constraint;
+  // The same corridor with an end wall in range is fine.
+  const common::Rigidd near_end = Pose(12.0, 1.5, 1.2, 0.0);
+  common::Rigidd guess2 = near_end;
+  guess2.p.x() += 0.3;
+  const IcpResult ok = icp.Align(icp.Filter(Scan(world, near_end, 8)), guess2);
+  EXPECT_TRUE(Usable(ok.status)) << ToString(ok.status) << " constraint " << ok.min_translation_constraint;
+  EXPECT_LT((ok.T_building_lidar.p - near_end.p).norm(), 0.02);
+}
+
+TEST(Icp, ReportsTooFewPointsAndDivergence) {
+  Icp icp(HallMap(), IcpParams{});
+  EXPECT_EQ(icp.Align({}, Pose(5, 5, 1, 0)).status, IcpStatus::kTooFewPoints);
+  const auto world = test::HallWorld();
+  const common::Rigidd truth = Pose(6.0, 4.0, 1.1, 0.0);
+  // Three metres off: the scan matches nothing consistent.
+  const IcpResult r = icp.Align(icp.Filter(Scan(*world, truth, 9)), Pose(9.0, 7.0, 1.1, 1.0));
+  EXPECT_FALSE(Usable(r.status)) << ToString(r.status) << ": a wrong local minimum reported as a pose";
+}
+
+TEST(Deskew, UndoesRotationDuringTheSweep) {
+  const auto world = test::HallWorld();
+  sim::Vlp16Model lidar(sim::Vlp16Params{});
+  common::Rng rng(3);
+  auto pose_at = [](double t) { return Pose(6.0, 4.0, 1.1, 0.2 + 1.0 * t); };   // 1 rad/s
+  std::vector<hal::LidarScan> done;
+  for (int k = 0; k < 60 && done.empty(); ++k)
+    lidar.Advance(k * 0.002, (k + 1) * 0.002, Iso(pose_at(k * 0.002)), Iso(pose_at((k + 1) * 0.002)), *world, rng, done);
+  ASSERT_EQ(done.size(), 1u);
+  Icp icp(HallMap(), IcpParams{});
+  const double t_ref = done[0].t_start_s;
+  const auto raw = icp.Align(icp.Filter(RawPoints(done[0])), pose_at(t_ref));
+  const auto fixed = icp.Align(icp.Filter(Deskew(done[0], t_ref, pose_at)), pose_at(t_ref));
+  ASSERT_TRUE(Usable(fixed.status));
+  const double err_fixed = AngleOf(fixed.T_building_lidar.R.transpose() * pose_at(t_ref).R);
+  const double err_raw = Usable(raw.status) ? AngleOf(raw.T_building_lidar.R.transpose() * pose_at(t_ref).R) : 1.0;
+  EXPECT_LT(err_fixed, 0.002);
+  EXPECT_GT(err_raw, 3 * err_fixed) << "the distortion should have cost accuracy";
+  EXPECT_LT(fixed.rms_residual_m, raw.rms_residual_m);
+}
+
+TEST(IcpParams, LoadsPipelineAndRejectsUnknownKeys) {
+  const YAML::Node ok = YAML::Load(R"(
+filters:
+  - {type: range, min_m: 0.8, max_m: 30}
+  - {type: box, box_min_m: [-1, -1, -1], box_max_m: [1, 1, 1]}
+  - {type: voxel, size_m: 0.25}
+matcher: {max_search_distance_m: 1.0}
+minimizer: {robust_loss: cauchy, robust_scale_m: 0.1}
+convergence: {max_iterations: 10}
+)");
+  const IcpParams p = LoadIcpParams(ok, {"icp.yaml", "icp"});
+  ASSERT_EQ(p.filters.size(), 3u);
+  EXPECT_EQ(p.filters[2].size_m, 0.25);
+  EXPECT_EQ(p.minimizer.robust_loss, "cauchy");
+  auto error = [](const char* y) {
+    try {
+      LoadIcpParams(YAML::Load(y), {"icp.yaml", "icp"});
+    } catch (const common::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("filters: [{type: voxel, min_m: 3}]").find("icp.filters[0].min_m"), std::string::npos);
+  EXPECT_NE(error("filters: [{type: median}]").find("'median'"), std::string::npos);
+  EXPECT_NE(error("matchr: {}").find("unknown key 'matchr'"), std::string::npos);
+  EXPECT_NE(error("minimizer: {robust_loss: l1}").find("robust_loss"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace waco::localization
