@@ -31,6 +31,13 @@ waco_test(test_estimation
   SOURCES estimation/factors_test.cpp estimation/mhe_test.cpp
   DEPS waco_estimation)
 
+# Per-module test lists (tests/<module>/CMakeLists.txt) are included when present.
+foreach(module planning mpc control arm_motion fine_localization task_interface manager)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+  endif()
+endforeach()
+
 waco_test(test_apps
   SOURCES apps/scenario_test.cpp apps/determinism_test.cpp
   DEPS waco_runner waco_test_support)
