@@ -51,6 +51,8 @@ add_test(NAME cli.missing_scenario_file
   COMMAND ${EXPECT} 2 "does not exist" ${WACO_CLI} run /no/such/scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/none)
 add_test(NAME cli.bench_localization_json
   COMMAND ${EXPECT} 0 "\"icp_ms_median\":.*\"mhe_update_ms_median\":" ${WACO_CLI} bench localization --json --sim-seconds 1)
+add_test(NAME cli.bench_hal_json
+  COMMAND ${EXPECT} 0 "\"hal_beams\":18.*\"hal_solve_ms_median\":" ${WACO_CLI} bench hal --json)
 add_test(NAME cli.bench_sim_json
   COMMAND ${EXPECT} 0 "\"real_time_factor\":.*\"vlp16_revolution_ms\":" ${WACO_CLI} bench sim --json --sim-seconds 2)
 
@@ -67,3 +69,5 @@ function(waco_scenario_test name)
 endfunction()
 waco_scenario_test(smoke)
 waco_scenario_test(estimation_drive)
+waco_scenario_test(hal_pattern)
+waco_scenario_test(hal_calibration_distances)

@@ -33,6 +33,13 @@ int CmdRun(const std::string& scenario_path, const std::string& out, bool no_ren
   opt.render = !no_render;
   opt.progress = !quiet;
   const auto r = waco::runner::RunScenario(s, opt);
+  if (!quiet && r.contains("summary")) {
+    std::printf("%-20s %-9s %12s %14s %14s %5s\n", "group", "location", "reference_m", "mean_abs_mm", "mean_rel_mm", "dots");
+    for (const auto& row : r["summary"])
+      std::printf("%-20s %-9s %12.1f %14.2f %14.2f %5d\n", row["group"].get<std::string>().c_str(),
+                  row["location"].get<std::string>().c_str(), row["lateral_reference_distance_m"].get<double>(),
+                  row["mean_abs_error_mm"].get<double>(), row["mean_rel_error_mm"].get<double>(), row["dots"].get<int>());
+  }
   if (!quiet)
     std::printf("%s: %.1f s simulated in %.1f s (real-time factor %.1f), %s; results in %s/results.json\n",
                 s.name.c_str(), r["sim_time_s"].get<double>(), r["wall_time_s"].get<double>(),
@@ -96,7 +103,7 @@ int main(int argc, char** argv) {
   validate->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
 
   auto* bench = app.add_subcommand("bench", "print speed figures measured on this machine");
-  bench->add_option("what", what, "sim | localization")->required()->check(CLI::IsMember({"sim", "localization"}));
+  bench->add_option("what", what, "sim | localization | hal")->required()->check(CLI::IsMember({"sim", "localization", "hal"}));
   bench->add_flag("--json", json, "one JSON object on stdout");
   bench->add_option("--sim-seconds", sim_seconds, "simulated time of the real-time-factor run");
 
@@ -125,7 +132,9 @@ int main(int argc, char** argv) {
       if (json) spdlog::set_level(spdlog::level::warn);
       waco::runner::BenchOptions opt;
       opt.sim_seconds = sim_seconds;
-      const auto r = what == "sim" ? waco::runner::BenchSim(opt) : waco::runner::BenchLocalization(opt);
+      const auto r = what == "sim"            ? waco::runner::BenchSim(opt)
+                     : what == "localization" ? waco::runner::BenchLocalization(opt)
+                                              : waco::runner::BenchHal(opt);
       if (json) std::cout << r.dump() << std::endl;
       else std::cout << r.dump(2) << std::endl;
       return 0;

@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 
 #include "support/fixtures.hpp"
 #include "waco/localization/deskew.hpp"
@@ -38,30 +37,6 @@ std::vector<Eigen::Vector3f> Scan(const sim::AsBuiltWorld& world, const common::
 
 double AngleOf(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle(); }
 
-TEST(IcpScratch, Speed) {
-  const auto world = test::HallWorld();
-  for (double density : {100.0, 25.0}) {
-    ModelMapParams mp;
-    mp.density_per_m2 = density;
-    const ModelMap map(test::HallSite().model, mp);
-    for (double voxel : {0.2, 0.3}) {
-      IcpParams ip;
-      ip.filters[1].size_m = voxel;
-      Icp icp(map, ip);
-      const common::Rigidd truth = Pose(14.0, 12.0, 1.1, -2.0);
-      const auto pts = icp.Filter(Scan(*world, truth, 5));
-      common::Rigidd guess = truth;
-      guess.p += Eigen::Vector3d(0.02, 0.01, 0.0);
-      const auto t0 = std::chrono::steady_clock::now();
-      IcpResult r;
-      for (int k = 0; k < 10; ++k) r = icp.Align(pts, guess, 0.02);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 10;
-      std::printf("density %.0f voxel %.2f: %.2f ms, %d it, %d pts, %d nn, err %.2f mm %s %.4f\n", density, voxel, ms, r.iterations, r.points,
-                  r.nearest_neighbour_queries, 1000 * (r.T_building_lidar.p - truth.p).norm(), ToString(r.status), r.min_translation_constraint);
-    }
-  }
-}
-
 TEST(ModelMap, SamplesAreaUniformlyWithNormals) {
   const ModelMap& map = HallMap();
   const double area = test::HallSite().model.TotalArea();
@@ -82,17 +57,13 @@ TEST(Icp, RecoversKnownOffsetOnTheShippedSite) {
     common::Rigidd guess = truth;
     guess.p += Eigen::Vector3d(0.3 * std::cos(0.7), 0.3 * std::sin(0.7), 0.0);
     guess.R = common::RotZ(5.0 * M_PI / 180) * guess.R;
-    const auto t0 = std::chrono::steady_clock::now();
     const IcpResult r = icp.Align(pts, guess);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_TRUE(Usable(r.status)) << ToString(r.status);
     EXPECT_LT((r.T_building_lidar.p - truth.p).norm(), 0.01) << "at " << truth.p.transpose();
     EXPECT_LT(AngleOf(r.T_building_lidar.R.transpose() * truth.R), 0.1 * M_PI / 180);
     EXPECT_GT(r.inliers, 1000);
     // The reported covariance is consistent with the error it made (loosely).
     EXPECT_LT((r.covariance.bottomRightCorner<3, 3>().trace()), 1e-3);
-    std::printf("icp %.2f ms, %d iterations, %d points, %d inliers, error %.1f mm\n", ms, r.iterations, r.points,
-                r.inliers, 1000 * (r.T_building_lidar.p - truth.p).norm());
   }
 }
 

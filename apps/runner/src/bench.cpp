@@ -20,6 +20,10 @@ using Clock = std::chrono::steady_clock;
 #include "waco/common/random.hpp"
 #include "waco/localization/icp.hpp"
 #include "waco/sim/sensors/vlp16_model.hpp"
+#include "waco/sim/sensors/laser_distance_model.hpp"
+#include "waco/fine_localization/calibration.hpp"
+#include "waco/fine_localization/hal_poses.hpp"
+#include "waco/runner/stations.hpp"
 
 namespace waco::runner {
 
@@ -193,6 +197,70 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
     out["peer"] = "none (install libopen3d-dev and rebuild to compare)";
   }
   return out;
+}
+
+nlohmann::json BenchHal(const BenchOptions& opt) {
+  const sim::Site site = sim::LoadSite(std::string(WACO_SOURCE_DIR) + "/scenes/hall/site.yaml");
+  const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
+  const sim::AsBuiltWorld world(site, {}, 1);
+  const sim::LaserDistanceModel lds(sim::LaserDistanceParams{});
+  const fine_localization::TaskGeometry task = ReferenceGeometry(site, "A");
+  std::array<Eigen::Matrix3d, 3> R;
+  std::array<common::Rigidd, 3> T_flange_lds;
+  for (int i = 0; i < 3; ++i) {
+    T_flange_lds[i] = robot.FixedTransform("flange", "lds_" + std::to_string(i));
+    R[i] = T_flange_lds[i].R;
+  }
+  common::Rigidd truth;
+  truth.R = common::RotZ(-M_PI / 2);
+  truth.p = task.point_m + 0.9 * task.wall_normal;
+  common::Rng rng(9);
+  auto measure = [&](const std::vector<common::Rigidd>& poses) {
+    std::vector<fine_localization::LaserMeasurement> beams;
+    for (std::size_t k = 0; k < poses.size(); ++k)
+      for (int s = 0; s < 3; ++s) {
+        fine_localization::LaserMeasurement m;
+        m.T_base_lds = truth.Inverse() * poses[k] * T_flange_lds[s];
+        m.sensor = s;
+        m.pose_index = static_cast<int>(k);
+        m.range_m = lds.Measure(s, common::ToIsometry(truth * m.T_base_lds), 0.0, world, &rng);
+        beams.push_back(m);
+      }
+    return beams;
+  };
+  const auto beams = measure(fine_localization::HalFlangePoses(task, fine_localization::HalPoseParams{}, R));
+  const fine_localization::HighAccuracyLocalizer hal(site.model, fine_localization::HalParams{});
+  common::Rigidd guess = truth;
+  guess.p += Eigen::Vector3d(0.02, -0.02, 0.01);
+  std::vector<double> ms, err;
+  const int n = std::max(20, 10 * opt.revolutions);
+  for (int i = 0; i < n; ++i) {
+    const auto t0 = Clock::now();
+    const auto r = hal.Localize(guess, beams);
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    err.push_back((r.T_building_base.p - truth.p).norm());
+  }
+  fine_localization::HalPoseParams pp;
+  pp.spread_m = 0.08;
+  const fine_localization::HeadCalibrator cal(site.model, fine_localization::CalibrationParams{});
+  const auto candidates = fine_localization::CalibrationFlangePoses(task, pp, 600, 1.0, R, rng);
+  auto t0 = Clock::now();
+  const auto chosen = cal.SelectInformativePoses(truth, candidates, T_flange_lds, 60);
+  const double select_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  std::vector<common::Rigidd> poses;
+  for (auto k : chosen) poses.push_back(candidates[k]);
+  const auto cal_beams = measure(poses);
+  t0 = Clock::now();
+  const auto c = cal.Calibrate(guess, cal_beams);
+  const double cal_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return {{"hal_solve_ms_median", Median(ms)},
+          {"hal_solve_ms_max", *std::max_element(ms.begin(), ms.end())},
+          {"hal_beams", beams.size()},
+          {"hal_position_error_mm", 1000 * Median(err)},
+          {"calibration_pose_selection_ms", select_ms},
+          {"calibration_solve_ms", cal_ms},
+          {"calibration_beams", cal_beams.size()},
+          {"calibration_ok", c.ok}};
 }
 
 }  // namespace waco::runner

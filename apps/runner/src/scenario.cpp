@@ -42,6 +42,28 @@ void RenderParams::Validate() const {
     throw std::invalid_argument("width/height must be within 64..4096 pixels");
 }
 
+void InitialPoseParams::Validate() const {
+  if (source != "perturbed_truth" && source != "estimator")
+    throw std::invalid_argument("source = '" + source + "': perturbed_truth or estimator");
+  if (position_error_m.norm() > 0.5) throw std::invalid_argument("position_error_m above 0.5 m: not a LiDAR-grade guess");
+}
+
+void StationJob::Validate() const {
+  static const std::set<std::string> kTypes = {"hal", "calibrate", "mark", "stow"};
+  if (!kTypes.count(type)) throw std::invalid_argument("type = '" + type + "': one of hal, calibrate, mark, stow");
+  if (type != "stow" && location.empty()) throw std::invalid_argument("location must name a reference point");
+  if (rows < 1 || cols < 1 || rows * cols > 100) throw std::invalid_argument("rows x cols must be 1..100 dots");
+  common::RequireInRange(spacing_m, 0.005, 0.5, "spacing_m");
+}
+
+void Station::Validate() const {
+  if (name.empty()) throw std::invalid_argument("name must be set");
+  if (location.empty()) throw std::invalid_argument("location must name a reference point");
+  common::RequireInRange(base_distance_m, 0.45, 1.5, "base_distance_m");
+  common::RequirePositive(duration_s, "duration_s");
+  if (jobs.empty()) throw std::invalid_argument("a station needs at least one job");
+}
+
 Scenario LoadScenario(const std::string& path) {
   const YAML::Node root = common::LoadYamlFile(path);
   const ConfigContext ctx{path, ""};
@@ -62,13 +84,18 @@ Scenario LoadScenario(const std::string& path) {
   r("record", s.record);
   r("render", s.render);
   r("metrics", s.metrics);
+  r("stations", s.stations);
   r.Known("stack");
   r.RejectUnknownKeys();
   if (const YAML::Node stack = root["stack"]) {
     const ConfigContext sc = ctx.Child("stack");
     common::FieldReader sr(stack, sc);
     sr.Known("estimator");
+    sr("station", s.stack.station);
+    sr("initial_pose", s.stack.initial_pose);
+    sr("calibration_file", s.stack.calibration_file);
     sr.RejectUnknownKeys();
+    if (!s.stack.calibration_file.empty()) s.stack.calibration_file = common::ResolvePath(path, s.stack.calibration_file);
     if (const YAML::Node est = stack["estimator"]) {
       s.stack.estimator = true;
       const ConfigContext ec = sc.Child("estimator");
@@ -123,6 +150,20 @@ Scenario LoadScenario(const std::string& path) {
   for (std::size_t i = 0; i < s.as_built.dynamic_obstacles.size(); ++i)
     check_material(s.as_built.dynamic_obstacles[i].material, abc.Child("dynamic_obstacles").Index(i).Child("material"),
                    ab["dynamic_obstacles"][i]["material"]);
+  for (std::size_t i = 0; i < s.stations.size(); ++i) {
+    const ConfigContext c = ctx.Child("stations").Index(i);
+    auto known = [&](const std::string& loc, const ConfigContext& cc, const YAML::Node& n) {
+      if (s.site.reference_points.count(loc)) return;
+      std::string names;
+      for (const auto& kv : s.site.reference_points) names += " " + kv.first;
+      common::ThrowConfigError(cc, n, "no reference point '" + loc + "' in " + s.site_file + "; known:" + names);
+    };
+    known(s.stations[i].location, c.Child("location"), root["stations"][i]["location"]);
+    for (std::size_t j = 0; j < s.stations[i].jobs.size(); ++j)
+      if (!s.stations[i].jobs[j].location.empty())
+        known(s.stations[i].jobs[j].location, c.Child("jobs").Index(j).Child("location"),
+              root["stations"][i]["jobs"][j]["location"]);
+  }
   const auto bounds = s.site.model.Bounds();
   if (!bounds.contains(Eigen::Vector3d(s.start.x_m, s.start.y_m, bounds.center().z())))
     common::ThrowConfigError(ctx.Child("start"), root["start"],

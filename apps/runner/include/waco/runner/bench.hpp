@@ -22,4 +22,8 @@ nlohmann::json BenchSim(const BenchOptions& options);
 // with the same map, downsampling and initial guesses (time and error ratios).
 nlohmann::json BenchLocalization(const BenchOptions& options);
 
+// HAL: one solve of the paper's 6 poses x 3 sensors (18 beams) at wall A from a
+// 3 cm error, on one core; and the head calibration solve.
+nlohmann::json BenchHal(const BenchOptions& options);
+
 }  // namespace waco::runner

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "waco/estimation/estimator_node.hpp"
+#include "waco/manager/station_executor.hpp"
 #include "waco/sim/as_built.hpp"
 #include "waco/sim/mjcf_builder.hpp"
 #include "waco/sim/sim_robot.hpp"
@@ -101,11 +102,74 @@ struct PoseError {
   }
 };
 
+// The base pose the stack's station work starts from: the estimator's, or (a
+// fair stand-in for tests) the true pose perturbed by a LiDAR-grade error.
+struct InitialPoseParams {
+  std::string source = "perturbed_truth";   // perturbed_truth | estimator
+  Eigen::Vector3d position_error_m{0.03, -0.02, 0.0};
+  double yaw_error_rad = 0.0002;             // ~0.01 deg: the LiDAR's yaw is good
+  template <class V>
+  void VisitFields(V& v) {
+    v("source", source);
+    v("position_error_m", position_error_m);
+    v("yaw_error_rad", yaw_error_rad);
+  }
+  void Validate() const;
+};
+
 // Which parts of the stack run, and their configuration.
 struct StackConfig {
   bool estimator = false;
   estimation::EstimatorNodeParams estimator_params;
   PoseError initial_pose_error;
+  manager::StationParams station;
+  InitialPoseParams initial_pose;
+  std::string calibration_file;   // a head calibration to start with (optional)
+};
+
+// A job of the station executor, at a named reference point of the site.
+//   hal        HAL scan and solve
+//   calibrate  the head's self-calibration scan at the reference point's corner
+//   mark       one dot at the point, or a rows x cols grid of dots `spacing_m` apart
+//   stow       arm to its stowed posture
+struct StationJob {
+  std::string type;
+  std::string location;
+  int rows = 1, cols = 1;
+  double spacing_m = 0.05;
+  template <class V>
+  void VisitFields(V& v) {
+    v("type", type);
+    v("location", location);
+    v("rows", rows);
+    v("cols", cols);
+    v("spacing_m", spacing_m);
+  }
+  void Validate() const;
+};
+
+// A sub-run with the base parked in front of a reference point.
+struct Station {
+  std::string name;
+  std::string location;               // reference point the base parks at
+  double base_distance_m = 0.9;       // base centre to the wall face (the arm reaches the wall best from here)
+  double lateral_offset_m = 0.0;      // along the wall, toward the lateral reference
+  double duration_s = 120.0;          // cap of simulated time
+  bool use_calibration = true;        // use the head calibration made earlier in the run
+  std::string group;                  // results are summarized per (group, location)
+  std::vector<StationJob> jobs;
+  template <class V>
+  void VisitFields(V& v) {
+    v("name", name);
+    v("location", location);
+    v("base_distance_m", base_distance_m);
+    v("lateral_offset_m", lateral_offset_m);
+    v("duration_s", duration_s);
+    v("use_calibration", use_calibration);
+    v("group", group);
+    v("jobs", jobs);
+  }
+  void Validate() const;
 };
 
 // What the runner measures against ground truth (results.json).
@@ -139,6 +203,7 @@ struct Scenario {
   RenderParams render;
   StackConfig stack;
   MetricsParams metrics;
+  std::vector<Station> stations;   // when present, the run is these sub-runs
 };
 
 // Throws common::ConfigError (file:line: field: message) or std::runtime_error

@@ -256,15 +256,23 @@ class FieldWriter {
     } else if constexpr (std::is_base_of_v<Eigen::MatrixBase<T>, T>) {
       std::vector<double> v(field.data(), field.data() + field.size());
       out_[key] = v;
-    } else if constexpr (IsVector<T>::value && HasVisitFields<typename T::value_type>::value) {
-      YAML::Node seq(YAML::NodeType::Sequence);
-      for (const auto& e : field) {
-        YAML::Node child;
-        FieldWriter w(child);
-        const_cast<typename T::value_type&>(e).VisitFields(w);
-        seq.push_back(child);
+    } else if constexpr (IsVector<T>::value || IsStdArray<T>::value) {
+      if constexpr (HasVisitFields<typename T::value_type>::value) {
+        YAML::Node seq(YAML::NodeType::Sequence);
+        for (const auto& e : field) {
+          YAML::Node child;
+          FieldWriter w(child);
+          const_cast<typename T::value_type&>(e).VisitFields(w);
+          seq.push_back(child);
+        }
+        out_[key] = seq;
+      } else if constexpr (std::is_base_of_v<Eigen::MatrixBase<typename T::value_type>, typename T::value_type>) {
+        YAML::Node seq(YAML::NodeType::Sequence);
+        for (const auto& e : field) seq.push_back(std::vector<double>(e.data(), e.data() + e.size()));
+        out_[key] = seq;
+      } else {
+        out_[key] = std::vector<typename T::value_type>(field.begin(), field.end());
       }
-      out_[key] = seq;
     } else {
       out_[key] = field;
     }

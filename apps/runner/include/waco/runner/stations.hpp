@@ -1,0 +1,27 @@
+#pragma once
+// Station runs: the scenario's `stations` as sub-runs, each a fresh simulation
+// with the base parked in front of a reference point of the site, doing its jobs
+// (HAL, calibration, marking) with the stack's StationExecutor. Results: every
+// dot commanded against where it landed on the as-built surface (ground truth),
+// HAL and calibration figures, and summaries per location (mean absolute and
+// mean pairwise relative error, as the paper reports them).
+
+#include <nlohmann/json.hpp>
+
+#include "waco/fine_localization/hal_poses.hpp"
+#include "waco/runner/run.hpp"
+#include "waco/runner/scenario.hpp"
+
+namespace waco::runner {
+
+// The task geometry of a site reference point: its point, outward normal, and
+// the horizontal direction along the wall toward its lateral reference.
+fine_localization::TaskGeometry ReferenceGeometry(const sim::Site& site, const std::string& name);
+// Distance from the reference point to its lateral reference wall's face.
+double LateralReferenceDistance(const sim::Site& site, const std::string& name);
+
+// Runs every station; fills `results` (stations, tasks, summary) and returns the
+// overall status ("ok" when every station finished its jobs).
+std::string RunStations(const Scenario& scenario, const RunOptions& options, nlohmann::json& results);
+
+}  // namespace waco::runner

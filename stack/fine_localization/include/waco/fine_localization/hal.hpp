@@ -1,0 +1,115 @@
+#pragma once
+// High-accuracy localization with the laser distance sensors (the paper's HAL,
+// Sec. III-B, Algorithm 1). The base stands still; the sensor head is moved
+// through several poses (6 by default) and at each the three sensors measure.
+// From the current estimate of the base pose every beam is ray-traced into the
+// as-planned building mesh (Embree) to find the plane it hits (support point t_p,
+// normal r_p); the residual of a beam is its measured range minus the distance
+// along the beam to that plane:
+//
+//   e = z - ((t_p - o) . r_p) / (d . r_p),   o, d: beam origin and direction
+//
+// A Cauchy loss down-weights beams that hit what the model lacks (clutter, pipes,
+// glass, deviations). Ceres optimizes the base *position* only, the orientation
+// staying at the LiDAR estimate, as the paper found best; the planes are
+// re-traced until their assignment stops changing. When the beams do not
+// constrain all three axes (no lateral reference in reach, say) it refuses with a
+// status instead of returning a guess.
+//
+// Frames: building (the mesh), base (the robot), sensor frames lds_i with the
+// beam along +z. The relative sensor poses come from the joint encoders and the
+// URDF, via the caller.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "waco/common/building_model.hpp"
+#include "waco/common/geometry.hpp"
+#include "waco/common/ray_caster.hpp"
+
+namespace waco::fine_localization {
+
+// One beam: where the sensor was relative to the base when it measured, and what
+// it read (nullopt: no return).
+struct LaserMeasurement {
+  common::Rigidd T_base_lds;
+  std::optional<double> range_m;
+  int sensor = 0;
+  int pose_index = 0;
+};
+
+struct HalParams {
+  double cauchy_scale_m = 0.002;       // ~ sensor noise (+-1 mm) plus masonry roughness
+  double noise_sigma_m = 0.0005;       // for the covariance
+  int max_plane_iterations = 10;       // re-ray-trace rounds
+  int min_beams = 6;
+  double min_information = 1.5;        // weakest direction: at least ~1.5 beams facing it squarely
+  double outlier_threshold_m = 0.01;   // |residual| beyond this: flagged as an outlier
+  double max_correction_m = 0.2;       // more than this from the initial guess: diverged
+  double max_incidence_rad = 1.2;      // beams meeting their plane more obliquely are not used
+  int max_solver_iterations = 50;      // Ceres iterations per plane assignment
+  template <class V>
+  void VisitFields(V& v) {
+    v("cauchy_scale_m", cauchy_scale_m);
+    v("noise_sigma_m", noise_sigma_m);
+    v("max_plane_iterations", max_plane_iterations);
+    v("min_beams", min_beams);
+    v("min_information", min_information);
+    v("outlier_threshold_m", outlier_threshold_m);
+    v("max_correction_m", max_correction_m);
+    v("max_incidence_rad", max_incidence_rad);
+    v("max_solver_iterations", max_solver_iterations);
+  }
+  void Validate() const;
+};
+
+enum class HalStatus { kConverged, kUnconstrained, kTooFewBeams, kNoConvergence, kDiverged };
+const char* ToString(HalStatus s);
+
+struct BeamResult {
+  int sensor = 0, pose_index = 0;
+  bool used = false;         // returned, traced to a plane, not too oblique
+  bool outlier = false;      // used, but its residual exceeds the outlier threshold
+  std::string component;     // the plane's component in the as-planned model
+  Eigen::Vector3d plane_normal = Eigen::Vector3d::Zero();
+  double residual_m = 0.0;   // at the solution
+  double weight = 0.0;       // Cauchy weight at the solution (1 = full)
+};
+
+struct HalResult {
+  HalStatus status = HalStatus::kTooFewBeams;
+  common::Rigidd T_building_base;               // corrected (position only)
+  Eigen::Vector3d correction_m = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();   // of the position (m^2)
+  double min_information = 0.0;                 // weakest direction, in beams facing it squarely
+  Eigen::Vector3d weakest_direction = Eigen::Vector3d::Zero();
+  std::vector<BeamResult> beams;
+  int plane_iterations = 0;
+  std::string message;
+};
+
+class HighAccuracyLocalizer {
+ public:
+  HighAccuracyLocalizer(const common::BuildingModel& as_planned, const HalParams& params);
+  HalResult Localize(const common::Rigidd& T_building_base_initial, const std::vector<LaserMeasurement>& beams) const;
+  // The residual of one beam for a base position (orientation R_building_base),
+  // given the plane it hits; templated for the Jacobian tests.
+  template <class T>
+  static T Residual(const T* p_building_base, const Eigen::Matrix3d& R_building_base, const common::Rigidd& T_base_lds,
+                    double range_m, const Eigen::Vector3d& plane_point, const Eigen::Vector3d& plane_normal) {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    const V3 p(p_building_base[0], p_building_base[1], p_building_base[2]);
+    const V3 o = p + (R_building_base * T_base_lds.p).cast<T>();
+    const Eigen::Vector3d d = R_building_base * T_base_lds.R.col(2);
+    return T(range_m) - (plane_point.cast<T>() - o).dot(plane_normal.cast<T>()) / T(d.dot(plane_normal));
+  }
+  const common::BuildingModel& model() const { return model_; }
+
+ private:
+  const common::BuildingModel& model_;
+  common::RayCaster caster_;
+  HalParams params_;
+};
+
+}  // namespace waco::fine_localization
