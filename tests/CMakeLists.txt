@@ -32,14 +32,14 @@ waco_test(test_estimation
   DEPS waco_estimation)
 
 # Per-module test lists (tests/<module>/CMakeLists.txt) are included when present.
-foreach(module planning mpc control arm_motion fine_localization task_interface manager)
+foreach(module planning mpc control arm_motion fine_localization task_interface manager rosbridge)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
   endif()
 endforeach()
 
 waco_test(test_apps
-  SOURCES apps/scenario_test.cpp apps/determinism_test.cpp
+  SOURCES apps/scenario_test.cpp apps/determinism_test.cpp apps/report_test.cpp
   DEPS waco_runner waco_test_support)
 
 # The command line: errors name file, field and value, with a non-zero exit.
@@ -53,8 +53,20 @@ add_test(NAME cli.bench_localization_json
   COMMAND ${EXPECT} 0 "\"icp_ms_median\":.*\"mhe_update_ms_median\":" ${WACO_CLI} bench localization --json --sim-seconds 1)
 add_test(NAME cli.bench_hal_json
   COMMAND ${EXPECT} 0 "\"hal_beams\":18.*\"hal_solve_ms_median\":" ${WACO_CLI} bench hal --json)
+add_test(NAME cli.bench_planning_json
+  COMMAND ${EXPECT} 0 "\"map_update_ms_mean\":.*\"rrtstar_first_solution_ms_median\":" ${WACO_CLI} bench planning --json --queries 3)
+add_test(NAME cli.bench_mpc_json
+  COMMAND ${EXPECT} 0 "solve" ${WACO_CLI} bench mpc --json --sim-seconds 2 --ipopt-samples 1)
 add_test(NAME cli.bench_sim_json
   COMMAND ${EXPECT} 0 "\"real_time_factor\":.*\"vlp16_revolution_ms\":" ${WACO_CLI} bench sim --json --sim-seconds 2)
+# The run report: `waco report` on a committed fixture, rendered by headless
+# Chromium; the screenshot must exist and not be blank (tests/apps/report_browser_test.sh).
+add_test(NAME cli.report_missing_results
+  COMMAND ${EXPECT} 1 "results.json: cannot open" ${WACO_CLI} report ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME cli.report_browser_screenshot
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/apps/report_browser_test.sh ${WACO_CLI}
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/report_fixture ${CMAKE_BINARY_DIR}/test_out/report_browser)
+set_tests_properties(cli.report_browser_screenshot PROPERTIES TIMEOUT 180)
 
 # Scenario regression: run the scenario headless, then compare its metrics with
 # the committed reference (scenarios/reference/, see docs/testing.md).
@@ -71,3 +83,4 @@ waco_scenario_test(smoke)
 waco_scenario_test(estimation_drive)
 waco_scenario_test(hal_pattern)
 waco_scenario_test(hal_calibration_distances)
+waco_scenario_test(mpc_reach_wall)

@@ -1,9 +1,10 @@
 // waco: the command-line front end of waco-twin.
 //   waco run <scenario.yaml> --out DIR     run a scenario headless, write results and pictures
 //   waco validate <scenario.yaml>          load and check a scenario, print what it would run
-//   waco bench sim [--json]                simulator speed figures
+//   waco bench sim|localization|hal|planning|mpc [--json]   speed figures
 //   waco export-mjcf <scenario.yaml> -o F  write the generated MuJoCo model (for MuJoCo's viewer)
 //   waco check <results.json> -r REF       compare a run with a committed reference
+//   waco report DIR                        write DIR/report.html from DIR/results.json
 // Exit codes: 0 ok, 1 runtime error, 2 usage or configuration error (the message
 // names file, field and value), 3 the run ended in a simulation fault, 4 a
 // regression check failed.
@@ -20,6 +21,7 @@
 #include "waco/common/io.hpp"
 #include "waco/runner/bench.hpp"
 #include "waco/runner/check.hpp"
+#include "waco/runner/report.hpp"
 #include "waco/runner/run.hpp"
 #include "waco/runner/scenario.hpp"
 #include "waco/sim/mjcf_builder.hpp"
@@ -103,14 +105,23 @@ int main(int argc, char** argv) {
   validate->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
 
   auto* bench = app.add_subcommand("bench", "print speed figures measured on this machine");
-  bench->add_option("what", what, "sim | localization | hal")->required()->check(CLI::IsMember({"sim", "localization", "hal"}));
+  int queries = 20, ipopt_samples = 5;
+  bench->add_option("what", what, "sim | localization | hal | planning | mpc")
+      ->required()
+      ->check(CLI::IsMember({"sim", "localization", "hal", "planning", "mpc"}));
   bench->add_flag("--json", json, "one JSON object on stdout");
-  bench->add_option("--sim-seconds", sim_seconds, "simulated time of the real-time-factor run");
+  bench->add_option("--sim-seconds", sim_seconds, "simulated time of the real-time-factor run (mpc: closed-loop time)");
+  bench->add_option("--queries", queries, "planning: RRT* queries timed")->check(CLI::Range(1, 1000));
+  bench->add_option("--ipopt-samples", ipopt_samples, "mpc: cycles also solved by IPOPT (0: none)")->check(CLI::Range(0, 100));
 
   std::string reference;
   auto* check = app.add_subcommand("check", "compare a results.json with a committed reference");
   check->add_option("results", out, "results.json of a run")->required()->check(CLI::ExistingFile);
   check->add_option("--reference,-r", reference, "reference JSON (scenarios/reference/)")->required()->check(CLI::ExistingFile);
+
+  std::string report_dir;
+  auto* report = app.add_subcommand("report", "write DIR/report.html (self-contained) from a run directory");
+  report->add_option("dir", report_dir, "run directory holding results.json and *.png")->required()->check(CLI::ExistingDirectory);
 
   auto* mjcf = app.add_subcommand("export-mjcf", "write the generated MuJoCo model of a scenario");
   mjcf->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
@@ -128,12 +139,21 @@ int main(int argc, char** argv) {
     if (*validate) return CmdValidate(scenario);
     if (*mjcf) return CmdExportMjcf(scenario, out);
     if (*check) return CmdCheck(out, reference);
+    if (*report) {
+      waco::runner::WriteReport(report_dir);
+      std::printf("wrote %s/report.html\n", report_dir.c_str());
+      return 0;
+    }
     if (*bench) {
       if (json) spdlog::set_level(spdlog::level::warn);
       waco::runner::BenchOptions opt;
       opt.sim_seconds = sim_seconds;
+      opt.planning_queries = queries;
+      opt.mpc_ipopt_samples = ipopt_samples;
       const auto r = what == "sim"            ? waco::runner::BenchSim(opt)
                      : what == "localization" ? waco::runner::BenchLocalization(opt)
+                     : what == "planning"     ? waco::runner::BenchPlanning(opt)
+                     : what == "mpc"          ? waco::runner::BenchMpc(opt)
                                               : waco::runner::BenchHal(opt);
       if (json) std::cout << r.dump() << std::endl;
       else std::cout << r.dump(2) << std::endl;

@@ -23,6 +23,7 @@ void PhysicsParams::Validate() const {
   if (friction_cone != "elliptic" && friction_cone != "pyramidal")
     throw std::invalid_argument("friction_cone = '" + friction_cone + "': must be 'elliptic' or 'pyramidal'");
   common::RequirePositive(impratio, "impratio");
+  common::RequireInRange(clearance_probe_m, 0.0, 1.0, "clearance_probe_m");
   if (noslip_iterations < 0) throw std::invalid_argument("noslip_iterations must be >= 0");
   if (contact_timeconst_s < 2.0 * timestep_s)
     throw std::invalid_argument("contact_timeconst_s must be at least twice timestep_s for a stable contact");
@@ -90,7 +91,7 @@ MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& 
   x << "  <option timestep=\"" << Num(physics.timestep_s)
     << "\" integrator=\"Euler\" cone=\"" << physics.friction_cone << "\" impratio=\"" << Num(physics.impratio)
     << "\" noslip_iterations=\"" << physics.noslip_iterations << "\" gravity=\"0 0 -9.81\" collision=\"predefined\"/>\n";
-  x << "  <size njmax=\"600\" nconmax=\"150\"/>\n";
+  x << "  <size njmax=\"600\" nconmax=\"400\"/>\n";
   x << "  <visual>\n"
     << "    <global offwidth=\"" << physics.offscreen_width << "\" offheight=\"" << physics.offscreen_height
     << "\" fovy=\"45\"/>\n"
@@ -131,7 +132,16 @@ MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& 
   // every geom of every body (visual geoms included) against every world geom.
   constexpr double kMaxFloorTile = 4.0;
   constexpr double kMaxSolidTile = 4.0;
-  std::vector<std::pair<std::string, bool>> world_geoms;   // name, is floor
+  // name, is floor, is a box (MuJoCo 2.2 computes distances within a margin
+  // only for its analytic pairs, box/sphere against box: the convex (MPR) path
+  // reports bogus distances there, which would turn the clearance probe into
+  // phantom contacts).
+  struct WorldGeom {
+    std::string name;
+    bool floor;
+    bool box;
+  };
+  std::vector<WorldGeom> world_geoms;
   std::set<std::string> used;
   for (std::size_t k = 0; k < world.pieces().size(); ++k) {
     const CollisionPiece& p = world.pieces()[k];
@@ -149,7 +159,7 @@ MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& 
       if (p.is_cylinder) x << "type=\"cylinder\" size=\"" << Num(p.half_size_m.x()) << " " << Num(p.half_size_m.z()) << "\"";
       else x << "type=\"mesh\" mesh=\"piece_" << k << "\"";
       x << "/>\n";
-      world_geoms.emplace_back(name, p.kind == common::ComponentKind::kFloor);
+      world_geoms.push_back({name, p.kind == common::ComponentKind::kFloor, false});
       continue;
     }
     Eigen::Vector3i n;
@@ -165,7 +175,7 @@ MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& 
                                         -p.half_size_m.z() + (2 * l + 1) * tile_half.z());
           const std::string tname = n.prod() == 1 ? name : name + "_t" + std::to_string(tile);
           out.world_geom_piece[tname] = static_cast<int>(k);
-          world_geoms.emplace_back(tname, p.kind == common::ComponentKind::kFloor);
+          world_geoms.push_back({tname, p.kind == common::ComponentKind::kFloor, true});
           x << "    <geom name=\"" << tname << "\" class=\"" << cls << "\" material=\"" << mat << "\" pos=\""
             << Vec(p.T_world_piece * c_local) << "\" quat=\"" << Quat(p.T_world_piece.linear())
             << "\" type=\"box\" size=\"" << Vec(tile_half) << "\"/>\n";
@@ -173,7 +183,12 @@ MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& 
   }
 
   // Robot: bodies follow the URDF tree.
-  std::vector<std::pair<std::string, bool>> robot_geoms;   // name, is wheel
+  struct RobotGeom {
+    std::string name;
+    bool wheel;
+    bool probe_safe;   // box or sphere: an analytic pair with a world box
+  };
+  std::vector<RobotGeom> robot_geoms;
   const auto& links = robot.links();
   const auto& joints = robot.joints();
   std::function<void(int, int)> emit = [&](int li, int depth) {
@@ -224,7 +239,8 @@ MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& 
       const std::string g = ShapeGeom(s);
       if (g.empty()) continue;
       const std::string gname = "col_" + L.name + "_" + std::to_string(&s - L.collisions.data());
-      robot_geoms.emplace_back(gname, is_wheel);
+      robot_geoms.push_back(
+          {gname, is_wheel, s.type == common::Shape::Type::kBox || s.type == common::Shape::Type::kSphere});
       x << ind << "  <geom class=\"robot_col\" " << g;
       // Only wheels touch the floor (contype/conaffinity bits: world 1/2, floor 4/8).
       if (is_wheel)
@@ -245,22 +261,25 @@ MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& 
       << "      <geom name=\"dyn_" << SanitizeName(d.name) << "\" class=\"world\" type=\"box\" size=\"" << Vec(0.5 * d.size_m) << "\" material=\"m_"
       << SanitizeName(d.material) << "\"/>\n"
       << "    </body>\n";
-    world_geoms.emplace_back("dyn_" + SanitizeName(d.name), false);
+    world_geoms.push_back({"dyn_" + SanitizeName(d.name), false, true});
   }
   x << "  </worldbody>\n";
 
   x << "  <contact>\n";
   const std::string tyre = Num(drives.wheels.tyre_friction);
-  for (const auto& [rg, wheel] : robot_geoms)
-    for (const auto& [wg, floor] : world_geoms) {
-      if (floor && !wheel) continue;   // only the wheels touch the floor
-      x << "    <pair geom1=\"" << rg << "\" geom2=\"" << wg << "\" condim=\"3\"";
-      if (wheel)
+  for (const RobotGeom& rg : robot_geoms)
+    for (const WorldGeom& wg : world_geoms) {
+      if (wg.floor && !rg.wheel) continue;   // only the wheels touch the floor
+      x << "    <pair geom1=\"" << rg.name << "\" geom2=\"" << wg.name << "\" condim=\"3\"";
+      if (rg.wheel)
         x << " friction=\"" << tyre << " " << tyre << " 0.005 0.0001 0.0001\" solref=\""
           << Num(physics.contact_timeconst_s) << " " << Num(physics.contact_dampratio) << "\" solimp=\""
           << Vec(physics.contact_solimp) << "\"";
-      else
+      else {
         x << " friction=\"0.8 0.8 0.005 0.0001 0.0001\"";
+        if (physics.clearance_probe_m > 0 && rg.probe_safe && wg.box)
+          x << " margin=\"" << Num(physics.clearance_probe_m) << "\" gap=\"" << Num(physics.clearance_probe_m) << "\"";
+      }
       x << "/>\n";
     }
   x << "  </contact>\n";

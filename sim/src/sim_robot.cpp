@@ -328,7 +328,12 @@ void SimRobot::CheckContacts() {
     if (!robot_bodies_.count(b_robot) || robot_bodies_.count(m->geom_bodyid[g_world])) continue;
     if (marker_bodies_.count(b_robot)) continue;
     if (wheel_bodies_.count(b_robot) && geom_is_floor_[g_world]) continue;
-    if (con.dist > 0) continue;   // within margin only
+    if (con.dist > 0) {   // an inactive contact of the clearance probe: a distance, not a touch
+      const auto it = min_clearance_m_.emplace(body_names_[b_robot], con.dist).first;
+      it->second = std::min(it->second, static_cast<double>(con.dist));
+      continue;
+    }
+    min_clearance_m_[body_names_[b_robot]] = 0.0;
     const auto key = std::make_pair(g_robot, g_world);
     now.insert(key);
     if (!active_contacts_.count(key)) {

@@ -24,6 +24,9 @@ using Clock = std::chrono::steady_clock;
 #include "waco/fine_localization/calibration.hpp"
 #include "waco/fine_localization/hal_poses.hpp"
 #include "waco/runner/stations.hpp"
+#include "waco/runner/sim_sweeps.hpp"
+#include "waco/mpc/bench.hpp"
+#include "waco/planning/bench.hpp"
 
 namespace waco::runner {
 
@@ -261,6 +264,21 @@ nlohmann::json BenchHal(const BenchOptions& opt) {
           {"calibration_solve_ms", cal_ms},
           {"calibration_beams", cal_beams.size()},
           {"calibration_ok", c.ok}};
+}
+
+nlohmann::json BenchPlanning(const BenchOptions& opt) {
+  const sim::Site site = sim::LoadSite(std::string(WACO_SOURCE_DIR) + "/scenes/hall/site.yaml");
+  const auto sweeps = PlanningBenchSweeps(site, 0.5);
+  planning::BenchPlanningOptions p;
+  p.queries = opt.planning_queries;
+  return planning::BenchPlanning(site.model, sweeps, p);
+}
+
+nlohmann::json BenchMpc(const BenchOptions& opt) {
+  mpc::MpcBenchOptions m;
+  m.seconds = opt.sim_seconds;
+  m.ipopt_samples = opt.mpc_ipopt_samples;
+  return mpc::BenchMpc(m);
 }
 
 }  // namespace waco::runner

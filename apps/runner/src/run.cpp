@@ -11,6 +11,7 @@
 #include "waco/render/offscreen.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/recorder.hpp"
+#include "waco/runner/mission.hpp"
 #include "waco/runner/scripted_driver.hpp"
 #include "waco/runner/stack_components.hpp"
 #include "waco/runner/stations.hpp"
@@ -97,6 +98,21 @@ class Renders {
 }  // namespace
 
 namespace {
+json RunMissionScenario(const Scenario& s, const RunOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  json r;
+  r["scenario"] = s.name;
+  r["scenario_file"] = s.file;
+  r["seed"] = s.seed;
+  r["build"] = BuildInfo();
+  r["status"] = RunMission(s, opt, r);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r["wall_time_s"] = wall_s;
+  r["real_time_factor"] = wall_s > 0 ? r["sim_time_s"].get<double>() / wall_s : 0.0;
+  common::WriteFileAtomic(opt.out_dir + "/results.json", r.dump(2) + "\n");
+  return r;
+}
+
 json RunStationScenario(const Scenario& s, const RunOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
   json r;
@@ -117,6 +133,7 @@ json RunStationScenario(const Scenario& s, const RunOptions& opt) {
 json RunScenario(const Scenario& s, const RunOptions& opt) {
   common::MakeDirectories(opt.out_dir);
   if (!s.stations.empty()) return RunStationScenario(s, opt);
+  if (!s.mission.empty()) return RunMissionScenario(s, opt);
   const std::string log_dir = opt.out_dir + "/log";
   const auto wall0 = std::chrono::steady_clock::now();
 

@@ -4,6 +4,7 @@
 
 #include "waco/common/config.hpp"
 #include "waco/common/io.hpp"
+#include "waco/common/robot_model.hpp"
 
 namespace waco::runner {
 
@@ -48,6 +49,26 @@ void InitialPoseParams::Validate() const {
   if (position_error_m.norm() > 0.5) throw std::invalid_argument("position_error_m above 0.5 m: not a LiDAR-grade guess");
 }
 
+// The task interface on the as-planned model with the robot's sensor head.
+task_interface::TaskInterface MakeTaskInterface(const common::BuildingModel& model) {
+  static const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
+  std::array<Eigen::Matrix3d, 3> R_flange_lds;
+  for (int k = 0; k < 3; ++k) R_flange_lds[k] = robot.FixedTransform("flange", "lds_" + std::to_string(k)).R;
+  return task_interface::TaskInterface(model, R_flange_lds);
+}
+
+void RandomGoals::Validate() const {
+  if (count < 0 || count > 1000) throw std::invalid_argument("count must be in [0, 1000], got " + std::to_string(count));
+  common::RequirePositive(min_distance_m, "min_distance_m");
+  common::RequirePositive(min_clearance_m, "min_clearance_m");
+}
+
+void OperatorCommand::Validate() const {
+  if (!(t_s >= 0.0)) throw std::invalid_argument("t_s must be >= 0");
+  if (command != "pause" && command != "resume" && command != "skip" && command != "abort")
+    throw std::invalid_argument("command must be one of pause, resume, skip, abort; got '" + command + "'");
+}
+
 void StationJob::Validate() const {
   static const std::set<std::string> kTypes = {"hal", "calibrate", "mark", "stow"};
   if (!kTypes.count(type)) throw std::invalid_argument("type = '" + type + "': one of hal, calibrate, mark, stow");
@@ -85,13 +106,24 @@ Scenario LoadScenario(const std::string& path) {
   r("render", s.render);
   r("metrics", s.metrics);
   r("stations", s.stations);
+  r("goals", s.mission.goals);
+  r("random_goals", s.mission.random_goals);
+  r("experiment", s.mission.experiment);
+  r("operator", s.mission.operator_commands);
+  r("stop_when_done", s.mission.stop_when_done);
   r.Known("stack");
+  r.Known("tasks");
+  r.Known("task_file");
   r.RejectUnknownKeys();
   if (const YAML::Node stack = root["stack"]) {
     const ConfigContext sc = ctx.Child("stack");
     common::FieldReader sr(stack, sc);
     sr.Known("estimator");
     sr("station", s.stack.station);
+    sr("localization", s.stack.localization);
+    sr("manager", s.stack.manager);
+    sr("mpc", s.stack.mpc);
+    sr("control", s.stack.control);
     sr("initial_pose", s.stack.initial_pose);
     sr("calibration_file", s.stack.calibration_file);
     sr.RejectUnknownKeys();
@@ -105,6 +137,21 @@ Scenario LoadScenario(const std::string& path) {
         params.remove("initial_pose_error");
       }
       s.stack.estimator_params = estimation::LoadEstimatorNodeParams(params, ec);
+    }
+  }
+  if (s.stack.localization != "estimator" && s.stack.localization != "truth")
+    common::ThrowConfigError(ctx.Child("stack").Child("localization"), root["stack"]["localization"],
+                             "must be estimator or truth, got '" + s.stack.localization + "'");
+  if (root["tasks"] && root["task_file"])
+    common::ThrowConfigError(ctx.Child("task_file"), root["task_file"], "give either 'tasks' or 'task_file', not both");
+  if (root["tasks"]) s.mission.tasks = task_interface::LoadTaskList(root["tasks"], ctx.Child("tasks"));
+  if (root["task_file"]) {
+    std::string tf;
+    common::FieldReader(root, ctx)("task_file", tf);
+    try {
+      s.mission.tasks = task_interface::LoadTaskFile(common::ResolvePath(path, tf));
+    } catch (const common::ConfigError& e) {
+      common::ThrowConfigError(ctx.Child("task_file"), root["task_file"], std::string("cannot load tasks: ") + e.what());
     }
   }
   if (s.name.empty()) common::ThrowConfigError(ctx.Child("name"), root["name"], "the scenario needs a name");
@@ -164,6 +211,32 @@ Scenario LoadScenario(const std::string& path) {
         known(s.stations[i].jobs[j].location, c.Child("jobs").Index(j).Child("location"),
               root["stations"][i]["jobs"][j]["location"]);
   }
+  // Tasks at a site location take its component, point and lateral reference
+  // unless they give their own; every task must resolve on the model.
+  auto known_location = [&](const std::string& loc, const ConfigContext& cc, const YAML::Node& n) {
+    if (s.site.reference_points.count(loc)) return;
+    std::string names;
+    for (const auto& kv : s.site.reference_points) names += " " + kv.first;
+    common::ThrowConfigError(cc, n, "no reference point '" + loc + "' in " + s.site_file + "; known:" + names);
+  };
+  const YAML::Node task_nodes = root["tasks"];
+  for (std::size_t i = 0; i < s.mission.tasks.size(); ++i) {
+    auto& t = s.mission.tasks[i];
+    const ConfigContext c = ctx.Child("tasks").Index(i);
+    const YAML::Node n = task_nodes ? task_nodes[i] : YAML::Node();
+    if (!t.location.empty()) {
+      known_location(t.location, c.Child("location"), n ? n["location"] : n);
+      const auto& rp = s.site.reference_points.at(t.location);
+      if (t.component.empty()) t.component = rp.component;
+      if (!n || !n["position_m"]) t.position_m = rp.point_m;
+      if (t.lateral_reference.empty()) t.lateral_reference = rp.lateral_reference;
+    }
+    const task_interface::Resolution res = MakeTaskInterface(s.site.model).Resolve(t);
+    if (!res.task) common::ThrowConfigError(c, n, res.reason);
+  }
+  for (std::size_t i = 0; i < s.mission.experiment.locations.size(); ++i)
+    known_location(s.mission.experiment.locations[i], ctx.Child("experiment").Child("locations").Index(i),
+                   root["experiment"]["locations"][i]);
   const auto bounds = s.site.model.Bounds();
   if (!bounds.contains(Eigen::Vector3d(s.start.x_m, s.start.y_m, bounds.center().z())))
     common::ThrowConfigError(ctx.Child("start"), root["start"],

@@ -10,6 +10,7 @@
 #include "waco/render/offscreen.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/recorder.hpp"
+#include "waco/runner/task_results.hpp"
 
 namespace waco::runner {
 
@@ -21,8 +22,6 @@ Eigen::Vector3d AlongWall(const fine_localization::TaskGeometry& g) {
   return g.lateral_direction.normalized();
 }
 
-json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 class ExecutorComponent final : public Component {
  public:
   explicit ExecutorComponent(manager::StationExecutor& e) : e_(e) {}
@@ -33,31 +32,6 @@ class ExecutorComponent final : public Component {
 };
 
 }  // namespace
-
-fine_localization::TaskGeometry ReferenceGeometry(const sim::Site& site, const std::string& name) {
-  const sim::ReferencePoint& rp = site.reference_points.at(name);
-  fine_localization::TaskGeometry g;
-  g.point_m = rp.point_m;
-  g.wall_normal = rp.normal.normalized();
-  Eigen::Vector3d t = Eigen::Vector3d::UnitZ().cross(g.wall_normal).normalized();
-  if (!rp.lateral_reference.empty()) {
-    const Eigen::Vector3d c = site.model.ComponentCentroid(site.model.ComponentIndex(rp.lateral_reference));
-    if (t.dot(c - rp.point_m) < 0) t = -t;
-  }
-  g.lateral_direction = t;
-  return g;
-}
-
-double LateralReferenceDistance(const sim::Site& site, const std::string& name) {
-  const sim::ReferencePoint& rp = site.reference_points.at(name);
-  if (rp.lateral_reference.empty()) return 0.0;
-  const fine_localization::TaskGeometry g = ReferenceGeometry(site, name);
-  const auto box = site.model.ComponentBounds(site.model.ComponentIndex(rp.lateral_reference));
-  // The face toward the point along the lateral direction.
-  double best = 1e300;
-  for (const Eigen::Vector3d& corner : {box.min(), box.max()}) best = std::min(best, std::abs((corner - rp.point_m).dot(g.lateral_direction)));
-  return best;
-}
 
 std::string RunStations(const Scenario& s, const RunOptions& opt, json& results) {
   const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
@@ -132,35 +106,10 @@ std::string RunStations(const Scenario& s, const RunOptions& opt, json& results)
     json st_marks = json::array();
     const auto& dots = sim.dots();
     double prev_end = -1.0;
+    const json meta = {{"station", st.name}, {"location", st.location}, {"group", st.group}};
     for (const auto& m : exec.marks()) {
-      json t;
-      t["id"] = m.id;
-      t["station"] = st.name;
-      t["location"] = st.location;
-      t["group"] = st.group;
-      t["commanded_xyz_m"] = Vec(m.commanded_m);
-      t["ok"] = m.ok;
-      const sim::DotEvent* dot = nullptr;
-      for (const auto& d : dots)
-        if (d.t_s > prev_end && d.t_s <= m.t_press_end_s + 1e-9) {
-          dot = &d;
-          break;
-        }
+      const json t = MarkResult(m, DotOfMark(dots, m, prev_end), g, meta);
       prev_end = m.t_press_end_s;
-      if (dot && m.ok) {
-        const Eigen::Vector3d e = dot->p_building_m - m.commanded_m;
-        const double lat = e.dot(AlongWall(g)), vert = e.z(), nrm = e.dot(g.wall_normal);
-        t["executed_xyz_m"] = Vec(dot->p_building_m);
-        t["executed_component"] = dot->component;
-        t["lateral_error_mm"] = 1000 * lat;
-        t["vertical_error_mm"] = 1000 * vert;
-        t["normal_error_mm"] = 1000 * nrm;
-        t["abs_error_mm"] = 1000 * std::hypot(lat, vert);
-      } else {
-        t["executed_xyz_m"] = nullptr;
-        t["abs_error_mm"] = nullptr;
-        t["failure"] = m.ok ? "no dot on the wall (the marker never pressed)" : m.failure;
-      }
       tasks.push_back(t);
       st_marks.push_back(t["id"]);
     }
@@ -173,32 +122,8 @@ std::string RunStations(const Scenario& s, const RunOptions& opt, json& results)
                 {"use_calibration", st.use_calibration && calibration.has_value()},
                 {"collisions", sim.contacts().size()},
                 {"marks", st_marks}};
-    if (!exec.hal_results().empty()) {
-      const auto& h = exec.hal_results().back();
-      int used = 0, outliers = 0;
-      for (const auto& b : h.beams) {
-        used += b.used;
-        outliers += b.outlier;
-      }
-      const Eigen::Vector3d truth = sim.Truth().T_building_base.translation();
-      stj["hal"] = {{"status", fine_localization::ToString(h.status)},
-                    {"message", h.message},
-                    {"correction_m", Vec(h.correction_m)},
-                    {"initial_error_m", (T0.p - truth).norm()},
-                    {"final_error_m", (h.T_building_base.p - truth).norm()},
-                    {"final_error_xyz_m", Vec(h.T_building_base.p - truth)},
-                    {"sigma_m", Vec(h.covariance.diagonal().cwiseSqrt())},
-                    {"min_information", h.min_information},
-                    {"beams", h.beams.size()},
-                    {"beams_used", used},
-                    {"outliers", outliers},
-                    {"plane_iterations", h.plane_iterations}};
-      json beams = json::array();
-      for (const auto& b : h.beams)
-        beams.push_back({{"sensor", b.sensor}, {"pose", b.pose_index}, {"used", b.used}, {"outlier", b.outlier},
-                         {"component", b.component}, {"residual_mm", 1000 * b.residual_m}, {"weight", b.weight}});
-      stj["hal"]["beam_results"] = beams;
-    }
+    if (!exec.hal_results().empty())
+      stj["hal"] = HalJson(exec.hal_results().back(), T0.p, sim.Truth().T_building_base.translation());
     if (exec.calibration_result()) {
       const auto& c = *exec.calibration_result();
       json sensors = json::array();
@@ -251,64 +176,9 @@ std::string RunStations(const Scenario& s, const RunOptions& opt, json& results)
     }
   }
 
-  // Summaries per (group, location): mean absolute error and mean pairwise
-  // relative error of the dots, as the paper's Table I.
-  std::map<std::pair<std::string, std::string>, std::vector<Eigen::Vector2d>> by_key;
-  for (const auto& t : tasks)
-    if (!t["abs_error_mm"].is_null())
-      by_key[{t["group"].get<std::string>(), t["location"].get<std::string>()}].push_back(
-          Eigen::Vector2d(t["lateral_error_mm"].get<double>(), t["vertical_error_mm"].get<double>()));
-  json summary = json::array();
-  for (const auto& [key, errs] : by_key) {
-    double abs_sum = 0, rel_sum = 0;
-    int pairs = 0;
-    for (std::size_t i = 0; i < errs.size(); ++i) {
-      abs_sum += errs[i].norm();
-      for (std::size_t j = i + 1; j < errs.size(); ++j, ++pairs) rel_sum += (errs[i] - errs[j]).norm();
-    }
-    summary.push_back({{"group", key.first},
-                       {"location", key.second},
-                       {"dots", errs.size()},
-                       {"lateral_reference_distance_m", LateralReferenceDistance(s.site, key.second)},
-                       {"mean_abs_error_mm", abs_sum / errs.size()},
-                       {"mean_rel_error_mm", pairs ? rel_sum / pairs : 0.0}});
-  }
-  // Per group: how the error depends on the lateral reference distance (the
-  // paper's Table I trend) and its worst location, so a check can assert both.
-  json groups = json::object();
-  for (const auto& row : summary) {
-    json& g = groups[row["group"].get<std::string>()];
-    g["by_distance"].push_back({{"location", row["location"]},
-                                {"lateral_reference_distance_m", row["lateral_reference_distance_m"]},
-                                {"mean_abs_error_mm", row["mean_abs_error_mm"]}});
-  }
-  for (auto& [name, g] : groups.items()) {
-    auto& rows = g["by_distance"];
-    std::sort(rows.begin(), rows.end(), [](const json& a, const json& b) {
-      return a["lateral_reference_distance_m"].get<double>() < b["lateral_reference_distance_m"].get<double>();
-    });
-    bool grows = rows.size() > 1;
-    double worst = 0;
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      worst = std::max(worst, rows[i]["mean_abs_error_mm"].get<double>());
-      if (i > 0 && rows[i]["mean_abs_error_mm"].get<double>() <= rows[i - 1]["mean_abs_error_mm"].get<double>())
-        grows = false;
-    }
-    g["grows_with_distance"] = grows;
-    g["max_mean_abs_error_mm"] = worst;
-  }
-  int dots_expected = 0, dots_made = 0;
-  for (const auto& t : tasks) {
-    ++dots_expected;
-    dots_made += !t["abs_error_mm"].is_null();
-  }
-  if (dots_made < dots_expected && overall == "ok") overall = "dots_missing";
+  if (SummarizeTasks(tasks, s.site, results) > 0 && overall == "ok") overall = "dots_missing";
   results["stations"] = stations;
   results["tasks"] = tasks;
-  results["summary"] = summary;
-  results["summary_by_group"] = groups;
-  results["dots_commanded"] = dots_expected;
-  results["dots_placed"] = dots_made;
   results["station_sim_time_s"] = sim_time;
   results["station_renders"] = renders;
   return overall;

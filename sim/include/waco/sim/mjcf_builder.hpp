@@ -33,6 +33,10 @@ struct PhysicsParams {
   std::string friction_cone = "elliptic";     // elliptic | pyramidal
   double impratio = 1.0;                      // friction-to-normal impedance ratio
   int noslip_iterations = 0;
+  // Robot-world geom pairs (other than wheels on the floor) report distances up to
+  // this as inactive contacts (MuJoCo margin = gap): ground truth of the robot's
+  // clearance to the world, at no cost to the dynamics. 0 disables it.
+  double clearance_probe_m = 0.3;
   template <class V>
   void VisitFields(V& v) {
     v("timestep_s", timestep_s);
@@ -44,6 +48,7 @@ struct PhysicsParams {
     v("friction_cone", friction_cone);
     v("impratio", impratio);
     v("noslip_iterations", noslip_iterations);
+    v("clearance_probe_m", clearance_probe_m);
   }
   void Validate() const;
 };

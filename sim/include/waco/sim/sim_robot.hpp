@@ -13,6 +13,7 @@
 // through Truth()/dots()/contacts(), never through the hal interface.
 
 #include <memory>
+#include <map>
 #include <set>
 
 #include "waco/common/drives.hpp"
@@ -115,6 +116,9 @@ class SimRobot final : public hal::RobotInterface {
   GroundTruth Truth() const;
   const std::vector<DotEvent>& dots() const { return dots_; }
   const std::vector<ContactEvent>& contacts() const { return contacts_; }
+  // Smallest distance to the world seen so far per robot body (bodies that never
+  // came within the physics' clearance_probe_m are absent; 0 after a contact).
+  const std::map<std::string, double>& min_clearance_m() const { return min_clearance_m_; }
   const Physics& physics() const { return *physics_; }
   const AsBuiltWorld& world() const { return *world_; }
   const std::string& mjcf() const { return mjcf_; }
@@ -182,6 +186,7 @@ class SimRobot final : public hal::RobotInterface {
   std::vector<DotEvent> dots_;
   std::vector<ContactEvent> contacts_;
   std::set<std::pair<int, int>> active_contacts_;
+  std::map<std::string, double> min_clearance_m_;
   bool marker_pressed_ = false;
 };
 

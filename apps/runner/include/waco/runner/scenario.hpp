@@ -9,8 +9,13 @@
 //   driver:    the scripted driver's steps (stands in for the stack)
 //   record:    which streams go into the log
 //   render:    off-screen pictures written at the end
-//   stack:     which stack components run (estimator: {initial_pose_error, ...params})
+//   stack:     which stack components run (estimator: {initial_pose_error, ...params},
+//              localization, manager, mpc, control, station, initial_pose)
 //   metrics:   windows over which the runner measures the stack against ground truth
+//   stations:  sub-runs with the base parked at reference points (HAL, marking)
+//   tasks, task_file, goals, random_goals, experiment, operator:
+//              the manager's mission (building tasks, navigation goals, the
+//              paper's experiment loop, scripted operator commands)
 //
 // Every error names the file, the field and the value (common::ConfigError).
 
@@ -19,7 +24,11 @@
 #include <vector>
 
 #include "waco/estimation/estimator_node.hpp"
+#include "waco/control/whole_body_controller.hpp"
+#include "waco/manager/manager.hpp"
 #include "waco/manager/station_executor.hpp"
+#include "waco/mpc/params.hpp"
+#include "waco/task_interface/tasks.hpp"
 #include "waco/sim/as_built.hpp"
 #include "waco/sim/mjcf_builder.hpp"
 #include "waco/sim/sim_robot.hpp"
@@ -120,6 +129,12 @@ struct InitialPoseParams {
 // Which parts of the stack run, and their configuration.
 struct StackConfig {
   bool estimator = false;
+  // Where the manager's base estimate comes from: the estimator (the real stack)
+  // or ground truth (a motion-capture stand-in for tests of the motion stack).
+  std::string localization = "estimator";   // estimator | truth
+  manager::ManagerParams manager;
+  mpc::MpcParams mpc;
+  control::WholeBodyControllerParams control;
   estimation::EstimatorNodeParams estimator_params;
   PoseError initial_pose_error;
   manager::StationParams station;
@@ -172,6 +187,76 @@ struct Station {
   void Validate() const;
 };
 
+// A base pose for navigation (building frame).
+struct NavigationGoal {
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
+  template <class V>
+  void VisitFields(V& v) {
+    v("x_m", x_m);
+    v("y_m", y_m);
+    v("yaw_rad", yaw_rad);
+  }
+};
+
+// Random navigation goals: `count` free base poses drawn in the site, each at
+// least min_distance_m from the previous one and min_clearance_m from the model.
+struct RandomGoals {
+  int count = 0;
+  double min_distance_m = 3.0;
+  double min_clearance_m = 0.8;
+  template <class V>
+  void VisitFields(V& v) {
+    v("count", count);
+    v("min_distance_m", min_distance_m);
+    v("min_clearance_m", min_clearance_m);
+  }
+  void Validate() const;
+};
+
+// The paper's experiment loop: `runs` runs cycling through `locations`; each run
+// drives to a random pose `leave_distance_m` away (the random start), comes back,
+// and places the next dot of that location's pattern.
+struct ExperimentLoop {
+  std::vector<std::string> locations;
+  int runs = 0;
+  task_interface::PatternSpec pattern{3, 3, 0.05};
+  std::array<double, 2> leave_distance_m{3.0, 6.0};
+  std::string group;
+  template <class V>
+  void VisitFields(V& v) {
+    v("locations", locations);
+    v("runs", runs);
+    v("pattern", pattern);
+    v("leave_distance_m", leave_distance_m);
+    v("group", group);
+  }
+};
+
+// An operator command at a time (pause, resume, skip, abort).
+struct OperatorCommand {
+  double t_s = 0.0;
+  std::string command;
+  template <class V>
+  void VisitFields(V& v) {
+    v("t_s", t_s);
+    v("command", command);
+  }
+  void Validate() const;
+};
+
+// The manager's work: building tasks, navigation goals, the experiment loop.
+struct MissionConfig {
+  std::vector<task_interface::TaskSpec> tasks;
+  std::vector<NavigationGoal> goals;
+  RandomGoals random_goals;
+  ExperimentLoop experiment;
+  std::vector<OperatorCommand> operator_commands;
+  bool stop_when_done = true;   // end the run when every task is handled
+  bool empty() const {
+    return tasks.empty() && goals.empty() && random_goals.count == 0 && experiment.runs == 0;
+  }
+};
+
 // What the runner measures against ground truth (results.json).
 struct MetricsParams {
   double estimator_settle_s = 2.0;                  // errors before this are not counted
@@ -204,10 +289,14 @@ struct Scenario {
   StackConfig stack;
   MetricsParams metrics;
   std::vector<Station> stations;   // when present, the run is these sub-runs
+  MissionConfig mission;           // when present, the manager runs it
 };
 
 // Throws common::ConfigError (file:line: field: message) or std::runtime_error
 // naming a broken mesh.
 Scenario LoadScenario(const std::string& path);
+
+// The task interface on `model` with the robot's sensor head (tool roll).
+task_interface::TaskInterface MakeTaskInterface(const common::BuildingModel& model);
 
 }  // namespace waco::runner

@@ -11,14 +11,9 @@
 #include "waco/fine_localization/hal_poses.hpp"
 #include "waco/runner/run.hpp"
 #include "waco/runner/scenario.hpp"
+#include "waco/runner/task_results.hpp"
 
 namespace waco::runner {
-
-// The task geometry of a site reference point: its point, outward normal, and
-// the horizontal direction along the wall toward its lateral reference.
-fine_localization::TaskGeometry ReferenceGeometry(const sim::Site& site, const std::string& name);
-// Distance from the reference point to its lateral reference wall's face.
-double LateralReferenceDistance(const sim::Site& site, const std::string& name);
 
 // Runs every station; fills `results` (stations, tasks, summary) and returns the
 // overall status ("ok" when every station finished its jobs).

@@ -1,0 +1,421 @@
+#include "waco/runner/mission.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "waco/common/random.hpp"
+#include "waco/hal_iface/multiplexer.hpp"
+#include "waco/runner/lockstep.hpp"
+#include "waco/runner/recorder.hpp"
+#include "waco/runner/stack_components.hpp"
+#include "waco/runner/task_results.hpp"
+
+namespace waco::runner {
+
+using nlohmann::json;
+
+namespace {
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::floor(p * (v.size() - 1) + 0.5)));
+  return v[i];
+}
+
+json Stats(const std::vector<double>& v) {
+  double mean = 0;
+  for (double x : v) mean += x;
+  return {{"median", Percentile(v, 0.5)},
+          {"p99", Percentile(v, 0.99)},
+          {"max", v.empty() ? 0.0 : *std::max_element(v.begin(), v.end())},
+          {"mean", v.empty() ? 0.0 : mean / v.size()},
+          {"count", v.size()}};
+}
+
+// Free floor around (x, y): horizontal rays at three heights in 24 directions.
+double Clearance(const sim::AsBuiltWorld& world, double x, double y) {
+  double best = 1e9;
+  for (double z : {0.15, 0.6, 1.3})
+    for (int k = 0; k < 24; ++k) {
+      const double a = 2 * M_PI * k / 24;
+      const auto hit = world.static_caster().Cast(Eigen::Vector3d(x, y, z), Eigen::Vector3d(std::cos(a), std::sin(a), 0),
+                                                  0.0, 40.0);
+      best = std::min(best, hit ? hit->range_m : 0.0);   // no hit: outside the building
+    }
+  return best;
+}
+
+class ManagerComponent final : public Component {
+ public:
+  ManagerComponent(manager::Manager& m, std::vector<OperatorCommand> commands) : m_(m), commands_(std::move(commands)) {
+    std::sort(commands_.begin(), commands_.end(),
+              [](const OperatorCommand& a, const OperatorCommand& b) { return a.t_s < b.t_s; });
+  }
+  void Tick(double t) override {
+    while (next_ < commands_.size() && commands_[next_].t_s <= t + 1e-9) {
+      const std::string& c = commands_[next_++].command;
+      if (c == "pause") m_.Pause(t);
+      else if (c == "resume") m_.Resume(t);
+      else if (c == "skip") m_.Skip(t);
+      else if (c == "abort") m_.Abort(t);
+    }
+    m_.Tick(t);
+  }
+
+ private:
+  manager::Manager& m_;
+  std::vector<OperatorCommand> commands_;
+  std::size_t next_ = 0;
+};
+
+// What the stack cannot see: limit violations, simultaneous base and arm motion.
+class MotionMetrics final : public Component {
+ public:
+  MotionMetrics(const sim::SimRobot& sim, const common::RobotModel& robot, const mpc::MpcParams& mpc)
+      : sim_(sim), mpc_(mpc) {
+    const auto chain = robot.Chain("arm_base", "ee");
+    for (int j = 0; j < 6; ++j) {
+      lower_[j] = chain.lower()[j];
+      upper_[j] = chain.upper()[j];
+      vmax_[j] = chain.velocity_limit()[j];
+    }
+  }
+  void Tick(double t) override {
+    const sim::GroundTruth g = sim_.Truth();
+    const double v = g.v_building_base_mps.head<2>().norm();
+    double dq = 0;
+    for (int j = 0; j < 6; ++j) {
+      dq = std::max(dq, std::abs(g.arm_dq_radps[j]));
+      if (std::isfinite(lower_[j]) && (g.arm_q_rad[j] < lower_[j] - 1e-3 || g.arm_q_rad[j] > upper_[j] + 1e-3))
+        ++position_violations_;
+      if (vmax_[j] > 0 && std::abs(g.arm_dq_radps[j]) > 1.05 * vmax_[j]) ++velocity_violations_;
+    }
+    if (v > 1.1 * mpc_.limits.base_speed_max_mps + 0.02) ++base_speed_violations_;
+    const double dt = last_t_ < 0 ? 0.0 : t - last_t_;
+    last_t_ = t;
+    if (v > 0.02 && dq > 0.02) simultaneous_s_ += dt;
+    if (v > 0.02) base_moving_s_ += dt;
+    if (dq > 0.02) arm_moving_s_ += dt;
+  }
+  json Summary() const {
+    return {{"joint_position_violations", position_violations_},
+            {"joint_velocity_violations", velocity_violations_},
+            {"base_speed_violations", base_speed_violations_},
+            {"limit_violations", position_violations_ + velocity_violations_ + base_speed_violations_},
+            {"simultaneous_motion_s", simultaneous_s_},
+            {"base_moving_s", base_moving_s_},
+            {"arm_moving_s", arm_moving_s_}};
+  }
+
+ private:
+  const sim::SimRobot& sim_;
+  mpc::MpcParams mpc_;
+  std::array<double, 6> lower_{}, upper_{}, vmax_{};
+  int position_violations_ = 0, velocity_violations_ = 0, base_speed_violations_ = 0;
+  double simultaneous_s_ = 0, base_moving_s_ = 0, arm_moving_s_ = 0, last_t_ = -1;
+};
+
+manager::ManagedTask FromResolved(const task_interface::ResolvedTask& r) {
+  manager::ManagedTask t;
+  t.id = r.spec.id;
+  t.type = r.spec.type == "reach" ? manager::TaskType::kReach : manager::TaskType::kMark;
+  t.geometry = r.geometry;
+  t.hal = r.spec.hal;
+  t.location = r.spec.location.empty() ? r.spec.id : r.spec.location;
+  t.group = r.spec.group;
+  for (const auto& d : r.dots) {
+    manager::MarkJob j;
+    j.id = d.id;
+    j.geometry = r.geometry;
+    j.geometry.point_m = d.p_building_m;
+    t.dots.push_back(j);
+  }
+  return t;
+}
+
+}  // namespace
+
+std::vector<NavigationGoal> DrawRandomGoals(const sim::AsBuiltWorld& world, const RandomGoals& spec,
+                                            const sim::StartPose& start, std::uint64_t seed) {
+  common::Rng rng(seed);
+  const auto box = world.mesh().Bounds();
+  std::vector<NavigationGoal> out;
+  Eigen::Vector2d prev(start.x_m, start.y_m);
+  for (int i = 0; i < spec.count; ++i) {
+    bool found = false;
+    for (int attempt = 0; attempt < 5000 && !found; ++attempt) {
+      const double x = rng.Uniform(box.min().x(), box.max().x()), y = rng.Uniform(box.min().y(), box.max().y());
+      if ((Eigen::Vector2d(x, y) - prev).norm() < spec.min_distance_m) continue;
+      if (!world.FloorHeight(x, y) || Clearance(world, x, y) < spec.min_clearance_m) continue;
+      out.push_back({x, y, rng.Uniform(-M_PI, M_PI)});
+      prev = Eigen::Vector2d(x, y);
+      found = true;
+    }
+    if (!found)
+      throw std::runtime_error("random_goals: no free pose " + std::to_string(spec.min_distance_m) +
+                               " m from the previous one after 5000 draws (goal " + std::to_string(i) + ")");
+  }
+  return out;
+}
+
+std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
+  const std::string log_dir = opt.out_dir + "/log";
+  const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
+  const common::DriveParams drives = common::LoadDriveParams(common::DefaultDrivesPath());
+  auto world = std::make_shared<const sim::AsBuiltWorld>(s.site, s.as_built, common::DeriveSeed(s.seed, "surface"));
+  sim::SimRobot sim(robot, drives, world, s.sim, s.start, s.seed);
+  RecordingRobot rec(sim, s.record, log_dir);
+  if (rec.Configure() != hal::Status::kOk || rec.Activate() != hal::Status::kOk)
+    throw std::runtime_error("simulated robot failed to activate: " + rec.LastError());
+  hal::Multiplexer mux(rec);
+
+  // Localization: the estimator on the hal readings, or ground truth.
+  std::unique_ptr<EstimatorComponent> estimator;
+  std::unique_ptr<EstimatorMetrics> est_metrics;
+  manager::EstimateSource source;
+  if (s.stack.localization == "estimator") {
+    auto node = std::make_unique<estimation::EstimatorNode>(s.stack.estimator_params, s.site.model, robot,
+                                                            sim.Info().wheel_encoder_ticks_per_rev);
+    common::Rigidd start;
+    start.R = common::RotZ(s.start.yaw_rad + s.stack.initial_pose_error.yaw_rad);
+    start.p << s.start.x_m + s.stack.initial_pose_error.x_m, s.start.y_m + s.stack.initial_pose_error.y_m, 0.0;
+    node->Initialize(0.0, start);
+    estimator = std::make_unique<EstimatorComponent>(mux.NewClient("estimator"), std::move(node));
+    const estimation::EstimatorNode* n = &estimator->node();
+    source = [n](double t) { return n->Estimate(t); };
+  } else {
+    const sim::SimRobot* sp = &sim;
+    source = [sp](double t) -> std::optional<estimation::BaseEstimate> {
+      const sim::GroundTruth g = sp->Truth();
+      estimation::BaseEstimate e;
+      e.t_s = t;
+      e.T_building_base = common::FromIsometry(g.T_building_base);
+      e.v_building_mps = g.v_building_base_mps;
+      e.omega_base_radps = g.T_building_base.linear().transpose() * g.omega_building_base_radps;
+      e.covariance = estimation::Mat6::Identity() * 1e-8;
+      return e;
+    };
+  }
+
+  manager::Manager mgr(mux.NewClient("manager"), mux.NewClient("station"), robot, drives,
+                       &s.site.model, s.stack.mpc,
+                       s.stack.control, s.stack.manager, source);
+
+  // The mission: goals, building tasks, the experiment loop.
+  std::vector<NavigationGoal> goals = s.mission.goals;
+  if (s.mission.random_goals.count > 0) {
+    const auto more = DrawRandomGoals(*world, s.mission.random_goals, s.start, common::DeriveSeed(s.seed, "goals"));
+    goals.insert(goals.end(), more.begin(), more.end());
+  }
+  int n_goal = 0;
+  for (const auto& g : goals) {
+    manager::ManagedTask t;
+    t.id = "goal_" + std::to_string(n_goal++);
+    t.type = manager::TaskType::kNavigate;
+    t.base_goal = {g.x_m, g.y_m, g.yaw_rad};
+    t.location = t.id;
+    mgr.AddTask(t);
+  }
+  const task_interface::TaskInterface ti = MakeTaskInterface(s.site.model);
+  json rejected = json::array();
+  auto add_spec = [&](const task_interface::TaskSpec& spec) {
+    const task_interface::Resolution res = ti.Resolve(spec);
+    if (!res.task) {
+      rejected.push_back({{"id", spec.id}, {"reason", res.reason}});
+      return;
+    }
+    mgr.AddTask(FromResolved(*res.task));
+  };
+  for (const auto& spec : s.mission.tasks) add_spec(spec);
+  const ExperimentLoop& ex = s.mission.experiment;
+  if (ex.runs > 0) {
+    common::Rng rng(common::DeriveSeed(s.seed, "experiment"));
+    const int pattern_n = ex.pattern.rows * ex.pattern.cols;
+    for (int k = 0; k < ex.runs; ++k) {
+      const std::string& loc = ex.locations[k % ex.locations.size()];
+      const int dot = (k / static_cast<int>(ex.locations.size())) % pattern_n;
+      const auto& rp = s.site.reference_points.at(loc);
+      // The random start: a free pose leave_distance_m away from the location.
+      manager::ManagedTask leave;
+      leave.id = "run" + std::to_string(k) + "/leave";
+      leave.type = manager::TaskType::kNavigate;
+      leave.location = "leave";
+      bool found = false;
+      for (int attempt = 0; attempt < 5000 && !found; ++attempt) {
+        const double d = rng.Uniform(ex.leave_distance_m[0], ex.leave_distance_m[1]);
+        const double a = rng.Uniform(-M_PI, M_PI);
+        const Eigen::Vector3d p = rp.point_m + Eigen::Vector3d(d * std::cos(a), d * std::sin(a), 0.0);
+        if (!world->FloorHeight(p.x(), p.y()) || Clearance(*world, p.x(), p.y()) < 0.9) continue;
+        leave.base_goal = {p.x(), p.y(), rng.Uniform(-M_PI, M_PI)};
+        found = true;
+      }
+      if (!found) throw std::runtime_error("experiment: no free start pose near location " + loc);
+      mgr.AddTask(leave);
+      task_interface::TaskSpec spec;
+      spec.id = "run" + std::to_string(k) + "/" + loc;
+      spec.type = "mark";
+      spec.location = loc;
+      spec.group = ex.group;
+      spec.component = rp.component;
+      spec.lateral_reference = rp.lateral_reference;
+      // This run's dot of the location's pattern.
+      const int row = dot / ex.pattern.cols, col = dot % ex.pattern.cols;
+      Eigen::Vector3d along = Eigen::Vector3d::UnitZ().cross(rp.normal.normalized()).normalized();
+      if (!rp.lateral_reference.empty() &&
+          along.dot(s.site.model.ComponentCentroid(s.site.model.ComponentIndex(rp.lateral_reference)) - rp.point_m) < 0)
+        along = -along;
+      spec.position_m = rp.point_m + (col - 0.5 * (ex.pattern.cols - 1)) * ex.pattern.spacing_m * along +
+                        (0.5 * (ex.pattern.rows - 1) - row) * ex.pattern.spacing_m * Eigen::Vector3d::UnitZ();
+      add_spec(spec);
+    }
+  }
+
+  GroundTruthRecorder gt(sim, log_dir);
+  MotionMetrics motion(sim, robot, s.stack.mpc);
+  ManagerComponent mc(mgr, s.mission.operator_commands);
+  LockstepExecutor exec(sim);
+  if (estimator) {
+    exec.Add("estimator", estimator.get(), 0.01);
+    est_metrics = std::make_unique<EstimatorMetrics>(sim, estimator->node(), s.metrics, log_dir);
+    exec.Add("estimator_metrics", est_metrics.get(), 0.02);
+  }
+  exec.Add("manager", &mc, s.stack.manager.cycle_s);
+  exec.Add("motion_metrics", &motion, 0.02);
+  exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
+
+  // Per-task ground truth taken when a task ends: the true tool error of a reach.
+  std::vector<json> truth_at_end(mgr.tasks().size());
+  std::vector<bool> seen(mgr.tasks().size(), false);
+  std::string status = "ok";
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::size_t done_reported = 0;
+  exec.RunUntil(s.duration_s, [&]() {
+    for (std::size_t i = 0; i < mgr.tasks().size(); ++i) {
+      const auto& t = mgr.tasks()[i];
+      const bool ended = t.status == manager::TaskStatus::kDone || t.status == manager::TaskStatus::kFailed ||
+                         t.status == manager::TaskStatus::kSkipped;
+      if (!ended || seen[i]) continue;
+      seen[i] = true;
+      const sim::GroundTruth g = sim.Truth();
+      json e = {{"t_s", sim.Now()}, {"base_pose", {g.T_building_base.translation().x(), g.T_building_base.translation().y(),
+                                                  std::atan2(g.T_building_base.linear()(1, 0), g.T_building_base.linear()(0, 0))}}};
+      if (t.T_building_tool_goal) {
+        const common::Rigidd goal = *t.T_building_tool_goal;
+        e["ee_error_m"] = (g.T_building_ee.translation() - goal.p).norm();
+        e["ee_error_deg"] = Eigen::AngleAxisd(goal.R.transpose() * g.T_building_ee.linear()).angle() * 180 / M_PI;
+      }
+      truth_at_end[i] = e;
+      ++done_reported;
+      if (opt.progress) {
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        const double left = done_reported < mgr.tasks().size()
+                                ? wall / done_reported * (mgr.tasks().size() - done_reported)
+                                : 0.0;
+        spdlog::info("{}: task {} {} ({} of {} handled, t = {:.0f} s simulated, about {:.0f} s left){}", s.name, t.id,
+                     task_interface::ToString(t.status), done_reported, mgr.tasks().size(), sim.Now(), left,
+                     t.reason.empty() ? "" : ": " + t.reason);
+      }
+    }
+    if (sim.mujoco_warnings() > 0) {
+      status = "sim_error";
+      return true;
+    }
+    return s.mission.stop_when_done && mgr.Done();
+  });
+  rec.Flush();
+
+  // Tasks and dots.
+  json task_list = json::array(), dots_json = json::array();
+  const auto& dots = sim.dots();
+  double prev_end = -1.0;
+  int goals_total = 0, goals_reached = 0, failed = 0;
+  json reach_errors = json::array();
+  for (std::size_t i = 0; i < mgr.tasks().size(); ++i) {
+    const auto& t = mgr.tasks()[i];
+    json tj = {{"id", t.id},
+               {"type", manager::ToString(t.type)},
+               {"status", task_interface::ToString(t.status)},
+               {"reason", t.reason},
+               {"location", t.location},
+               {"group", t.group},
+               {"t_start_s", t.t_start_s},
+               {"t_end_s", t.t_end_s}};
+    if (!truth_at_end[i].is_null()) tj["truth_at_end"] = truth_at_end[i];
+    if (t.reach_error_m >= 0) {
+      tj["estimated_reach_error_m"] = t.reach_error_m;
+      tj["estimated_reach_error_deg"] = t.reach_error_rad * 180 / M_PI;
+    }
+    if (t.type == manager::TaskType::kNavigate) {
+      ++goals_total;
+      goals_reached += t.status == manager::TaskStatus::kDone;
+    }
+    if (t.type == manager::TaskType::kReach && !truth_at_end[i].is_null() && truth_at_end[i].contains("ee_error_m"))
+      reach_errors.push_back(truth_at_end[i]);
+    if (t.status == manager::TaskStatus::kFailed) ++failed;
+    if (t.hal_result) tj["hal"] = HalJson(*t.hal_result, t.hal_result->T_building_base.p - t.hal_result->correction_m,
+                                          sim.Truth().T_building_base.translation());
+    const json meta = {{"task", t.id}, {"location", t.location}, {"group", t.group}};
+    for (const auto& m : t.marks) {
+      dots_json.push_back(MarkResult(m, DotOfMark(dots, m, prev_end), t.geometry, meta));
+      prev_end = m.t_press_end_s;
+    }
+    task_list.push_back(tj);
+  }
+  r["task_status"] = task_list;
+  r["tasks_rejected"] = rejected;
+  r["tasks"] = dots_json;
+  const int missing = SummarizeTasks(dots_json, s.site, r);
+
+  // Navigation and motion figures.
+  double min_clear = 1e9, arm_min_clear = 1e9;
+  for (const auto& [body, d] : sim.min_clearance_m()) {
+    const bool arm = body.rfind("arm_link_", 0) == 0 || body.rfind("lds_", 0) == 0 || body.rfind("marker", 0) == 0 ||
+                     body == "flange" || body == "tool_body" || body == "ee";
+    (arm ? arm_min_clear : min_clear) = std::min(arm ? arm_min_clear : min_clear, d);
+  }
+  const auto& st = mgr.stats();
+  r["navigation"] = {{"goals", goals_total},
+                     {"goals_reached", goals_reached},
+                     {"collisions", sim.contacts().size()},
+                     {"min_clearance_m", min_clear >= 1e9 ? s.sim.physics.clearance_probe_m : min_clear},
+                     {"arm_min_clearance_m", arm_min_clear >= 1e9 ? s.sim.physics.clearance_probe_m : arm_min_clear},
+                     {"clearance_probe_m", s.sim.physics.clearance_probe_m},
+                     {"replans", st.replans},
+                     {"planning_time_ms", Stats(st.planning_ms)},
+                     {"map_updates", st.map_updates},
+                     {"map_update_ms", Stats(st.map_update_ms)},
+                     {"distance_travelled_m", gt.distance_travelled_m()}};
+  json mpc = {{"solve_time_ms", Stats(mgr.motion().solve_ms())},
+              {"controller_step_us", Stats(mgr.motion().controller_us())},
+              {"motion", motion.Summary()}};
+  if (!reach_errors.empty()) {
+    mpc["final_ee_error_m"] = reach_errors.back()["ee_error_m"];
+    mpc["final_ee_error_deg"] = reach_errors.back()["ee_error_deg"];
+  }
+  r["mpc"] = mpc;
+  if (est_metrics) r["estimator"] = est_metrics->Summary();
+  json events = json::array();
+  for (const auto& e : mgr.events()) events.push_back({{"t_s", e.t_s}, {"what", e.what}});
+  r["events"] = events;
+  json contacts = json::array();
+  for (const auto& k : sim.contacts())
+    contacts.push_back(
+        {{"t_s", k.t_s}, {"robot_link", k.robot_link}, {"world_geom", k.world_geom}, {"penetration_m", k.penetration_m}});
+  r["contacts"] = contacts;
+  r["sim_time_s"] = sim.Now();
+  r["mujoco_warnings"] = sim.mujoco_warnings();
+  r["manager_mode"] = manager::ToString(mgr.mode());
+  if (status == "ok") {
+    if (!contacts.empty()) status = "collision";
+    else if (!mgr.Done()) status = "incomplete";
+    else if (failed > 0 || !rejected.empty()) status = "tasks_failed";
+    else if (missing > 0) status = "dots_missing";
+  }
+  return status;
+}
+
+}  // namespace waco::runner

@@ -1,0 +1,209 @@
+#pragma once
+// Manager: Waco's high-level state machine (paper Sec. III): it takes tasks one
+// after the other and switches the mode by where the tool is relative to the
+// target, as the paper does:
+//
+//   kPlanning     the navigator plans from the estimate to the task's approach
+//                 pose (the MPC's rest state for the tool's pre-pose);
+//   kNavigating   far away: the navigator's base trajectory is the MPC's base
+//                 plan (alpha = 0, arm in the default posture);
+//   kApproaching  close (the tool within `approach_distance_m` of its target,
+//                 or the plan about to end): the MPC tracks the end-effector
+//                 pre-pose (alpha -> 1), base and arm together;
+//   kStation      base stopped: HAL, final positioning from the HAL-corrected
+//                 pose by IK in joint-position mode, the task (marking dots),
+//                 retract and stow (StationExecutor);
+//   then the next task.
+//
+// Failures never hang: no path (for longer than `no_path_timeout_s`), HAL
+// refused, a target out of reach, the estimator lost (no estimate, or its
+// position sigma above `estimator_max_sigma_m`), a phase over its time limit:
+// the robot stops safely (wheels at rest, arm holding its position) and the
+// task is failed with the reason; the manager goes on with the next task.
+// Operator commands (Pause, Resume, Skip, Abort) work in every mode.
+//
+// The manager sees the robot only through hal::RobotInterface (two clients of
+// one hal::Multiplexer: its own for arm states and LiDAR sweeps, and one for the
+// station work), and the estimator through an estimate callback.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "waco/common/building_model.hpp"
+#include "waco/common/drives.hpp"
+#include "waco/common/robot_model.hpp"
+#include "waco/control/whole_body_controller.hpp"
+#include "waco/estimation/estimator_node.hpp"
+#include "waco/hal_iface/robot_interface.hpp"
+#include "waco/manager/station_executor.hpp"
+#include "waco/manager/whole_body_motion.hpp"
+#include "waco/mpc/params.hpp"
+#include "waco/planning/navigator.hpp"
+#include "waco/task_interface/tasks.hpp"
+
+namespace waco::manager {
+
+struct ManagerParams {
+  WholeBodyMotionParams motion;
+  StationParams station;
+  planning::NavigatorParams navigation;
+  bool seed_map_from_model = true;         // false: the navigator maps from scratch (HAL still uses the model)
+  double pre_pose_standoff_m = 0.10;       // the MPC's tool target: this far off the wall at the task point
+  double rest_base_distance_m = 0.9;       // guess of the base's distance from the wall for the rest state
+  // The last stretch to a task's rest pose is a straight drive along its
+  // heading: the navigator plans to a pose this far behind it. A skid-steer base
+  // corrects a sideways offset only while driving, and the MPC (1 s horizon) does
+  // not plan a parking manoeuvre.
+  double final_straight_m = 0.6;
+  double approach_distance_m = 1.5;        // tool this close to its target: end-effector tracking
+  double goal_position_tolerance_m = 0.05; // navigator goal region around the approach pose
+  double goal_yaw_tolerance_rad = 0.05;
+  double no_path_timeout_s = 10.0;
+  double navigate_timeout_s = 180.0;
+  double approach_timeout_s = 40.0;
+  double station_timeout_s = 400.0;
+  double estimator_max_sigma_m = 0.10;
+  double estimator_startup_s = 15.0;       // wait this long for the first good estimate
+  double estimator_grace_s = 3.0;          // a bad estimate (a LiDAR dropout) for longer: lost
+  double reach_hold_s = 1.0;               // a reach task holds the pose this long before it is done
+  double cycle_s = 0.01;                   // the MPC / controller period
+  double stop_settle_s = 1.0;              // after a safe stop, before the next phase
+  template <class V>
+  void VisitFields(V& v) {
+    v("motion", motion);
+    v("station", station);
+    v("navigation", navigation);
+    v("seed_map_from_model", seed_map_from_model);
+    v("pre_pose_standoff_m", pre_pose_standoff_m);
+    v("rest_base_distance_m", rest_base_distance_m);
+    v("final_straight_m", final_straight_m);
+    v("approach_distance_m", approach_distance_m);
+    v("goal_position_tolerance_m", goal_position_tolerance_m);
+    v("goal_yaw_tolerance_rad", goal_yaw_tolerance_rad);
+    v("no_path_timeout_s", no_path_timeout_s);
+    v("navigate_timeout_s", navigate_timeout_s);
+    v("approach_timeout_s", approach_timeout_s);
+    v("station_timeout_s", station_timeout_s);
+    v("estimator_max_sigma_m", estimator_max_sigma_m);
+    v("estimator_startup_s", estimator_startup_s);
+    v("estimator_grace_s", estimator_grace_s);
+    v("reach_hold_s", reach_hold_s);
+    v("cycle_s", cycle_s);
+    v("stop_settle_s", stop_settle_s);
+  }
+  void Validate() const;
+};
+
+enum class TaskType { kNavigate, kReach, kMark };
+const char* ToString(TaskType t);
+using TaskStatus = task_interface::TaskState;
+
+struct ManagedTask {
+  std::string id;
+  TaskType type = TaskType::kMark;
+  planning::Pose2 base_goal;                      // kNavigate: where the base goes
+  fine_localization::TaskGeometry geometry;       // kReach, kMark: the wall point, normal, lateral direction
+  std::vector<MarkJob> dots;                      // kMark: the dots (building frame, on the wall's face)
+  bool hal = true;                                // kMark: refine the base pose by HAL first
+  // Filled in by the manager.
+  TaskStatus status = TaskStatus::kPending;
+  std::string reason;                             // why it failed or was skipped
+  double t_start_s = -1.0, t_end_s = -1.0;
+  std::string location, group;                   // labels for the report
+  std::optional<common::Rigidd> T_building_tool_goal;    // the approach's tool target (reach, mark)
+  double reach_error_m = -1.0, reach_error_rad = -1.0;   // estimate-based, at the end of the approach
+  std::optional<fine_localization::HalResult> hal_result;
+  std::vector<MarkRecord> marks;
+};
+
+enum class Mode { kIdle, kPlanning, kNavigating, kApproaching, kHolding, kStation, kStopped, kPaused, kDone };
+const char* ToString(Mode m);
+
+using EstimateSource = std::function<std::optional<estimation::BaseEstimate>(double t_s)>;
+
+struct ManagerStats {
+  std::vector<double> planning_ms;   // per planner call
+  int replans = 0;
+  int map_updates = 0;
+  std::vector<double> map_update_ms;
+};
+
+class Manager {
+ public:
+  Manager(hal::RobotInterface& robot, hal::RobotInterface& station_robot, const common::RobotModel& model,
+          const common::DriveParams& drives, const common::BuildingModel* as_planned, const mpc::MpcParams& mpc,
+          const control::WholeBodyControllerParams& control, const ManagerParams& params, EstimateSource estimate);
+  ~Manager();
+
+  void AddTask(ManagedTask task);
+  // One cycle at robot time t_s (call every `cycle_s`).
+  void Tick(double t_s);
+
+  // Operator commands.
+  void Pause(double t_s);
+  void Resume(double t_s);
+  void Skip(double t_s, const std::string& why = "skipped by the operator");
+  void Abort(double t_s, const std::string& why = "aborted by the operator");
+
+  Mode mode() const { return mode_; }
+  bool Done() const { return mode_ == Mode::kDone; }
+  const std::vector<ManagedTask>& tasks() const { return tasks_; }
+  int current_task() const { return current_; }
+  struct Event {
+    double t_s;
+    std::string what;
+  };
+  const std::vector<Event>& events() const { return events_; }
+  const ManagerStats& stats() const { return stats_; }
+  const WholeBodyMotion& motion() const { return *motion_; }
+  const planning::Navigator& navigator() const { return *navigator_; }
+
+ private:
+  void StartTask(double t);
+  void FinishTask(double t, TaskStatus status, const std::string& reason);
+  void SafeStop(double t, const std::string& why);
+  void EnterPlanning(double t);
+  void ReadRobot(double t);
+  bool EstimateOk(double t, estimation::BaseEstimate* out, std::string* why) const;
+  void Log(double t, const std::string& what) { events_.push_back({t, what}); }
+  std::vector<mpc::BasePlanSample> PlanFromTrajectory() const;
+  void WriteMotion(double t, const estimation::BaseEstimate& est);
+  void WriteHold();
+
+  hal::RobotInterface& robot_;
+  hal::RobotInterface& station_robot_;
+  const common::RobotModel& model_;
+  const common::BuildingModel* as_planned_;
+  ManagerParams params_;
+  EstimateSource estimate_;
+  std::unique_ptr<WholeBodyMotion> motion_;
+  std::unique_ptr<planning::Navigator> navigator_;
+  std::unique_ptr<StationExecutor> station_;
+  control::WholeBodyController hold_controller_;
+  common::KinematicChain chain_ee_;
+  common::Rigidd T_base_armbase_;
+  std::array<Eigen::Matrix3d, 3> R_flange_lds_;
+
+  std::vector<ManagedTask> tasks_;
+  int current_ = -1;
+  Mode mode_ = Mode::kIdle;
+  Mode paused_from_ = Mode::kIdle;
+  double t_mode_ = 0.0;
+  double t_no_path_ = -1.0;
+  double t_estimate_bad_ = -1.0;
+  bool had_good_estimate_ = false;
+  std::uint64_t trajectory_id_ = 0;
+  mpc::Pose ee_goal_;
+  planning::Pose2 approach_pose_;            // the navigator's goal
+  std::optional<planning::Pose2> rest_pose_; // a task's rest pose, after the final straight
+  std::optional<hal::ArmJointState> arm_;
+  std::optional<hal::ArmVector> hold_q_;
+  hal::Readings readings_;
+  std::vector<Event> events_;
+  ManagerStats stats_;
+};
+
+}  // namespace waco::manager

@@ -1,0 +1,133 @@
+#pragma once
+// WholeBodyMotion: the whole-body MPC and the motion controller as one loop (paper
+// Sec. III-D.2, III-E), run by the manager at the MPC rate (100 Hz). Two modes:
+//
+//   TrackBase  alpha = 0: the MPC follows a base plan (the navigator's
+//              trajectory) with the arm in its default (stowed) posture;
+//   Reach      alpha ramps to 1 over `alpha_transition_s`: the MPC tracks an
+//              end-effector goal. The arm is shaped into the working posture
+//              (x_d) `shape_arm_before_end_s` before the base plan ends, and
+//              the switch starts `switch_before_end_s` before it ends, so that
+//              base and arm move together and the switch starts from the
+//              right joint-space branch (see mpc/approach.hpp).
+//
+// Inputs each cycle: the estimator's base state (building frame) and the arm's
+// joint readings; output: hal::Commands (wheel velocities, arm torques). The
+// reach is `kReached` once the end-effector error computed from the estimate
+// and forward kinematics stays within tolerance for `settle_s`, `kStalled` when
+// it stops improving outside tolerance (the manager then finishes by IK in
+// joint-position mode, as the paper does).
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "waco/common/drives.hpp"
+#include "waco/common/robot_model.hpp"
+#include "waco/control/whole_body_controller.hpp"
+#include "waco/hal_iface/types.hpp"
+#include "waco/mpc/mpc.hpp"
+
+namespace waco::manager {
+
+struct WholeBodyMotionParams {
+  double mpc_period_s = 0.01;              // the paper's 100 Hz; the controller runs at every Step
+  double shape_arm_before_end_s = 3.0;
+  // The switch starts this long before the base plan ends (negative: after). The
+  // MPC's base lags its plan (about speed x horizon with R = 1); switching after
+  // the end lets it arrive, so the arm does not have to make up a sideways offset
+  // the base cannot drive.
+  double switch_before_end_s = -0.5;
+  // ... and not before the base is this close to the plan's end (or this long
+  // after the end has passed).
+  double switch_position_tolerance_m = 0.02;
+  double switch_yaw_tolerance_rad = 0.026;   // 1.5 deg
+  double switch_timeout_s = 5.0;
+  double alpha_transition_s = 2.0;
+  double reached_position_m = 0.005;       // half the 1 cm ...
+  double reached_angle_rad = 0.00873;      // ... and 1 deg: margin for the estimate's error
+  double settle_s = 0.5;
+  // Stalled: the pose error (position + stall_angle_weight_m x angle) has not
+  // improved by stall_improvement_m within stall_window_s.
+  double stall_window_s = 5.0;
+  double stall_improvement_m = 0.0005;
+  double stall_angle_weight_m = 0.2;       // metres per radian
+  int max_solve_failures = 5;              // consecutive failed solves: fail
+  template <class V>
+  void VisitFields(V& v) {
+    v("mpc_period_s", mpc_period_s);
+    v("shape_arm_before_end_s", shape_arm_before_end_s);
+    v("switch_before_end_s", switch_before_end_s);
+    v("switch_position_tolerance_m", switch_position_tolerance_m);
+    v("switch_yaw_tolerance_rad", switch_yaw_tolerance_rad);
+    v("switch_timeout_s", switch_timeout_s);
+    v("alpha_transition_s", alpha_transition_s);
+    v("reached_position_m", reached_position_m);
+    v("reached_angle_rad", reached_angle_rad);
+    v("settle_s", settle_s);
+    v("stall_window_s", stall_window_s);
+    v("stall_improvement_m", stall_improvement_m);
+    v("stall_angle_weight_m", stall_angle_weight_m);
+    v("max_solve_failures", max_solve_failures);
+  }
+  void Validate() const;
+};
+
+// The base as the estimator reports it, in the building frame.
+struct BaseState {
+  common::Rigidd T_building_base;
+  Eigen::Vector3d v_building_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d omega_building_radps = Eigen::Vector3d::Zero();
+};
+
+enum class MotionStatus { kIdle, kTracking, kReaching, kReached, kStalled, kFailed };
+const char* ToString(MotionStatus s);
+
+class WholeBodyMotion {
+ public:
+  WholeBodyMotion(const common::RobotModel& robot, const common::DriveParams& drives, const mpc::MpcParams& mpc,
+                  const control::WholeBodyControllerParams& control, const WholeBodyMotionParams& params);
+
+  // Follows a base plan (times on the robot clock) with the default posture.
+  void TrackBase(std::vector<mpc::BasePlanSample> plan);
+  // Brings the end effector to `ee_goal` (building frame), along `plan` when
+  // given (its end should be the MPC's rest state for the goal), from now.
+  void Reach(const mpc::Pose& ee_goal, std::vector<mpc::BasePlanSample> plan, double t_s);
+  void Idle();
+
+  // One controller cycle at robot time t_s; the MPC solves when its period has
+  // elapsed (in between, its plan with feedback gives the input). Returns the
+  // commands to write.
+  hal::Commands Step(double t_s, const BaseState& base, const hal::ArmJointState& arm);
+
+  MotionStatus status() const { return status_; }
+  const std::string& failure() const { return failure_; }
+  // The end-effector error from the estimate (m, rad), updated by Step.
+  double ee_error_m() const { return ee_error_m_; }
+  double ee_error_rad() const { return ee_error_rad_; }
+  const std::vector<double>& solve_ms() const { return solve_ms_; }
+  const std::vector<double>& controller_us() const { return controller_us_; }
+  const mpc::WholeBodyMpc& mpc() const { return *mpc_; }
+  const mpc::MpcParams& mpc_params() const { return mpc_params_; }
+  double alpha(double t_s) const { return reference_.alpha.At(t_s); }
+
+ private:
+  mpc::MpcParams mpc_params_;
+  WholeBodyMotionParams params_;
+  std::unique_ptr<mpc::WholeBodyMpc> mpc_;
+  control::WholeBodyController controller_;
+  common::Rigidd T_base_armbase_;
+  mpc::Reference reference_;
+  MotionStatus status_ = MotionStatus::kIdle;
+  std::string failure_;
+  bool switched_ = false, shaped_ = false;
+  double t_last_ = -1.0, t_last_solve_ = -1e300;
+  double ee_error_m_ = 0.0, ee_error_rad_ = 0.0;
+  double t_within_ = -1.0;
+  double t_best_ = 0.0, best_error_m_ = 1e300;
+  int solve_failures_ = 0;
+  std::vector<double> solve_ms_, controller_us_;
+};
+
+}  // namespace waco::manager

@@ -1,0 +1,531 @@
+#include "waco/manager/manager.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "waco/common/config.hpp"
+#include "waco/fine_localization/hal_poses.hpp"
+#include "waco/localization/deskew.hpp"
+#include "waco/mpc/approach.hpp"
+
+namespace waco::manager {
+
+namespace {
+
+std::string Mm(double m) {
+  std::ostringstream s;
+  s.precision(1);
+  s << std::fixed << 1e3 * m << " mm";
+  return s.str();
+}
+
+planning::Pose2 ToPose2(const common::Rigidd& T) { return planning::ToPose2(T); }
+
+}  // namespace
+
+void ManagerParams::Validate() const {
+  common::RequirePositive(pre_pose_standoff_m, "pre_pose_standoff_m");
+  common::RequirePositive(rest_base_distance_m, "rest_base_distance_m");
+  common::RequirePositive(approach_distance_m, "approach_distance_m");
+  common::RequirePositive(goal_position_tolerance_m, "goal_position_tolerance_m");
+  common::RequirePositive(goal_yaw_tolerance_rad, "goal_yaw_tolerance_rad");
+  common::RequirePositive(no_path_timeout_s, "no_path_timeout_s");
+  common::RequirePositive(navigate_timeout_s, "navigate_timeout_s");
+  common::RequirePositive(approach_timeout_s, "approach_timeout_s");
+  common::RequirePositive(station_timeout_s, "station_timeout_s");
+  common::RequirePositive(estimator_max_sigma_m, "estimator_max_sigma_m");
+  common::RequirePositive(estimator_startup_s, "estimator_startup_s");
+  common::RequirePositive(estimator_grace_s, "estimator_grace_s");
+  if (reach_hold_s < 0.0) throw std::invalid_argument("reach_hold_s must be >= 0");
+  common::RequirePositive(cycle_s, "cycle_s");
+  if (stop_settle_s < 0.0) throw std::invalid_argument("stop_settle_s must be >= 0");
+}
+
+const char* ToString(TaskType t) {
+  switch (t) {
+    case TaskType::kNavigate: return "navigate";
+    case TaskType::kReach: return "reach";
+    case TaskType::kMark: return "mark";
+  }
+  return "?";
+}
+
+const char* ToString(Mode m) {
+  switch (m) {
+    case Mode::kIdle: return "idle";
+    case Mode::kPlanning: return "planning";
+    case Mode::kNavigating: return "navigating";
+    case Mode::kApproaching: return "approaching";
+    case Mode::kHolding: return "holding";
+    case Mode::kStation: return "station";
+    case Mode::kStopped: return "stopped";
+    case Mode::kPaused: return "paused";
+    case Mode::kDone: return "done";
+  }
+  return "?";
+}
+
+Manager::Manager(hal::RobotInterface& robot, hal::RobotInterface& station_robot, const common::RobotModel& model,
+                 const common::DriveParams& drives, const common::BuildingModel* as_planned,
+                 const mpc::MpcParams& mpc, const control::WholeBodyControllerParams& control,
+                 const ManagerParams& params, EstimateSource estimate)
+    : robot_(robot),
+      station_robot_(station_robot),
+      model_(model),
+      as_planned_(as_planned),
+      params_(params),
+      estimate_(std::move(estimate)),
+      motion_(std::make_unique<WholeBodyMotion>(model, drives, mpc, control, params.motion)),
+      navigator_(std::make_unique<planning::Navigator>(params.navigation,
+                                                       params.seed_map_from_model ? as_planned : nullptr)),
+      hold_controller_(model, drives, control),
+      chain_ee_(model.Chain("arm_base", "ee")),
+      T_base_armbase_(model.FixedTransform("base_link", "arm_base")) {
+  params_.Validate();
+  for (int i = 0; i < 3; ++i) R_flange_lds_[i] = model.FixedTransform("flange", "lds_" + std::to_string(i)).R;
+}
+
+Manager::~Manager() = default;
+
+void Manager::AddTask(ManagedTask task) {
+  task.status = TaskStatus::kPending;
+  tasks_.push_back(std::move(task));
+}
+
+bool Manager::EstimateOk(double t, estimation::BaseEstimate* out, std::string* why) const {
+  const auto e = estimate_ ? estimate_(t) : std::nullopt;
+  if (!e) {
+    *why = "estimator lost: no estimate";
+    return false;
+  }
+  if (!e->T_building_base.p.allFinite() || !e->T_building_base.R.allFinite()) {
+    *why = "estimator lost: non-finite pose";
+    return false;
+  }
+  const Eigen::Matrix3d P = e->covariance.topLeftCorner<3, 3>();
+  const double sigma = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(P).eigenvalues().maxCoeff()));
+  if (!(sigma <= params_.estimator_max_sigma_m)) {
+    *why = "estimator lost: position sigma " + Mm(sigma) + " above " + Mm(params_.estimator_max_sigma_m);
+    return false;
+  }
+  *out = *e;
+  return true;
+}
+
+void Manager::ReadRobot(double t) {
+  if (robot_.Read(readings_) != hal::Status::kOk) return;
+  if (readings_.arm) {
+    arm_ = *readings_.arm;
+  }
+  if (readings_.lidar_scans.empty() || !estimate_) return;
+  const common::Rigidd T_base_lidar = model_.FixedTransform("base_link", "lidar");
+  for (const hal::LidarScan& scan : readings_.lidar_scans) {
+    const auto at_start = estimate_(scan.t_start_s);
+    if (!at_start) continue;
+    const localization::LidarTrajectory traj = [&](double ts) -> common::Rigidd {
+      const auto e = estimate_(ts);
+      return (e ? e->T_building_base : at_start->T_building_base) * T_base_lidar;
+    };
+    const std::vector<Eigen::Vector3f> pts = localization::Deskew(scan, scan.t_start_s, traj);
+    const auto now = estimate_(t);
+    const planning::Pose2 pose = ToPose2(now ? now->T_building_base : at_start->T_building_base);
+    const auto t0 = std::chrono::steady_clock::now();
+    const planning::NavUpdate u = navigator_->OnScan(at_start->T_building_base * T_base_lidar, pts, pose, t);
+    if (u.map_updated) {
+      ++stats_.map_updates;
+      stats_.map_update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    if (u.plan) stats_.planning_ms.push_back(1e3 * u.plan->planning_s);
+    if (u.replanned) {
+      ++stats_.replans;
+      Log(t, std::string("re-planned: ") + planning::ToString(u.status));
+    }
+  }
+}
+
+std::vector<mpc::BasePlanSample> Manager::PlanFromTrajectory() const {
+  std::vector<mpc::BasePlanSample> plan;
+  const auto& traj = navigator_->trajectory();
+  for (const auto& s : traj.samples()) plan.push_back({s.t_s, s.x_m, s.y_m, s.yaw_rad});
+  if (rest_pose_ && !traj.empty()) {
+    // The final straight, from where the navigator's trajectory ends.
+    const planning::Pose2 from = traj.samples().back().pose();
+    const planning::BaseTrajectory last = planning::TimeParameterize(
+        {from, *rest_pose_}, params_.navigation.planner.limits, false, traj.end_time_s(), params_.navigation.sample_period_s);
+    for (std::size_t i = 1; i < last.samples().size(); ++i) {
+      const auto& s = last.samples()[i];
+      plan.push_back({s.t_s, s.x_m, s.y_m, s.yaw_rad});
+    }
+  }
+  return plan;
+}
+
+void Manager::WriteHold() {
+  hal::Commands c;
+  c.wheels = hal::WheelVelocityCommand{};
+  if (!hold_q_ && arm_) hold_q_ = arm_->position_rad;
+  if (hold_q_) c = hold_controller_.HoldPosition(*hold_q_);
+  robot_.Write(c);
+}
+
+void Manager::WriteMotion(double t, const estimation::BaseEstimate& est) {
+  if (!arm_) return;
+  BaseState b;
+  b.T_building_base = est.T_building_base;
+  b.v_building_mps = est.v_building_mps;
+  b.omega_building_radps = est.T_building_base.R * est.omega_base_radps;
+  robot_.Write(motion_->Step(t, b, *arm_));
+  hold_q_.reset();
+}
+
+void Manager::SafeStop(double t, const std::string& why) {
+  motion_->Idle();
+  station_.reset();
+  hold_q_.reset();
+  if (arm_) hold_q_ = arm_->position_rad;
+  WriteHold();
+  mode_ = Mode::kStopped;
+  t_mode_ = t;
+  Log(t, "safe stop: " + why);
+}
+
+void Manager::FinishTask(double t, TaskStatus status, const std::string& reason) {
+  if (current_ < 0 || current_ >= static_cast<int>(tasks_.size())) return;
+  ManagedTask& task = tasks_[current_];
+  if (!task_interface::CanTransition(task.status, status))
+    throw std::logic_error(std::string("task ") + task.id + ": " + task_interface::ToString(task.status) + " -> " +
+                           task_interface::ToString(status));
+  task.status = status;
+  task.reason = reason;
+  task.t_end_s = t;
+  Log(t, "task " + task.id + " " + task_interface::ToString(status) + (reason.empty() ? "" : ": " + reason));
+  navigator_->ClearGoal();
+  if (status == TaskStatus::kDone) {
+    motion_->Idle();
+    hold_q_.reset();
+    mode_ = Mode::kStopped;   // settle, then the next task
+    t_mode_ = t;
+  } else {
+    SafeStop(t, reason);
+  }
+}
+
+void Manager::StartTask(double t) {
+  int next = current_ + 1;
+  while (next < static_cast<int>(tasks_.size()) && tasks_[next].status != TaskStatus::kPending) ++next;
+  current_ = next;
+  if (current_ >= static_cast<int>(tasks_.size())) {
+    if (mode_ != Mode::kDone) Log(t, "all tasks handled");
+    mode_ = Mode::kDone;
+    return;
+  }
+  ManagedTask& task = tasks_[current_];
+  task.status = TaskStatus::kActive;
+  task.t_start_s = t;
+  Log(t, "task " + task.id + " (" + ToString(task.type) + ") started");
+  if (task.type == TaskType::kNavigate) {
+    approach_pose_ = task.base_goal;
+    rest_pose_.reset();
+    EnterPlanning(t);
+    return;
+  }
+  if (task.type == TaskType::kMark && !as_planned_) {
+    FinishTask(t, TaskStatus::kFailed, "marking needs the building model (HAL ray-traces against it)");
+    return;
+  }
+  // The tool's pre-pose in front of the task point, and the MPC's rest state for
+  // it: the base pose the navigator brings the robot to.
+  const auto& g = task.geometry;
+  common::Rigidd T_tool;
+  T_tool.R = fine_localization::HeadOrientation(g, R_flange_lds_);
+  T_tool.p = g.point_m + params_.pre_pose_standoff_m * g.wall_normal;
+  task.T_building_tool_goal = T_tool;
+  ee_goal_.p = T_tool.p;
+  ee_goal_.q = Eigen::Quaterniond(T_tool.R).normalized();
+  const Eigen::Vector3d base_guess = g.point_m + params_.rest_base_distance_m * g.wall_normal;
+  const mpc::MpcParams& mp = motion_->mpc_params();
+  const mpc::StateVector guess = mpc::MakeState(base_guess.x(), base_guess.y(),
+                                                std::atan2(-g.wall_normal.y(), -g.wall_normal.x()),
+                                                mp.posture_joints_rad);
+  const mpc::ApproachResult rest = mpc::ApproachState(motion_->mpc().model(), mp, ee_goal_, guess);
+  const double reachable_tolerance_m = 0.05;
+  if (!rest.ok || rest.ee_position_error_m > reachable_tolerance_m) {
+    FinishTask(t, TaskStatus::kFailed,
+               "target out of reach: the closest rest state leaves the tool " + Mm(rest.ee_position_error_m) +
+                   " from its pre-pose" + (rest.message.empty() ? "" : " (" + rest.message + ")"));
+    return;
+  }
+  rest_pose_ = planning::Pose2{rest.x[mpc::kIx], rest.x[mpc::kIy], rest.x[mpc::kItheta]};
+  approach_pose_ = {rest_pose_->x_m - params_.final_straight_m * std::cos(rest_pose_->yaw_rad),
+                    rest_pose_->y_m - params_.final_straight_m * std::sin(rest_pose_->yaw_rad), rest_pose_->yaw_rad};
+  // The straight must be free in the map (the navigator checks everything else).
+  {
+    const planning::FootprintChecker checker(navigator_->map().Grid(), params_.navigation.planner.footprint);
+    const planning::BaseTrajectory straight =
+        planning::TimeParameterize({approach_pose_, *rest_pose_}, params_.navigation.planner.limits, false, 0.0);
+    if (planning::FirstCollision(checker, straight, 0) >= 0) {
+      FinishTask(t, TaskStatus::kFailed, "the base pose for the task, or the straight drive to it, is blocked in the map");
+      return;
+    }
+  }
+  {
+    std::ostringstream m;
+    m.precision(2);
+    m << std::fixed << "rest state: base (" << rest_pose_->x_m << ", " << rest_pose_->y_m << ", "
+      << rest_pose_->yaw_rad * 180 / M_PI << " deg), tool " << 1e3 * rest.ee_position_error_m << " mm / "
+      << rest.ee_angle_error_rad * 180 / M_PI << " deg from its pre-pose";
+    Log(t, m.str());
+  }
+  EnterPlanning(t);
+}
+
+void Manager::EnterPlanning(double t) {
+  mode_ = Mode::kPlanning;
+  t_mode_ = t;
+  estimation::BaseEstimate est;
+  std::string why;
+  if (!EstimateOk(t, &est, &why)) {
+    FinishTask(t, TaskStatus::kFailed, why);
+    return;
+  }
+  planning::GoalRegion goal;
+  goal.pose = approach_pose_;
+  goal.position_tolerance_m = params_.goal_position_tolerance_m;
+  goal.yaw_tolerance_rad = params_.goal_yaw_tolerance_rad;
+  const planning::NavStatus s = navigator_->SetGoal(goal, ToPose2(est.T_building_base), t);
+  if (navigator_->last_plan()) stats_.planning_ms.push_back(1e3 * navigator_->last_plan()->planning_s);
+  Log(t, std::string("plan: ") + planning::ToString(s));
+}
+
+void Manager::Pause(double t) {
+  if (mode_ == Mode::kPaused || mode_ == Mode::kDone) return;
+  paused_from_ = mode_;
+  motion_->Idle();
+  hold_q_.reset();
+  if (arm_) hold_q_ = arm_->position_rad;
+  station_.reset();   // station work restarts on resume (its moves are timed)
+  mode_ = Mode::kPaused;
+  t_mode_ = t;
+  WriteHold();
+  Log(t, "paused by the operator");
+}
+
+void Manager::Resume(double t) {
+  if (mode_ != Mode::kPaused) return;
+  Log(t, "resumed by the operator");
+  if (paused_from_ == Mode::kIdle || paused_from_ == Mode::kStopped || current_ < 0 ||
+      current_ >= static_cast<int>(tasks_.size()) || tasks_[current_].status != TaskStatus::kActive) {
+    mode_ = Mode::kStopped;
+    t_mode_ = t;
+    return;
+  }
+  if (paused_from_ == Mode::kStation || paused_from_ == Mode::kHolding) {
+    // Back to the approach: the tool is near its pre-pose, the station restarts.
+    mode_ = Mode::kApproaching;
+    t_mode_ = t;
+    motion_->Reach(ee_goal_, {}, t);
+    return;
+  }
+  EnterPlanning(t);
+}
+
+void Manager::Skip(double t, const std::string& why) {
+  if (current_ < 0 || current_ >= static_cast<int>(tasks_.size()) || tasks_[current_].status != TaskStatus::kActive)
+    return;
+  FinishTask(t, TaskStatus::kSkipped, why);
+}
+
+void Manager::Abort(double t, const std::string& why) {
+  for (auto& task : tasks_)
+    if (task.status == TaskStatus::kPending || task.status == TaskStatus::kActive) {
+      task.status = TaskStatus::kSkipped;
+      task.reason = why;
+      task.t_end_s = t;
+    }
+  SafeStop(t, why);
+  mode_ = Mode::kDone;
+  Log(t, "aborted: " + why);
+}
+
+void Manager::Tick(double t) {
+  ReadRobot(t);
+  // The estimate: wait for the first good one, ride out short losses standing
+  // still, give up on the task after the grace period.
+  if (mode_ != Mode::kDone && mode_ != Mode::kPaused && mode_ != Mode::kStation) {
+    estimation::BaseEstimate probe;
+    std::string why;
+    if (EstimateOk(t, &probe, &why)) {
+      had_good_estimate_ = true;
+      t_estimate_bad_ = -1.0;
+    } else {
+      if (t_estimate_bad_ < 0.0) t_estimate_bad_ = t;
+      const double allowed = had_good_estimate_ ? params_.estimator_grace_s : params_.estimator_startup_s;
+      if (t - t_estimate_bad_ <= allowed) {
+        WriteHold();
+        return;
+      }
+      t_estimate_bad_ = t;   // the next task gets its own grace period
+      if (mode_ == Mode::kIdle || mode_ == Mode::kStopped) StartTask(t);
+      if (current_ >= 0 && current_ < static_cast<int>(tasks_.size()) &&
+          tasks_[current_].status == TaskStatus::kActive)
+        FinishTask(t, TaskStatus::kFailed, why);
+      return;
+    }
+  }
+  switch (mode_) {
+    case Mode::kIdle:
+      WriteHold();
+      StartTask(t);
+      return;
+    case Mode::kDone:
+    case Mode::kPaused:
+      WriteHold();
+      return;
+    case Mode::kStopped:
+      WriteHold();
+      if (t - t_mode_ >= params_.stop_settle_s) StartTask(t);
+      return;
+    default:
+      break;
+  }
+  ManagedTask& task = tasks_[current_];
+  estimation::BaseEstimate est;
+  std::string why;
+  if (mode_ != Mode::kStation && !EstimateOk(t, &est, &why)) {
+    FinishTask(t, TaskStatus::kFailed, why);
+    return;
+  }
+
+  if (mode_ == Mode::kPlanning || mode_ == Mode::kNavigating) {
+    const planning::NavStatus ns = navigator_->status();
+    if (ns == planning::NavStatus::kFollowing || ns == planning::NavStatus::kArrived) {
+      t_no_path_ = -1.0;
+      if (mode_ == Mode::kPlanning || navigator_->trajectory_id() != trajectory_id_) {
+        trajectory_id_ = navigator_->trajectory_id();
+        motion_->TrackBase(PlanFromTrajectory());
+        mode_ = Mode::kNavigating;
+        t_mode_ = t;
+      }
+    } else {
+      // No path (walled in, or a person in the way): stand still, the navigator
+      // retries on map updates; the manager retries planning every second.
+      if (t_no_path_ < 0.0) {
+        t_no_path_ = t;
+        Log(t, std::string("no path: ") + planning::ToString(ns));
+      }
+      if (t - t_no_path_ > params_.no_path_timeout_s) {
+        t_no_path_ = -1.0;
+        FinishTask(t, TaskStatus::kFailed, std::string("no path to the approach pose: ") + planning::ToString(ns));
+        return;
+      }
+      if (mode_ == Mode::kNavigating) {
+        motion_->Idle();
+        mode_ = Mode::kPlanning;
+      }
+      if (t - t_mode_ >= 1.0) EnterPlanning(t);
+      WriteHold();
+      return;
+    }
+  }
+
+  if (mode_ == Mode::kNavigating) {
+    if (t - task.t_start_s > params_.navigate_timeout_s) {
+      FinishTask(t, TaskStatus::kFailed, "navigation timed out");
+      return;
+    }
+    const planning::Pose2 pose = ToPose2(est.T_building_base);
+    const double plan_end = navigator_->trajectory().end_time_s();
+    if (task.type == TaskType::kNavigate) {
+      planning::GoalRegion goal;
+      goal.pose = approach_pose_;
+      goal.position_tolerance_m = params_.goal_position_tolerance_m;
+      goal.yaw_tolerance_rad = params_.goal_yaw_tolerance_rad;
+      const double speed = est.v_building_mps.norm();
+      if (t >= plan_end && goal.Contains(pose) && speed < 0.02) {
+        FinishTask(t, TaskStatus::kDone, "");
+        return;
+      }
+      if (t >= plan_end + params_.motion.stall_window_s && speed < 0.01 && !goal.Contains(pose)) {
+        EnterPlanning(t);   // stopped short of the goal: plan the rest
+        return;
+      }
+    } else {
+      // Tool-to-target distance, as the paper switches modes.
+      std::vector<double> q(arm_ ? 6 : 0);
+      if (arm_) for (int j = 0; j < 6; ++j) q[j] = arm_->position_rad[j];
+      double tool_distance = 1e9;
+      if (arm_) {
+        const common::Rigidd T_tool = est.T_building_base * T_base_armbase_ * chain_ee_.Pose<double>(q.data());
+        tool_distance = (T_tool.p - ee_goal_.p).norm();
+      }
+      if (tool_distance < params_.approach_distance_m || t >= plan_end - params_.motion.shape_arm_before_end_s) {
+        motion_->Reach(ee_goal_, PlanFromTrajectory(), t);
+        mode_ = Mode::kApproaching;
+        t_mode_ = t;
+        Log(t, "approach: end-effector tracking, tool " + Mm(tool_distance) + " from its pre-pose");
+      }
+    }
+    WriteMotion(t, est);
+    return;
+  }
+
+  if (mode_ == Mode::kApproaching || mode_ == Mode::kHolding) {
+    WriteMotion(t, est);
+    const MotionStatus ms = motion_->status();
+    if (ms == MotionStatus::kFailed) {
+      FinishTask(t, TaskStatus::kFailed, "whole-body motion failed: " + motion_->failure());
+      return;
+    }
+    if (mode_ == Mode::kApproaching && t - t_mode_ > params_.approach_timeout_s) {
+      FinishTask(t, TaskStatus::kFailed, "approach timed out with the tool " + Mm(motion_->ee_error_m()) +
+                                             " from its pre-pose");
+      return;
+    }
+    if (mode_ == Mode::kApproaching && (ms == MotionStatus::kReached || ms == MotionStatus::kStalled)) {
+      task.reach_error_m = motion_->ee_error_m();
+      task.reach_error_rad = motion_->ee_error_rad();
+      Log(t, std::string("approach ") + ToString(ms) + ": tool " + Mm(task.reach_error_m) + " from its pre-pose");
+      if (task.type == TaskType::kReach) {
+        mode_ = Mode::kHolding;
+        t_mode_ = t;
+        return;
+      }
+      // Station work from the estimate: HAL, marking by IK, stow.
+      motion_->Idle();
+      station_ = std::make_unique<StationExecutor>(station_robot_, model_, *as_planned_, params_.station, std::nullopt);
+      station_->SetBasePose(est.T_building_base);
+      if (task.hal) station_->QueueHal(task.geometry);
+      for (const auto& d : task.dots) station_->QueueMark(d);
+      station_->QueueStow();
+      mode_ = Mode::kStation;
+      t_mode_ = t;
+      return;
+    }
+    if (mode_ == Mode::kHolding && t - t_mode_ >= params_.reach_hold_s) {
+      task.reach_error_m = motion_->ee_error_m();
+      task.reach_error_rad = motion_->ee_error_rad();
+      FinishTask(t, TaskStatus::kDone, "");
+    }
+    return;
+  }
+
+  if (mode_ == Mode::kStation) {
+    station_->Tick(t);
+    if (station_->state() == StationState::kDone || station_->state() == StationState::kFailed) {
+      if (!station_->hal_results().empty()) task.hal_result = station_->hal_results().back();
+      task.marks = station_->marks();
+      for (const auto& e : station_->events()) Log(e.t_s, e.what);
+      const bool ok = station_->state() == StationState::kDone;
+      const std::string failure = station_->failure();
+      station_.reset();
+      FinishTask(t, ok ? TaskStatus::kDone : TaskStatus::kFailed, ok ? "" : failure);
+      return;
+    }
+    if (t - t_mode_ > params_.station_timeout_s) FinishTask(t, TaskStatus::kFailed, "station work timed out");
+  }
+}
+
+}  // namespace waco::manager

@@ -1,0 +1,66 @@
+#pragma once
+// The robot's collision footprint for base navigation: a rectangle in
+// `base_link` (x forward, y left, metres) around the base, its wheels and the
+// stowed arm, plus a safety margin on every side. The height band in which the
+// map's voxels count as obstacles (see OccupancyMapParams) is the other half of
+// the robot's bounding box.
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "waco/common/robot_model.hpp"
+
+namespace waco::planning {
+
+struct FootprintParams {
+  // Defaults: FootprintFromModel() of robot_models/waco/waco.urdf at Kinova's
+  // home posture (the sim's start posture), visual and collision shapes: the
+  // wheels (0.48 m wheel base, 0.58 m track) collide as spheres of the 0.165 m
+  // tyre radius, so the base spans x -0.405..0.405 and y -0.455..0.455 (the
+  // tyres themselves are 0.12 m wide: 0.70 m over the tyres, but the simulator
+  // collides the spheres); the stowed arm's wrist reaches x = 0.435.
+  // tests/planning checks that these enclose the URDF's box.
+  double x_min_m = -0.405;
+  double x_max_m = 0.435;
+  double y_min_m = -0.455;
+  double y_max_m = 0.455;
+  // Added on every side: localization error (~1-2 cm), tracking error of the
+  // follower, and the map's 5 cm quantization.
+  double margin_m = 0.05;
+  template <class V>
+  void VisitFields(V& v) {
+    v("x_min_m", x_min_m);
+    v("x_max_m", x_max_m);
+    v("y_min_m", y_min_m);
+    v("y_max_m", y_max_m);
+    v("margin_m", margin_m);
+  }
+  void Validate() const;
+
+  // Half extents (with margin) and the centre of the rectangle in base_link.
+  double HalfLength() const { return 0.5 * (x_max_m - x_min_m) + margin_m; }
+  double HalfWidth() const { return 0.5 * (y_max_m - y_min_m) + margin_m; }
+  Eigen::Vector2d Centre() const { return {0.5 * (x_max_m + x_min_m), 0.5 * (y_max_m + y_min_m)}; }
+  // Radius of the largest disk inside / the smallest disk around the rectangle
+  // (with margin), both about Centre().
+  double InscribedRadius() const { return std::min(HalfLength(), HalfWidth()); }
+  double CircumscribedRadius() const { return std::hypot(HalfLength(), HalfWidth()); }
+  // Corners with margin in base_link, counter-clockwise.
+  std::array<Eigen::Vector2d, 4> Corners() const;
+};
+
+// Axis-aligned bounding box in base_link of every visual and collision shape of
+// the robot (boxes, cylinders, spheres; meshes are skipped) at the given joint
+// positions (indexed like RobotModel::joints()), as measured from the URDF.
+struct RobotBox {
+  Eigen::Vector3d min_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_m = Eigen::Vector3d::Zero();
+};
+RobotBox RobotBoxFromModel(const common::RobotModel& robot, const std::vector<double>& joint_positions);
+
+// The footprint of that box (margin as given).
+FootprintParams FootprintFromModel(const common::RobotModel& robot, const std::vector<double>& joint_positions,
+                                   double margin_m = 0.05);
+
+}  // namespace waco::planning

@@ -1,0 +1,117 @@
+#pragma once
+// Navigator: base navigation as the paper describes it (Sec. III-D.1). It owns
+// the occupancy map, the planner and the current base trajectory:
+//
+//   SetGoal      plans from the current pose to the goal region and time-
+//                parameterizes the path (the base reference for the MPC);
+//   OnScan       inserts every Nth de-skewed sweep into the map (the update-
+//                rate policy), then OnMapUpdated;
+//   OnMapUpdated checks the rest of the trajectory (from the sample nearest the
+//                current pose on) against the updated map and, when a sample
+//                collides, re-plans from the current pose. When no path exists
+//                the trajectory is dropped and the status says so (the
+//                manager decides what to do); re-planning is retried on later
+//                map updates at most every `blocked_retry_period_s`, since a
+//                person in the way walks on. A path through an obstacle is
+//                never kept.
+//
+// Planning runs synchronously inside these calls (up to the planner's time
+// limit; the first solution typically within tens of ms). The navigator does
+// not command the base: a follower (PathFollower, or the MPC) tracks
+// trajectory(), and restarts when trajectory_id() changes. A new trajectory
+// starts at rest at the pose of the re-plan, so a moving base brakes into it.
+// Obstacles are not predicted: while a cart rolls across the path, each sweep
+// that shows it on the newest path triggers another re-plan (tests/planning:
+// six in 1.7 s), and its trace stays in the map for 1-3 s after it passed.
+//
+// Frame: building; times on the robot clock.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "waco/common/building_model.hpp"
+#include "waco/planning/occupancy_map.hpp"
+#include "waco/planning/planner.hpp"
+#include "waco/planning/trajectory.hpp"
+
+namespace waco::planning {
+
+struct NavigatorParams {
+  OccupancyMapParams map;
+  PlannerParams planner;
+  int map_update_every_n_scans = 1;   // 1: every sweep (10 Hz); see the report for measured costs
+  double sample_period_s = 0.05;      // of the trajectory
+  double blocked_retry_period_s = 1.0;
+  template <class V>
+  void VisitFields(V& v) {
+    v("map", map);
+    v("planner", planner);
+    v("map_update_every_n_scans", map_update_every_n_scans);
+    v("sample_period_s", sample_period_s);
+    v("blocked_retry_period_s", blocked_retry_period_s);
+  }
+  void Validate() const;
+};
+
+enum class NavStatus {
+  kIdle,           // no goal
+  kFollowing,      // a valid trajectory to the goal
+  kArrived,        // the pose and the rest of the trajectory are in the goal region
+  kNoPath,         // the planner found none (walled in, or the time limit)
+  kInvalidStart,   // the current pose collides in the map
+  kInvalidGoal,    // no valid pose in the goal region
+};
+const char* ToString(NavStatus s);
+
+struct NavUpdate {
+  bool map_updated = false;
+  ScanInsertStats scan;             // when map_updated
+  long collision_index = -1;        // first colliding sample found, -1: none
+  bool replanned = false;
+  std::optional<PlanResult> plan;   // when the planner ran
+  NavStatus status = NavStatus::kIdle;
+};
+
+class Navigator {
+ public:
+  // Seeds the map from `model` when given (not kept).
+  Navigator(const NavigatorParams& params, const common::BuildingModel* model);
+
+  NavStatus SetGoal(const GoalRegion& goal, const Pose2& T_building_base, double t_s);
+  void ClearGoal();
+
+  NavUpdate OnScan(const common::Rigidd& T_building_lidar, const std::vector<Eigen::Vector3f>& points_lidar,
+                   const Pose2& T_building_base, double t_s);
+  NavUpdate OnMapUpdated(const Pose2& T_building_base, double t_s);
+
+  NavStatus status() const { return status_; }
+  const BaseTrajectory& trajectory() const { return trajectory_; }
+  std::uint64_t trajectory_id() const { return trajectory_id_; }
+  const std::optional<GoalRegion>& goal() const { return goal_; }
+  std::size_t progress_index() const { return progress_; }
+  int replans() const { return replans_; }
+  const std::optional<PlanResult>& last_plan() const { return last_plan_; }
+  OccupancyMap& map() { return map_; }
+  const OccupancyMap& map() const { return map_; }
+  const NavigatorParams& params() const { return params_; }
+
+ private:
+  PlanResult PlanFrom(const Pose2& start, double t_s);
+  void UpdateProgress(const Pose2& pose);
+  NavigatorParams params_;
+  OccupancyMap map_;
+  Planner planner_;
+  std::optional<GoalRegion> goal_;
+  BaseTrajectory trajectory_;
+  std::uint64_t trajectory_id_ = 0;
+  std::size_t progress_ = 0;
+  NavStatus status_ = NavStatus::kIdle;
+  int replans_ = 0;
+  int scans_seen_ = 0;
+  double last_attempt_s_ = -1e300;
+  std::optional<PlanResult> last_plan_;
+};
+
+}  // namespace waco::planning

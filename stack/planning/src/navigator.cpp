@@ -1,0 +1,144 @@
+#include "waco/planning/navigator.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "waco/common/config.hpp"
+
+namespace waco::planning {
+
+void NavigatorParams::Validate() const {
+  map.Validate();
+  planner.Validate();
+  if (map_update_every_n_scans < 1 || map_update_every_n_scans > 1000)
+    throw std::invalid_argument("map_update_every_n_scans must be in 1..1000");
+  common::RequireInRange(sample_period_s, 1e-3, 1.0, "sample_period_s");
+  common::RequireNonNegative(blocked_retry_period_s, "blocked_retry_period_s");
+}
+
+const char* ToString(NavStatus s) {
+  switch (s) {
+    case NavStatus::kIdle: return "idle";
+    case NavStatus::kFollowing: return "following";
+    case NavStatus::kArrived: return "arrived";
+    case NavStatus::kNoPath: return "no_path";
+    case NavStatus::kInvalidStart: return "invalid_start";
+    case NavStatus::kInvalidGoal: return "invalid_goal";
+  }
+  return "?";
+}
+
+namespace {
+const NavigatorParams& Validated(const NavigatorParams& p) {
+  p.Validate();
+  return p;
+}
+NavStatus FromPlan(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kSolved: return NavStatus::kFollowing;
+    case PlanStatus::kNoPath: return NavStatus::kNoPath;
+    case PlanStatus::kInvalidStart: return NavStatus::kInvalidStart;
+    case PlanStatus::kInvalidGoal: return NavStatus::kInvalidGoal;
+  }
+  return NavStatus::kNoPath;
+}
+}  // namespace
+
+Navigator::Navigator(const NavigatorParams& params, const common::BuildingModel* model)
+    : params_(Validated(params)), map_(params.map, model), planner_(params.planner) {}
+
+PlanResult Navigator::PlanFrom(const Pose2& start, double t_s) {
+  last_attempt_s_ = t_s;
+  PlanResult r = planner_.Plan(map_.Grid(), start, *goal_);
+  if (r.status == PlanStatus::kSolved) {
+    trajectory_ = TimeParameterize(r.path, params_.planner.limits, params_.planner.allow_reverse, t_s,
+                                   params_.sample_period_s);
+  } else {
+    trajectory_ = BaseTrajectory();
+  }
+  ++trajectory_id_;
+  progress_ = 0;
+  status_ = FromPlan(r.status);
+  last_plan_ = r;
+  return r;
+}
+
+NavStatus Navigator::SetGoal(const GoalRegion& goal, const Pose2& T_building_base, double t_s) {
+  goal_ = goal;
+  PlanFrom(T_building_base, t_s);
+  return status_;
+}
+
+void Navigator::ClearGoal() {
+  goal_.reset();
+  trajectory_ = BaseTrajectory();
+  ++trajectory_id_;
+  progress_ = 0;
+  status_ = NavStatus::kIdle;
+}
+
+void Navigator::UpdateProgress(const Pose2& pose) {
+  // The nearest sample ahead (position, and yaw for turns in place), searched
+  // forward over the next 20 s of trajectory: progress never goes back.
+  const auto& s = trajectory_.samples();
+  if (s.empty()) return;
+  const std::size_t end = std::min(s.size(), progress_ + static_cast<std::size_t>(20.0 / params_.sample_period_s) + 1);
+  double best = 1e300;
+  std::size_t best_i = progress_;
+  for (std::size_t i = progress_; i < end; ++i) {
+    const double d = std::hypot(s[i].x_m - pose.x_m, s[i].y_m - pose.y_m) +
+                     0.3 * std::abs(common::WrapAngle(s[i].yaw_rad - pose.yaw_rad));
+    if (d < best) {
+      best = d;
+      best_i = i;
+    }
+  }
+  progress_ = best_i;
+}
+
+NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, const std::vector<Eigen::Vector3f>& points_lidar,
+                            const Pose2& T_building_base, double t_s) {
+  const bool insert = scans_seen_++ % params_.map_update_every_n_scans == 0;
+  if (!insert) {
+    NavUpdate u;
+    u.status = status_;
+    return u;
+  }
+  const ScanInsertStats st = map_.InsertScan(T_building_lidar, points_lidar);
+  NavUpdate u = OnMapUpdated(T_building_base, t_s);
+  u.map_updated = st.status == ScanInsertStatus::kInserted;
+  u.scan = st;
+  return u;
+}
+
+NavUpdate Navigator::OnMapUpdated(const Pose2& pose, double t_s) {
+  NavUpdate u;
+  if (goal_) {
+    if (status_ == NavStatus::kFollowing) {
+      UpdateProgress(pose);
+      const FootprintChecker checker(map_.Grid(), params_.planner.footprint);
+      u.collision_index = FirstCollision(checker, trajectory_, progress_);
+      if (u.collision_index >= 0) {
+        u.plan = PlanFrom(pose, t_s);
+        u.replanned = true;
+        ++replans_;
+      } else if (goal_->Contains(pose)) {
+        // Arrived when the rest of the trajectory lies in the goal region too (the
+        // last samples of a stop are millimetres apart: "the last one" is arbitrary).
+        bool rest_inside = true;
+        for (std::size_t i = progress_; i < trajectory_.samples().size() && rest_inside; ++i)
+          rest_inside = goal_->Contains(trajectory_.samples()[i].pose());
+        if (rest_inside) status_ = NavStatus::kArrived;
+      }
+    } else if ((status_ == NavStatus::kNoPath || status_ == NavStatus::kInvalidStart) &&
+               t_s - last_attempt_s_ >= params_.blocked_retry_period_s) {
+      u.plan = PlanFrom(pose, t_s);
+      u.replanned = true;
+      ++replans_;
+    }
+  }
+  u.status = status_;
+  return u;
+}
+
+}  // namespace waco::planning

@@ -1,0 +1,169 @@
+#pragma once
+// A rosbridge v2 endpoint: a WebSocket server speaking the rosbridge JSON
+// protocol, so that unmodified roslibjs / roslibpy clients can talk to the
+// robot without ROS being installed on either side.
+//
+// Protocol subset (text frames, one JSON object per frame):
+//   client -> server   advertise, unadvertise, publish, subscribe, unsubscribe,
+//                      call_service, set_level (accepted, ignored)
+//   server -> client   publish (to subscribers), service_response, status
+// Anything else - malformed JSON, a missing or unknown op, an unknown topic or
+// service, a field of the wrong type, an unsupported compression - is answered
+// with {"op":"status","level":"error","msg":<what was wrong>,"id":<echoed>} and
+// otherwise ignored; a failed call_service is additionally answered with a
+// service_response whose result is false and whose values is the reason (as
+// rosbridge does), so that a client's callback never hangs. Bad input never
+// throws out of, or stops, the network thread. A frame larger than
+// `max_message_bytes` closes that connection (WebSocket code 1009).
+// Not supported: compression other than "none", fragment, png, cbor, auth,
+// advertise_service (clients cannot offer services), call_service timeouts.
+//
+// Threading and determinism. The server owns one network thread (started by
+// the constructor, joined by Shutdown() or the destructor). The robot side is a
+// lockstep simulation, so nothing a client sends acts directly: service calls
+// and messages on accepted topics are queued, in arrival order over all
+// clients, and the owner takes them once per control step from its own thread
+// with Poll() (then answers each service call with Respond()) or Drain(handler)
+// (which answers each call with the handler's return value, after the handler
+// returns). Publish() may be called from any thread; it serializes the message
+// once and hands it to the network thread, which sends it to every current
+// subscriber of the topic. All public member functions are thread-safe.
+//
+// Topic direction. Advertise(topic, type) declares a topic the robot
+// publishes: clients may subscribe to it. AcceptTopic(topic, type) declares a
+// topic clients may publish to: its messages arrive through Poll(). A topic is
+// one or the other. AdvertiseService(name, type) declares a service clients
+// may call. Names not declared are "unknown" to clients. Declared types are
+// checked against the `type` a client gives (when it gives one).
+//
+// Ownership: the Server owns its sockets and thread; Request values are plain
+// copies the owner keeps as long as it likes.
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace waco::rosbridge {
+
+struct ServerParams {
+  // Interface to listen on: loopback by default, "0.0.0.0" to accept remote
+  // operators (there is no authentication: only do that on a trusted network).
+  std::string host = "127.0.0.1";
+  int port = 9090;                       // 0: an ephemeral port, see Server::port()
+  int max_message_bytes = 1 << 20;       // a larger incoming frame closes the connection
+  int max_json_depth = 64;               // deeper nesting of arrays / objects is refused (status error)
+  int max_clients = 16;                  // further handshakes are refused (HTTP 503)
+  int max_pending_requests = 1024;       // queued and not yet polled; beyond, requests are refused
+  // Outgoing publish messages to a client with more than this many bytes not yet
+  // written to its socket are dropped for that client (a slow client must not
+  // grow memory without bound). Service responses and status are never dropped.
+  int max_send_buffer_bytes = 8 << 20;
+  template <class V>
+  void VisitFields(V& v) {
+    v("host", host);
+    v("port", port);
+    v("max_message_bytes", max_message_bytes);
+    v("max_json_depth", max_json_depth);
+    v("max_clients", max_clients);
+    v("max_pending_requests", max_pending_requests);
+    v("max_send_buffer_bytes", max_send_buffer_bytes);
+  }
+  // Throws std::invalid_argument naming the field.
+  void Validate() const;
+};
+
+// Identifies one WebSocket connection for the lifetime of the Server (never reused).
+using ClientId = std::uint64_t;
+
+// One thing a client asked for, in the order received.
+struct Request {
+  enum class Kind {
+    kServiceCall,    // call_service on a service from AdvertiseService(): answer it
+    kTopicMessage,   // publish on a topic from AcceptTopic(): no answer
+  };
+  Kind kind = Kind::kServiceCall;
+  ClientId client = 0;
+  std::string name;                          // the service or topic name
+  std::string type;                          // its declared type
+  nlohmann::json args = nlohmann::json::object();   // call: the request; message: the msg
+  nlohmann::json id;                         // the client's "id" (null when absent), echoed in the response
+  std::chrono::steady_clock::time_point received;  // wall clock, for diagnostics only
+};
+
+// The answer to a service call: sent as {"op":"service_response", "result":
+// result, "values": values, "id": ..., "service": ...}.
+struct ServiceReply {
+  bool result = true;
+  nlohmann::json values = nlohmann::json::object();  // the response message (an object when result is true)
+  static ServiceReply Ok(nlohmann::json values = nlohmann::json::object()) { return {true, std::move(values)}; }
+  // result false; values is the reason (rosbridge's convention for a failed call).
+  static ServiceReply Failure(const std::string& reason) { return {false, reason}; }
+};
+
+// Counters since construction, for logs and tests.
+struct ServerStats {
+  int clients = 0;                   // currently connected
+  std::uint64_t connections = 0;     // accepted, in total
+  std::uint64_t requests = 0;        // queued for the owner
+  std::uint64_t errors = 0;          // status errors sent
+  std::uint64_t published = 0;       // publish frames written to clients
+  std::uint64_t dropped = 0;         // publish frames dropped (send buffer full)
+};
+
+class Server {
+ public:
+  // Binds host:port and starts the network thread. Throws std::invalid_argument
+  // for bad params and std::runtime_error when the address cannot be bound.
+  explicit Server(const ServerParams& params = {});
+  // Shutdown().
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  // The port actually bound (the ephemeral one when params.port is 0).
+  int port() const;
+  const ServerParams& params() const;
+
+  // Declarations (see the header comment). Re-declaring with the same type is a
+  // no-op; with another type, or in the other direction, throws std::invalid_argument.
+  void Advertise(const std::string& topic, const std::string& type);
+  void AcceptTopic(const std::string& topic, const std::string& type);
+  void AdvertiseService(const std::string& service, const std::string& type);
+
+  // Sends `msg` (a JSON object) to every subscriber of `topic`, advertising the
+  // topic first if needed. Non-blocking; any thread. Throws std::invalid_argument
+  // if `msg` is not an object or the topic is declared with another type or as
+  // an accepted topic.
+  void Publish(const std::string& topic, const std::string& type, const nlohmann::json& msg);
+
+  // Takes every queued request (possibly none). Each kServiceCall must be
+  // answered with exactly one Respond(); until then the client waits.
+  std::vector<Request> Poll();
+  // Answers a call taken by Poll(); a no-op when its client has gone.
+  void Respond(const Request& call, const ServiceReply& reply);
+  // Poll(), then handler(request) for each in order; for a kServiceCall its
+  // return value is sent as the response (the return value of a kTopicMessage is
+  // ignored). A handler that throws std::exception answers the call with
+  // ServiceReply::Failure(what()) and the next request is handled. Returns the
+  // number of requests handled.
+  using Handler = std::function<ServiceReply(const Request&)>;
+  std::size_t Drain(const Handler& handler);
+
+  ServerStats Stats() const;
+
+  // Closes every connection (code 1001, going away), stops the network thread and
+  // joins it, waiting at most about a second for clients to acknowledge. Idempotent.
+  // Afterwards Publish/Respond are no-ops and Poll returns nothing new.
+  void Shutdown();
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace waco::rosbridge

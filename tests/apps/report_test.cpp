@@ -1,0 +1,220 @@
+// The run report: a self-contained HTML page with the paper's Table I beside the
+// twin's figures and one SVG per plot; a malformed results.json is an error that
+// names file and field and leaves an existing report untouched.
+
+#include "waco/runner/report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace waco::runner {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string Dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/report_test_" + name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void Write(const std::string& path, const std::string& body) { std::ofstream(path, std::ios::binary) << body; }
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::size_t Count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + what.size())) ++n;
+  return n;
+}
+
+json Dot(const std::string& group, const std::string& loc, int k, double lat, double vert) {
+  return {{"id", group + "/" + loc + "/" + std::to_string(k)},
+          {"group", group},
+          {"location", loc},
+          {"commanded_xyz_m", {loc == "A" ? 1.7 + 0.05 * k : 4.0 + 0.05 * k, loc == "A" ? 0.0 : 8.0, 1.0}},
+          {"executed_xyz_m", {1.7, 0.0, 1.0}},
+          {"abs_error_mm", std::hypot(lat, vert)},
+          {"lateral_error_mm", lat},
+          {"vertical_error_mm", vert},
+          {"normal_error_mm", 0.1},
+          {"lateral_reference_distance_m", loc == "A" ? 1.7 : 4.0},
+          {"ok", true}};
+}
+
+// Two groups at locations A and C, one dot that was never placed.
+json Results() {
+  json tasks = json::array();
+  for (const char* g : {"hal", "no_hal"})
+    for (const char* loc : {"A", "C"})
+      for (int k = 0; k < 3; ++k) tasks.push_back(Dot(g, loc, k, 1.0 + k, -0.5 * k));
+  json missing = Dot("hal", "C", 3, 0, 0);
+  missing["executed_xyz_m"] = nullptr;
+  missing["abs_error_mm"] = nullptr;
+  missing.erase("lateral_error_mm");
+  missing.erase("vertical_error_mm");
+  missing.erase("normal_error_mm");
+  missing["ok"] = false;
+  missing["failure"] = "HAL did not converge";
+  tasks.push_back(missing);
+  json summary = json::array();
+  for (const char* g : {"hal", "no_hal"})
+    for (const char* loc : {"A", "C"})
+      summary.push_back({{"group", g},
+                         {"location", loc},
+                         {"dots", 3},
+                         {"lateral_reference_distance_m", std::string(loc) == "A" ? 1.7 : 4.0},
+                         {"mean_abs_error_mm", 2.31},
+                         {"mean_rel_error_mm", 1.49}});
+  return {{"scenario", "report_unit"},
+          {"status", "dots_missing"},
+          {"seed", 3},
+          {"sim_time_s", 120.5},
+          {"wall_time_s", 6.0},
+          {"real_time_factor", 20.08},
+          {"tasks", tasks},
+          {"summary", summary},
+          {"summary_by_group", {{"hal", {{"grows_with_distance", false}}}, {"no_hal", {{"grows_with_distance", true}}}}},
+          {"task_status", {{{"id", "hal_A"}, {"type", "mark"}, {"status", "done"}, {"location", "A"}},
+                           {{"id", "hal_C"}, {"type", "mark"}, {"status", "failed"}, {"reason", "one dot <missing>"}}}},
+          {"navigation", {{"goals", 2}, {"collisions", 0}, {"planning_time_ms", {{"median", 5.0}, {"p99", 9.0}, {"max", 9.5}}}}},
+          {"mpc", {{"solve_time_ms", {{"median", 3.0}, {"p99", 4.0}, {"max", 5.0}}}, {"final_ee_error_m", 0.0004}}},
+          {"estimator", {{"position_rmse_m", 0.012}, {"yaw_rmse_deg", 0.3}, {"max_position_error_m", 0.04}}},
+          {"events", {{{"t_s", 1.5}, {"what", "task hal_A started"}}}},
+          {"paths", {{{"label", "to A"}, {"xy_m", {{0, 0}, {1, 0.5}, {1.7, 0.9}}}}}},
+          {"site", {{"walls", {{0, 0, 6, 0}, {6, 0, 6, 8}}}}}};
+}
+
+TEST(Report, ShowsPaperTableBesideTwinAndOneSvgPerPlot) {
+  const std::string dir = Dir("ok");
+  Write(dir + "/results.json", Results().dump(1));
+  WriteReport(dir);
+  const std::string html = Read(dir + "/report.html");
+  ASSERT_FALSE(html.empty());
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  // The paper's Table I values (mean abs A/B/C, mean rel A/B/C, distances).
+  for (const char* v : {">7.0<", ">32.9<", ">26.1<", ">3.3<", ">3.8<", ">5.9<", ">1.7<", ">11.5<", ">4.0<"})
+    EXPECT_NE(html.find(v), std::string::npos) << v;
+  // Twin figures beside them, one table per group.
+  EXPECT_NE(html.find("<b>2.3</b>"), std::string::npos);
+  EXPECT_NE(html.find("Twin: hal"), std::string::npos);
+  EXPECT_NE(html.find("Twin: no_hal"), std::string::npos);
+  // SVGs: distance plot 1 + per group (abs box, rel box, 2 scatter panels) 2*4 + plan view 1.
+  EXPECT_EQ(Count(html, "<svg"), 10u);
+  EXPECT_EQ(Count(html, "<svg"), Count(html, "</svg>"));
+  EXPECT_NE(html.find("Absolute error per location"), std::string::npos);
+  EXPECT_NE(html.find("Relative error per location"), std::string::npos);
+  EXPECT_NE(html.find("Location A (n=3)"), std::string::npos);
+  EXPECT_NE(html.find("Location C (n=3)"), std::string::npos);
+  EXPECT_NE(html.find("Plan view of the site"), std::string::npos);
+  // The missing dot, the header and the escaped failure reason.
+  EXPECT_NE(html.find("no dot</span> HAL did not converge"), std::string::npos);
+  EXPECT_NE(html.find("report_unit"), std::string::npos);
+  EXPECT_NE(html.find("badge warn\">dots_missing"), std::string::npos);
+  EXPECT_NE(html.find("one dot &lt;missing&gt;"), std::string::npos);
+  EXPECT_NE(html.find("20.1&#215;"), std::string::npos);
+  // Self-contained: no external stylesheet, script or picture.
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);
+  EXPECT_EQ(html.find(">nan"), std::string::npos);
+  EXPECT_EQ(html.find("NaN"), std::string::npos);
+  // No temporary file left behind.
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_TRUE(e.path().filename() == "results.json" || e.path().filename() == "report.html") << e.path();
+}
+
+TEST(Report, EmbedsRendersAsDataUris) {
+  const std::string dir = Dir("img");
+  json r = Results();
+  r["images"] = {{{"file", "task_A.png"}, {"caption", "Location A after marking"}}};
+  Write(dir + "/results.json", r.dump());
+  Write(dir + "/task_A.png", std::string("\x89PNG\r\n\x1a\n", 8) + "abc");
+  Write(dir + "/extra.png", std::string("\x89PNG\r\n\x1a\n", 8));
+  WriteReport(dir);
+  const std::string html = Read(dir + "/report.html");
+  EXPECT_NE(html.find("src=\"data:image/png;base64,iVBORw0KGgphYmM=\""), std::string::npos);
+  EXPECT_NE(html.find("Location A after marking"), std::string::npos);
+  EXPECT_NE(html.find("extra.png"), std::string::npos);  // unlisted pictures are shown too
+}
+
+TEST(Report, AbsentPartsAreNotInThisRun) {
+  const std::string dir = Dir("empty");
+  Write(dir + "/results.json", R"({"scenario": "bare", "status": "ok"})");
+  WriteReport(dir);
+  const std::string html = Read(dir + "/report.html");
+  EXPECT_NE(html.find(">32.9<"), std::string::npos);  // the paper's table is always there
+  EXPECT_GE(Count(html, "not in this run"), 6u);
+  EXPECT_NE(html.find("badge ok\">ok"), std::string::npos);
+}
+
+TEST(Report, MalformedResultsThrowNamingFileAndKeepThePreviousReport) {
+  const std::string dir = Dir("bad");
+  const std::string file = dir + "/results.json";
+  Write(dir + "/report.html", "PREVIOUS REPORT");
+  auto error_of = [&](const std::string& body) -> std::string {
+    Write(file, body);
+    try {
+      WriteReport(dir);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  std::string e = error_of("{\"scenario\": \"x\", \"tasks\": [");
+  EXPECT_NE(e.find(file), std::string::npos) << e;
+  EXPECT_NE(e.find("not valid JSON"), std::string::npos) << e;
+
+  json r = Results();
+  r["tasks"][2]["abs_error_mm"] = "big";
+  e = error_of(r.dump());
+  EXPECT_NE(e.find(file), std::string::npos) << e;
+  EXPECT_NE(e.find("tasks[2].abs_error_mm"), std::string::npos) << e;
+
+  r = Results();
+  r["summary"] = 5;
+  e = error_of(r.dump());
+  EXPECT_NE(e.find("field 'summary'"), std::string::npos) << e;
+
+  e = error_of("[1, 2]");
+  EXPECT_NE(e.find("top level"), std::string::npos) << e;
+
+  EXPECT_EQ(Read(dir + "/report.html"), "PREVIOUS REPORT");
+  fs::remove(file);
+  try {
+    WriteReport(dir);
+    ADD_FAILURE() << "no error for a missing results.json";
+  } catch (const std::runtime_error& ex) {
+    EXPECT_NE(std::string(ex.what()).find(file), std::string::npos) << ex.what();
+  }
+  EXPECT_EQ(Read(dir + "/report.html"), "PREVIOUS REPORT");
+  for (const auto& entry : fs::directory_iterator(dir)) EXPECT_EQ(entry.path().filename(), "report.html");
+}
+
+TEST(Report, PaperTableMatchesThePaper) {
+  const auto& t = PaperTableI();
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_STREQ(t[0].location, "A");
+  EXPECT_DOUBLE_EQ(t[0].mean_abs_error_mm, 7.0);
+  EXPECT_DOUBLE_EQ(t[1].mean_abs_error_mm, 32.9);
+  EXPECT_DOUBLE_EQ(t[2].mean_abs_error_mm, 26.1);
+  EXPECT_DOUBLE_EQ(t[0].mean_rel_error_mm, 3.3);
+  EXPECT_DOUBLE_EQ(t[1].mean_rel_error_mm, 3.8);
+  EXPECT_DOUBLE_EQ(t[2].mean_rel_error_mm, 5.9);
+  EXPECT_DOUBLE_EQ(t[0].lateral_reference_distance_m, 1.7);
+  EXPECT_DOUBLE_EQ(t[1].lateral_reference_distance_m, 11.5);
+  EXPECT_DOUBLE_EQ(t[2].lateral_reference_distance_m, 4.0);
+}
+
+}  // namespace
+}  // namespace waco::runner

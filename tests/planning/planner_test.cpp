@@ -1,0 +1,185 @@
+// RRT* in SE(2) on the seeded hall: paths between random free poses, statuses
+// for walled-in goals and invalid poses, reproducibility, the motion model.
+
+#include "waco/planning/planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include "planning/planning_fixtures.hpp"
+#include "waco/planning/occupancy_map.hpp"
+#include "waco/planning/trajectory.hpp"
+
+namespace waco::planning {
+namespace {
+
+using test::HallMap;
+
+// Every motion of the path checked again, at a finer step than the planner's.
+void ExpectPathValid(const FootprintChecker& checker, const std::vector<Pose2>& path, bool allow_reverse) {
+  for (std::size_t i = 0; i + 1 < path.size(); ++i)
+    EXPECT_TRUE(checker.MotionValid(path[i], path[i + 1], allow_reverse, 0.005)) << "motion " << i;
+}
+
+TEST(Planner, FindsPathsBetweenRandomFreePosesInTheHall) {
+  const auto grid = HallMap().Grid();
+  PlannerParams params;
+  Planner planner(params);
+  const FootprintChecker checker(grid, params.footprint);
+  common::Rng rng(11);
+  std::vector<double> first_ms;
+  for (int q = 0; q < 8; ++q) {
+    const Pose2 s = test::RandomFreePose(checker, test::HallBox(), rng);
+    Pose2 g = test::RandomFreePose(checker, test::HallBox(), rng);
+    while (std::hypot(g.x_m - s.x_m, g.y_m - s.y_m) < 6.0) g = test::RandomFreePose(checker, test::HallBox(), rng);
+    GoalRegion goal;
+    goal.pose = g;
+    const PlanResult r = planner.Plan(grid, s, goal);
+    ASSERT_EQ(r.status, PlanStatus::kSolved) << "query " << q << ": " << ToString(r.status);
+    ASSERT_GE(r.path.size(), 2u);
+    EXPECT_NEAR(r.path.front().x_m, s.x_m, 1e-9);
+    EXPECT_NEAR(r.path.front().y_m, s.y_m, 1e-9);
+    EXPECT_TRUE(goal.Contains(r.path.back()));
+    EXPECT_EQ(r.path.back().x_m, g.x_m) << "on the approach pose itself";
+    EXPECT_EQ(r.path.back().yaw_rad, g.yaw_rad);
+    EXPECT_GT(r.first_solution_s, 0.0);
+    EXPECT_LE(r.first_solution_s, r.planning_s);
+    ExpectPathValid(checker, r.path, params.allow_reverse);
+    // No shorter than the straight line, no detour beyond reason in an open hall.
+    const double straight = std::hypot(g.x_m - s.x_m, g.y_m - s.y_m) / params.limits.v_max_mps;
+    EXPECT_GE(r.cost_s, straight - 1e-9);
+    EXPECT_LT(r.cost_s, 3.0 * straight + 2 * M_PI / params.limits.omega_max_radps);
+    first_ms.push_back(1000 * r.first_solution_s);
+    std::printf("query %d: (%.1f, %.1f) -> (%.1f, %.1f): first %.1f ms, total %.1f ms, %zu waypoints, %.1f s, %d solutions\n", q,
+                s.x_m, s.y_m, g.x_m, g.y_m, 1000 * r.first_solution_s, 1000 * r.planning_s, r.path.size(), r.cost_s,
+                r.solutions);
+  }
+}
+
+// A ring of boxes around the goal: no path, and no path through the ring.
+TEST(Planner, ReportsNoPathWhenTheGoalIsWalledIn) {
+  OccupancyMap map(OccupancyMapParams{}, &test::HallSite().model);
+  const Eigen::Vector2d c(20.0, 4.0);
+  auto wall = [&](double x0, double y0, double x1, double y1) {
+    map.SetBox(Eigen::AlignedBox3d(Eigen::Vector3d(x0, y0, 0.2), Eigen::Vector3d(x1, y1, 1.0)), true);
+  };
+  wall(c.x() - 1.5, c.y() - 1.5, c.x() + 1.5, c.y() - 1.3);
+  wall(c.x() - 1.5, c.y() + 1.3, c.x() + 1.5, c.y() + 1.5);
+  wall(c.x() - 1.5, c.y() - 1.5, c.x() - 1.3, c.y() + 1.5);
+  wall(c.x() + 1.3, c.y() - 1.5, c.x() + 1.5, c.y() + 1.5);
+  GoalRegion goal;
+  goal.pose = {c.x(), c.y(), 0.0};
+  const Pose2 start{4.0, 3.0, 0.0};
+  {
+    Planner planner(PlannerParams{});
+    const PlanResult r = planner.Plan(map.Grid(), start, goal);
+    EXPECT_EQ(r.status, PlanStatus::kNoPath);
+    EXPECT_TRUE(r.proven_unreachable);
+    EXPECT_TRUE(r.path.empty());
+    EXPECT_LT(r.planning_s, 0.5) << "the flood fill answers without waiting for the time limit";
+  }
+  {
+    // Without the flood fill RRT* runs to its time limit and still returns no
+    // path (never an approximate one that ends at the ring).
+    PlannerParams p;
+    p.reachability_check = false;
+    p.time_limit_s = 0.3;
+    Planner planner(p);
+    const PlanResult r = planner.Plan(map.Grid(), start, goal);
+    EXPECT_EQ(r.status, PlanStatus::kNoPath);
+    EXPECT_FALSE(r.proven_unreachable);
+    EXPECT_TRUE(r.path.empty());
+    EXPECT_LT(r.first_solution_s, 0.0);
+    EXPECT_GE(r.planning_s, 0.3);
+  }
+  // A 1.5 m gap in the ring (wider than the 1.04 m footprint with margin): reachable.
+  map.SetBox(Eigen::AlignedBox3d(Eigen::Vector3d(c.x() - 0.75, c.y() - 1.6, 0.0), Eigen::Vector3d(c.x() + 0.75, c.y() - 1.2, 2.0)),
+             false);
+  Planner planner(PlannerParams{});
+  const PlanResult r = planner.Plan(map.Grid(), start, goal);
+  EXPECT_EQ(r.status, PlanStatus::kSolved);
+  ExpectPathValid(FootprintChecker(map.Grid(), PlannerParams{}.footprint), r.path, true);
+}
+
+TEST(Planner, ReportsInvalidStartAndGoal) {
+  Planner planner(PlannerParams{});
+  const auto grid = HallMap().Grid();
+  GoalRegion goal;
+  goal.pose = {4.0, 3.0, 0.0};
+  EXPECT_EQ(planner.Plan(grid, {12.0, 5.0, 0.0}, goal).status, PlanStatus::kInvalidStart) << "on column_2";
+  goal.pose = {8.1, 5.0, 0.0};   // straddling the partition
+  EXPECT_EQ(planner.Plan(grid, {4.0, 3.0, 0.0}, goal).status, PlanStatus::kInvalidGoal);
+  // A goal region that reaches free space is fine even if its centre is not.
+  goal.pose = {7.6, 5.0, 0.0};   // front (7.6 + 0.435 + margin) inside the partition
+  goal.position_tolerance_m = 0.3;
+  ASSERT_FALSE(FootprintChecker(grid, PlannerParams{}.footprint).IsValid(goal.pose));
+  const PlanResult r = planner.Plan(grid, {4.0, 3.0, 0.0}, goal);
+  EXPECT_EQ(r.status, PlanStatus::kSolved);
+  EXPECT_TRUE(goal.Contains(r.path.back()));
+}
+
+TEST(Planner, IsReproducibleForAFixedSeed) {
+  const auto grid = HallMap().Grid();
+  GoalRegion goal;
+  goal.pose = {20.0, 12.0, 1.0};
+  // Tie the result to the seed, not to how fast this machine found it.
+  PlannerParams p;
+  p.optimize_after_first_s = 0.0;
+  p.time_limit_s = 5.0;
+  Planner a(p), b(p);
+  const PlanResult ra = a.Plan(grid, {3.0, 3.0, 0.0}, goal);
+  const PlanResult rb = b.Plan(grid, {3.0, 3.0, 0.0}, goal);
+  ASSERT_EQ(ra.status, PlanStatus::kSolved);
+  ASSERT_EQ(ra.path.size(), rb.path.size());
+  for (std::size_t i = 0; i < ra.path.size(); ++i) {
+    EXPECT_EQ(ra.path[i].x_m, rb.path[i].x_m);
+    EXPECT_EQ(ra.path[i].yaw_rad, rb.path[i].yaw_rad);
+  }
+}
+
+// The base cannot turn in place with its front 0.2 m from a wall; it leaves in
+// reverse, and the motion model says so.
+TEST(Planner, LeavesAPoseInFrontOfAWallInReverse) {
+  const auto grid = HallMap().Grid();
+  PlannerParams p;
+  const FootprintChecker checker(grid, p.footprint);
+  // Facing wall_A (south, y = 0): front at 0.435 + 0.05 margin.
+  const Pose2 start{3.0, 0.435 + 0.05 + 0.15, -M_PI / 2};
+  ASSERT_TRUE(checker.IsValid(start));
+  EXPECT_FALSE(checker.MotionValid(start, {3.0, start.y_m, M_PI / 2}, true, 0.01)) << "no room to turn";
+  GoalRegion goal;
+  goal.pose = {3.0, 4.0, M_PI / 2};
+  Planner planner(p);
+  const PlanResult r = planner.Plan(grid, start, goal);
+  ASSERT_EQ(r.status, PlanStatus::kSolved);
+  const BaseTrajectory traj = TimeParameterize(r.path, p.limits, true, 0.0);
+  double first_v = 0.0;
+  for (const auto& s : traj.samples())
+    if (std::abs(s.v_mps) > 1e-6) {
+      first_v = s.v_mps;
+      break;
+    }
+  EXPECT_LT(first_v, 0.0) << "backs away from the wall first";
+  ExpectPathValid(checker, r.path, true);
+}
+
+// Without a building model: an empty map plans straight; a wall seen later is
+// driven around within the margin the planner keeps around start and goal.
+TEST(Planner, PlansOnAMapBuiltFromScratch) {
+  OccupancyMap map(OccupancyMapParams{}, nullptr);
+  Planner planner(PlannerParams{});
+  GoalRegion goal;
+  goal.pose = {7.0, 0.0, 0.0};
+  const PlanResult open = planner.Plan(map.Grid(), {3.0, 0.0, 0.0}, goal);
+  ASSERT_EQ(open.status, PlanStatus::kSolved);
+  EXPECT_NEAR(open.cost_s, 4.0 / PlannerParams{}.limits.v_max_mps, 0.2) << "straight ahead";
+  map.SetBox(Eigen::AlignedBox3d(Eigen::Vector3d(5.0, -1.0, 0.2), Eigen::Vector3d(5.2, 1.0, 1.0)), true);
+  const PlanResult around = planner.Plan(map.Grid(), {3.0, 0.0, 0.0}, goal);
+  ASSERT_EQ(around.status, PlanStatus::kSolved);
+  ExpectPathValid(FootprintChecker(map.Grid(), PlannerParams{}.footprint), around.path, true);
+  double max_abs_y = 0;
+  for (const auto& p : around.path) max_abs_y = std::max(max_abs_y, std::abs(p.y_m));
+  EXPECT_GT(max_abs_y, 1.0 + 0.45);
+}
+
+}  // namespace
+}  // namespace waco::planning

@@ -1,0 +1,356 @@
+// The rosbridge server against a raw WebSocket client, in process, on an
+// ephemeral loopback port: protocol errors, the queued service round trip,
+// publish / subscribe, limits and shutdown.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "rosbridge/ws_client.hpp"
+#include "waco/rosbridge/operator_api.hpp"
+#include "waco/rosbridge/server.hpp"
+
+namespace waco::rosbridge {
+namespace {
+
+using nlohmann::json;
+using testing::WsClient;
+using namespace std::chrono_literals;
+
+constexpr const char* kPing = "/test/ping";
+
+class RosbridgeServer : public ::testing::Test {
+ protected:
+  void SetUp() override { Start({}); }
+  void Start(ServerParams p) {
+    p.port = 0;
+    server_.reset();
+    server_ = std::make_unique<Server>(p);
+    server_->AdvertiseService(kPing, "std_srvs/Trigger");
+    operator_api::Declare(*server_);
+  }
+  std::unique_ptr<WsClient> Connect() {
+    auto c = std::make_unique<WsClient>(server_->port());
+    EXPECT_TRUE(c->open());
+    return c;
+  }
+  // Messages of one connection are handled in order: once a ping sent after
+  // them is answered, the server has processed everything the client sent.
+  void Sync(WsClient& c) {
+    const std::string id = "sync" + std::to_string(++syncs_);
+    c.Send({{"op", "call_service"}, {"service", kPing}, {"id", id}});
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      server_->Drain([&](const Request& r) { return r.name == kPing ? ServiceReply::Ok() : ServiceReply::Failure("?"); });
+      if (c.WaitFor([&](const json& j) { return j.value("id", json()) == id; }, 10ms)) return;
+    }
+    FAIL() << "no answer to " << id;
+  }
+  // The next status error for `c`.
+  json StatusError(WsClient& c) {
+    auto st = c.WaitForOp("status");
+    EXPECT_TRUE(st.has_value()) << "no status reply";
+    if (!st) return json::object();
+    EXPECT_EQ(st->value("level", ""), "error");
+    return *st;
+  }
+  std::vector<Request> PollFor(std::size_t n, std::chrono::milliseconds timeout = 5s) {
+    std::vector<Request> all;
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (all.size() < n && std::chrono::steady_clock::now() < deadline) {
+      for (auto& r : server_->Poll()) all.push_back(std::move(r));
+      std::this_thread::sleep_for(2ms);
+    }
+    return all;
+  }
+
+  std::unique_ptr<Server> server_;
+  int syncs_ = 0;
+};
+
+TEST_F(RosbridgeServer, EphemeralPortIsReported) {
+  EXPECT_GT(server_->port(), 0);
+  EXPECT_NE(server_->port(), 9090);
+  auto c = Connect();
+  Sync(*c);
+  EXPECT_EQ(server_->Stats().clients, 1);
+}
+
+TEST_F(RosbridgeServer, MalformedJsonIsAStatusError) {
+  auto c = Connect();
+  c->SendText("{\"op\": \"subscribe\", ");
+  EXPECT_NE(StatusError(*c).value("msg", "").find("malformed JSON"), std::string::npos);
+  c->SendText("[1, 2, 3]");
+  EXPECT_NE(StatusError(*c).value("msg", "").find("must be a JSON object"), std::string::npos);
+  const std::string deep(200000, '[');
+  c->SendText("{\"op\": \"publish\", \"msg\": " + deep + std::string(200000, ']') + "}");
+  EXPECT_NE(StatusError(*c).value("msg", "").find("nested deeper than 64"), std::string::npos);
+  c->SendText("{\"op\": \"x\", \"s\": \"" + deep + "\"}");   // brackets in a string are fine
+  EXPECT_EQ(StatusError(*c).value("msg", ""), "unknown op 'x'");
+  c->SendBinary(std::string("\x00\x01", 2));
+  EXPECT_NE(StatusError(*c).value("msg", "").find("binary"), std::string::npos);
+  // The connection survives all of that.
+  Sync(*c);
+  EXPECT_TRUE(c->open());
+}
+
+TEST_F(RosbridgeServer, MissingOrUnknownOpIsAStatusErrorWithTheId) {
+  auto c = Connect();
+  c->Send({{"id", "a1"}, {"topic", "/x"}});
+  json st = StatusError(*c);
+  EXPECT_EQ(st.value("msg", ""), "missing field 'op'");
+  EXPECT_EQ(st.value("id", ""), "a1");
+  c->Send({{"op", 7}, {"id", "a2"}});
+  st = StatusError(*c);
+  EXPECT_NE(st.value("msg", "").find("'op' must be a string"), std::string::npos);
+  EXPECT_EQ(st.value("id", ""), "a2");
+  c->Send({{"op", "teleport"}, {"id", "a3"}});
+  st = StatusError(*c);
+  EXPECT_EQ(st.value("msg", ""), "unknown op 'teleport'");
+  EXPECT_EQ(st.value("id", ""), "a3");
+  c->Send({{"op", "advertise_service"}, {"service", "/mine"}, {"type", "x/Y"}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("not supported"), std::string::npos);
+  EXPECT_GE(server_->Stats().errors, 4u);
+}
+
+TEST_F(RosbridgeServer, UnknownServiceFailsTheCallAndNamesTheServices) {
+  auto c = Connect();
+  c->Send({{"op", "call_service"}, {"service", "/waco/fly"}, {"id", "c1"}, {"args", json::object()}});
+  json st = StatusError(*c);
+  EXPECT_EQ(st.value("id", ""), "c1");
+  EXPECT_NE(st.value("msg", "").find("unknown service '/waco/fly'"), std::string::npos);
+  EXPECT_NE(st.value("msg", "").find("/waco/pause"), std::string::npos);
+  auto resp = c->WaitForOp("service_response");
+  ASSERT_TRUE(resp);
+  EXPECT_EQ((*resp)["id"], "c1");
+  EXPECT_EQ((*resp)["result"], false);
+  EXPECT_TRUE((*resp)["values"].is_string());
+  EXPECT_TRUE(server_->Poll().empty());   // never reaches the robot
+}
+
+TEST_F(RosbridgeServer, WrongFieldTypesAreStatusErrors) {
+  auto c = Connect();
+  c->Send({{"op", "subscribe"}, {"topic", 42}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("field 'topic' must be a string, got number"), std::string::npos);
+  c->Send({{"op", "subscribe"}});
+  EXPECT_EQ(StatusError(*c).value("msg", ""), "missing field 'topic'");
+  c->Send({{"op", "subscribe"}, {"topic", operator_api::kTaskStatusTopic}, {"throttle_rate", "fast"}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("'throttle_rate' must be a number"), std::string::npos);
+  c->Send({{"op", "subscribe"}, {"topic", operator_api::kTaskStatusTopic}, {"compression", "png"}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("compression 'png'"), std::string::npos);
+  c->Send({{"op", "subscribe"}, {"topic", operator_api::kTaskStatusTopic}, {"type", "std_msgs/String"}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("type mismatch"), std::string::npos);
+  c->Send({{"op", "publish"}, {"topic", operator_api::kOperatorCommandTopic}, {"msg", "pause"}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("'msg' must be an object, got string"), std::string::npos);
+  c->Send({{"op", "call_service"}, {"service", kPing}, {"args", 3}, {"id", "w1"}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("'args' must be an object"), std::string::npos);
+  auto resp = c->WaitForOp("service_response");
+  ASSERT_TRUE(resp);
+  EXPECT_EQ((*resp)["result"], false);
+  Sync(*c);
+  EXPECT_TRUE(server_->Poll().empty());
+}
+
+TEST_F(RosbridgeServer, UnknownOrWrongDirectionTopicsAreStatusErrors) {
+  auto c = Connect();
+  c->Send({{"op", "subscribe"}, {"topic", "/nope"}, {"id", "s1"}});
+  json st = StatusError(*c);
+  EXPECT_EQ(st.value("id", ""), "s1");
+  EXPECT_NE(st.value("msg", "").find("unknown topic '/nope'"), std::string::npos);
+  EXPECT_NE(st.value("msg", "").find("/waco/task_status"), std::string::npos);
+  c->Send({{"op", "subscribe"}, {"topic", operator_api::kOperatorCommandTopic}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("published by clients"), std::string::npos);
+  c->Send({{"op", "publish"}, {"topic", operator_api::kRobotStateTopic}, {"msg", json::object()}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("published by the robot"), std::string::npos);
+  c->Send({{"op", "advertise"}, {"topic", "/nope"}, {"type", "std_msgs/String"}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("unknown topic '/nope'"), std::string::npos);
+}
+
+TEST_F(RosbridgeServer, ServiceCallIsAnsweredOnlyWhenTheOwnerDrains) {
+  auto c = Connect();
+  c->Send({{"op", "call_service"},
+           {"service", operator_api::kSubmitTaskService},
+           {"id", "call:1"},
+           {"args", {{"task", {{"id", "B_grid"}, {"position_m", {12.5, 16.0, 1.0}}}}}}});
+  std::vector<Request> got = PollFor(1);
+  ASSERT_EQ(got.size(), 1u);
+  const Request& r = got[0];
+  EXPECT_EQ(r.kind, Request::Kind::kServiceCall);
+  EXPECT_EQ(r.name, operator_api::kSubmitTaskService);
+  EXPECT_EQ(r.type, operator_api::kSubmitTaskType);
+  EXPECT_EQ(r.id, "call:1");
+  ASSERT_TRUE(operator_api::IsSubmitTask(r));
+  std::string error;
+  auto task = operator_api::SubmitTaskArgs(r, &error);
+  ASSERT_TRUE(task) << error;
+  EXPECT_EQ((*task)["position_m"][1], 16.0);
+  // Not answered until the owner responds.
+  EXPECT_FALSE(c->WaitForOp("service_response", 100ms));
+  server_->Respond(r, operator_api::TriggerReply(true, "queued B_grid"));
+  auto resp = c->WaitForOp("service_response");
+  ASSERT_TRUE(resp);
+  EXPECT_EQ((*resp)["id"], "call:1");
+  EXPECT_EQ((*resp)["service"], operator_api::kSubmitTaskService);
+  EXPECT_EQ((*resp)["result"], true);
+  EXPECT_EQ((*resp)["values"], json({{"success", true}, {"message", "queued B_grid"}}));
+}
+
+TEST_F(RosbridgeServer, DrainAnswersEachCallWithTheHandlersReply) {
+  auto c = Connect();
+  c->Send({{"op", "call_service"}, {"service", operator_api::kPauseService}, {"id", 17}});
+  c->Send({{"op", "call_service"}, {"service", operator_api::kAbortService}, {"id", "b"}, {"args", json::array()}});
+  c->Send({{"op", "publish"}, {"topic", operator_api::kOperatorCommandTopic}, {"msg", {{"data", "skip"}}}});
+  std::vector<std::string> order;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (order.size() < 3 && std::chrono::steady_clock::now() < deadline) {
+    server_->Drain([&](const Request& r) -> ServiceReply {
+      auto cmd = operator_api::ParseCommand(r);
+      EXPECT_TRUE(cmd);
+      order.push_back(cmd ? operator_api::CommandName(*cmd) : "?");
+      if (cmd == operator_api::Command::kAbort) throw std::runtime_error("cannot abort now");
+      return operator_api::TriggerReply(true, "ok");
+    });
+    std::this_thread::sleep_for(2ms);
+  }
+  EXPECT_EQ(order, (std::vector<std::string>{"pause", "abort", "skip"}));
+  auto pause = c->WaitFor([](const json& j) { return j.value("id", json()) == 17; });
+  ASSERT_TRUE(pause);
+  EXPECT_EQ((*pause)["result"], true);
+  auto abort = c->WaitFor([](const json& j) { return j.value("id", json()) == "b"; });
+  ASSERT_TRUE(abort);
+  EXPECT_EQ((*abort)["result"], false);
+  EXPECT_NE((*abort)["values"].get<std::string>().find("cannot abort now"), std::string::npos);
+}
+
+TEST_F(RosbridgeServer, PublishReachesSubscribersOnly) {
+  auto a = Connect();
+  auto b = Connect();
+  a->Send({{"op", "subscribe"}, {"topic", operator_api::kTaskStatusTopic}, {"id", "sub:1"},
+           {"type", operator_api::kTaskStatusType}, {"queue_length", 1}});
+  Sync(*a);
+  Sync(*b);
+  operator_api::PublishTaskStatus(*server_, {{"B_grid", "active", ""}, {"C", "failed", "unreachable"}});
+  auto m = a->WaitForOp("publish");
+  ASSERT_TRUE(m);
+  EXPECT_EQ((*m)["topic"], operator_api::kTaskStatusTopic);
+  ASSERT_EQ((*m)["msg"]["tasks"].size(), 2u);
+  EXPECT_EQ((*m)["msg"]["tasks"][1], json({{"id", "C"}, {"state", "failed"}, {"reason", "unreachable"}}));
+  EXPECT_FALSE(b->WaitForOp("publish", 100ms));
+  // After unsubscribing, nothing more.
+  a->Send({{"op", "unsubscribe"}, {"topic", operator_api::kTaskStatusTopic}, {"id", "sub:1"}});
+  Sync(*a);
+  operator_api::PublishTaskStatus(*server_, {});
+  EXPECT_FALSE(a->WaitForOp("publish", 100ms));
+  EXPECT_EQ(server_->Stats().published, 1u);
+}
+
+TEST_F(RosbridgeServer, ThrottleRateDropsMessagesWithinThePeriod) {
+  auto c = Connect();
+  c->Send({{"op", "subscribe"}, {"topic", operator_api::kRobotStateTopic}, {"throttle_rate", 60000}});
+  Sync(*c);
+  for (int i = 0; i < 3; ++i) operator_api::PublishRobotState(*server_, {1.0 * i, 2.0, 0.5, "driving", 0.01 * i});
+  auto m = c->WaitForOp("publish");
+  ASSERT_TRUE(m);
+  EXPECT_EQ((*m)["msg"]["pose"]["x"], 0.0);
+  EXPECT_EQ((*m)["msg"]["mode"], "driving");
+  EXPECT_FALSE(c->WaitForOp("publish", 100ms));
+}
+
+TEST_F(RosbridgeServer, PublishChecksTheOwnersArguments) {
+  EXPECT_THROW(server_->Publish(operator_api::kRobotStateTopic, "other/Type", json::object()), std::invalid_argument);
+  EXPECT_THROW(server_->Publish(operator_api::kOperatorCommandTopic, operator_api::kOperatorCommandType,
+                                json::object()),
+               std::invalid_argument);
+  EXPECT_THROW(server_->Publish("/new", "x/Y", json::array()), std::invalid_argument);
+  server_->Publish("/new", "x/Y", json::object());   // advertises /new
+  auto c = Connect();
+  c->Send({{"op", "subscribe"}, {"topic", "/new"}});
+  Sync(*c);
+  EXPECT_EQ(c->CountOp("status"), 0u);
+}
+
+TEST_F(RosbridgeServer, OversizedFrameClosesOnlyThatConnection) {
+  ServerParams p;
+  p.max_message_bytes = 1024;
+  Start(p);
+  auto big = Connect();
+  auto small = Connect();
+  big->Send({{"op", "publish"}, {"topic", operator_api::kOperatorCommandTopic}, {"msg", {{"data", std::string(4096, 'x')}}}});
+  EXPECT_TRUE(big->WaitClosed(5s));
+  EXPECT_EQ(big->close_code(), 1009);
+  Sync(*small);
+  EXPECT_TRUE(small->open());
+}
+
+TEST_F(RosbridgeServer, ClientsBeyondTheLimitAreRefused) {
+  ServerParams p;
+  p.max_clients = 2;
+  Start(p);
+  auto a = Connect();
+  auto b = Connect();
+  Sync(*a);
+  Sync(*b);
+  WsClient c(server_->port());
+  EXPECT_FALSE(c.open());
+  b.reset();
+  // The slot frees once the close is processed.
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (server_->Stats().clients > 1 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  WsClient d(server_->port());
+  EXPECT_TRUE(d.open());
+}
+
+TEST_F(RosbridgeServer, FullQueueRefusesRequests) {
+  ServerParams p;
+  p.max_pending_requests = 2;
+  Start(p);
+  auto c = Connect();
+  for (int i = 0; i < 3; ++i)
+    c->Send({{"op", "call_service"}, {"service", operator_api::kSkipService}, {"id", "q" + std::to_string(i)}});
+  json st = StatusError(*c);
+  EXPECT_EQ(st.value("id", ""), "q2");
+  EXPECT_NE(st.value("msg", "").find("queue full"), std::string::npos);
+  EXPECT_EQ(PollFor(2).size(), 2u);
+}
+
+TEST_F(RosbridgeServer, ShutdownClosesClientsAndIsIdempotent) {
+  auto c = Connect();
+  Sync(*c);
+  server_->Shutdown();
+  EXPECT_TRUE(c->WaitClosed(3s));
+  EXPECT_EQ(c->close_code(), 1001);
+  server_->Shutdown();
+  operator_api::PublishTaskStatus(*server_, {});   // a no-op now
+  EXPECT_TRUE(server_->Poll().empty());
+}
+
+TEST(RosbridgeServerParams, ValidateNamesTheField) {
+  ServerParams p;
+  p.port = 70000;
+  try {
+    p.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("port"), std::string::npos);
+  }
+  p = {};
+  p.max_clients = 0;
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  EXPECT_NO_THROW(ServerParams{}.Validate());
+  EXPECT_EQ(ServerParams{}.host, "127.0.0.1");
+}
+
+TEST(RosbridgeServerBind, PortInUseThrows) {
+  ServerParams p;
+  p.port = 0;
+  Server a(p);
+  p.port = a.port();
+  EXPECT_THROW(Server b(p), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace waco::rosbridge

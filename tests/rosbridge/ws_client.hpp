@@ -1,0 +1,133 @@
+#pragma once
+// A raw websocketpp client for the rosbridge tests: connects, sends text frames,
+// and collects every frame received (parsed as JSON) for the test to wait on.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <websocketpp/client.hpp>
+#include <websocketpp/config/asio_no_tls_client.hpp>
+
+namespace waco::rosbridge::testing {
+
+class WsClient {
+ public:
+  using Json = nlohmann::json;
+  using Client = websocketpp::client<websocketpp::config::asio_client>;
+
+  // Connects to ws://127.0.0.1:port; open() says whether the handshake succeeded.
+  explicit WsClient(int port, std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+    client_.clear_access_channels(websocketpp::log::alevel::all);
+    client_.clear_error_channels(websocketpp::log::elevel::all);
+    client_.init_asio();
+    client_.set_open_handler([this](websocketpp::connection_hdl) { SetState(State::kOpen); });
+    client_.set_fail_handler([this](websocketpp::connection_hdl) { SetState(State::kClosed); });
+    client_.set_close_handler([this](websocketpp::connection_hdl h) {
+      std::error_code ec;
+      auto con = client_.get_con_from_hdl(h, ec);
+      if (!ec) close_code_ = con->get_remote_close_code();
+      SetState(State::kClosed);
+    });
+    client_.set_message_handler([this](websocketpp::connection_hdl, Client::message_ptr m) {
+      std::lock_guard<std::mutex> lock(mu_);
+      received_.push_back(Json::parse(m->get_payload(), nullptr, false));
+      cv_.notify_all();
+    });
+    std::error_code ec;
+    auto con = client_.get_connection("ws://127.0.0.1:" + std::to_string(port), ec);
+    if (ec) {
+      state_ = State::kClosed;
+      return;
+    }
+    hdl_ = con->get_handle();
+    client_.connect(con);
+    thread_ = std::thread([this] { client_.run(); });
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait_for(lock, timeout, [this] { return state_ != State::kConnecting; });
+  }
+  ~WsClient() {
+    std::error_code ec;
+    if (state() == State::kOpen) client_.close(hdl_, websocketpp::close::status::normal, "bye", ec);
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait_for(lock, std::chrono::seconds(2), [this] { return state_ == State::kClosed; });
+    }
+    client_.stop();
+    if (thread_.joinable()) thread_.join();
+  }
+
+  bool open() const { return state() == State::kOpen; }
+  bool closed() const { return state() == State::kClosed; }
+  int close_code() const { return close_code_; }
+  bool WaitClosed(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mu_);
+    return cv_.wait_for(lock, timeout, [this] { return state_ == State::kClosed; });
+  }
+
+  void SendText(const std::string& text) {
+    std::error_code ec;
+    client_.send(hdl_, text, websocketpp::frame::opcode::text, ec);
+  }
+  void Send(const Json& j) { SendText(j.dump()); }
+  void SendBinary(const std::string& bytes) {
+    std::error_code ec;
+    client_.send(hdl_, bytes, websocketpp::frame::opcode::binary, ec);
+  }
+
+  // The first received message (removed) matching `pred`, waiting up to `timeout`.
+  std::optional<Json> WaitFor(const std::function<bool(const Json&)>& pred,
+                              std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+    std::unique_lock<std::mutex> lock(mu_);
+    std::optional<Json> found;
+    cv_.wait_for(lock, timeout, [&] {
+      for (auto it = received_.begin(); it != received_.end(); ++it)
+        if (pred(*it)) {
+          found = *it;
+          received_.erase(it);
+          return true;
+        }
+      return false;
+    });
+    return found;
+  }
+  std::optional<Json> WaitForOp(const std::string& op, std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+    return WaitFor([&](const Json& j) { return j.is_object() && j.value("op", "") == op; }, timeout);
+  }
+  std::size_t CountOp(const std::string& op) {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::size_t n = 0;
+    for (const auto& j : received_) n += j.is_object() && j.value("op", "") == op;
+    return n;
+  }
+
+ private:
+  enum class State { kConnecting, kOpen, kClosed };
+  void SetState(State s) {
+    std::lock_guard<std::mutex> lock(mu_);
+    state_ = s;
+    cv_.notify_all();
+  }
+  State state() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return state_;
+  }
+
+  Client client_;
+  websocketpp::connection_hdl hdl_;
+  std::thread thread_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  State state_ = State::kConnecting;
+  std::atomic<int> close_code_{0};
+  std::deque<Json> received_;
+};
+
+}  // namespace waco::rosbridge::testing
