@@ -35,6 +35,14 @@ int CmdRun(const std::string& scenario_path, const std::string& out, bool no_ren
   opt.render = !no_render;
   opt.progress = !quiet;
   const auto r = waco::runner::RunScenario(s, opt);
+  // The report is a view of results.json: a failure to write it is reported,
+  // never allowed to change the run's result.
+  try {
+    waco::runner::WriteReport(out);
+    if (!quiet) std::printf("report: %s/report.html\n", out.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "waco: warning: no report: %s\n", e.what());
+  }
   if (!quiet && r.contains("summary")) {
     std::printf("%-20s %-9s %12s %14s %14s %5s\n", "group", "location", "reference_m", "mean_abs_mm", "mean_rel_mm", "dots");
     for (const auto& row : r["summary"])

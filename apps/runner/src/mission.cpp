@@ -1,5 +1,10 @@
 #include "waco/runner/mission.hpp"
 
+#include "waco/runner/renders.hpp"
+#include "waco/fine_localization/calibration.hpp"
+
+#include <set>
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -45,6 +50,33 @@ double Clearance(const sim::AsBuiltWorld& world, double x, double y) {
       const auto hit = world.static_caster().Cast(Eigen::Vector3d(x, y, z), Eigen::Vector3d(std::cos(a), std::sin(a), 0),
                                                   0.0, 40.0);
       best = std::min(best, hit ? hit->range_m : 0.0);   // no hit: outside the building
+    }
+  return best;
+}
+
+// Ground truth of the base's clearance: horizontal rays from the base centre at
+// three heights through the as-built world (dynamic obstacles included), each
+// shortened by the distance from the centre to the footprint rectangle's edge
+// along it. Rays between the 48 directions can miss a thin edge; a touch is
+// caught by the simulator's contacts regardless.
+double BaseClearance(const sim::AsBuiltWorld& world, const sim::GroundTruth& g, double t_s,
+                     const planning::FootprintParams& fp) {
+  double best = 1e9;
+  const Eigen::Matrix3d R = g.T_building_base.linear();
+  for (double z : {0.12, 0.35, 0.6})
+    for (int k = 0; k < 48; ++k) {
+      const double a = 2 * M_PI * k / 48;
+      const Eigen::Vector2d d(std::cos(a), std::sin(a));
+      // The rectangle's edge along d, from its centre (base frame origin).
+      double edge = 1e9;
+      if (d.x() > 1e-9) edge = std::min(edge, fp.x_max_m / d.x());
+      if (d.x() < -1e-9) edge = std::min(edge, fp.x_min_m / d.x());
+      if (d.y() > 1e-9) edge = std::min(edge, fp.y_max_m / d.y());
+      if (d.y() < -1e-9) edge = std::min(edge, fp.y_min_m / d.y());
+      const Eigen::Vector3d dir = R * Eigen::Vector3d(d.x(), d.y(), 0.0);
+      const Eigen::Vector3d o = g.T_building_base.translation() + Eigen::Vector3d(0, 0, z);
+      const auto hit = world.Cast(o, dir.normalized(), t_s, 0.0, edge + 3.0, false);
+      if (hit) best = std::min(best, hit->range_m - edge);
     }
   return best;
 }
@@ -162,6 +194,51 @@ std::vector<NavigationGoal> DrawRandomGoals(const sim::AsBuiltWorld& world, cons
   return out;
 }
 
+// The plan view's walls: the xy outline of every piece of every component that
+// is not a floor or ceiling, as its bounding rectangle (the shipped site is
+// boxes; a slanted piece is drawn by its bounds).
+json SiteOutline(const common::BuildingModel& model) {
+  json walls = json::array();
+  const auto& V = model.vertices();
+  for (std::size_t c = 0; c < model.components().size(); ++c) {
+    const auto kind = model.components()[c].kind;
+    if (kind == common::ComponentKind::kFloor || kind == common::ComponentKind::kCeiling) continue;
+    for (const auto& piece : model.ConnectedPieces(static_cast<int>(c))) {
+      Eigen::AlignedBox2d box;
+      for (int t : piece)
+        for (int k = 0; k < 3; ++k) box.extend(V[model.triangles()[t][k]].head<2>());
+      const Eigen::Vector2d a = box.min(), b = box.max();
+      for (const auto& seg : {std::array<double, 4>{a.x(), a.y(), b.x(), a.y()}, {b.x(), a.y(), b.x(), b.y()},
+                              {b.x(), b.y(), a.x(), b.y()}, {a.x(), b.y(), a.x(), a.y()}})
+        walls.push_back(seg);
+    }
+  }
+  return {{"walls", walls}};
+}
+
+// A view of the robot at its task: from behind and above its base, the wall in
+// front of it.
+render::CameraView RobotAtTaskView(const sim::GroundTruth& g) {
+  render::CameraView v;
+  v.lookat = g.T_building_base.translation() + Eigen::Vector3d(0, 0, 0.7);
+  v.distance_m = 3.2;
+  const Eigen::Vector3d fwd = g.T_building_base.linear().col(0);
+  v.azimuth_rad = std::atan2(fwd.y(), fwd.x()) + 0.6;   // behind and to one side
+  v.elevation_rad = -0.45;
+  return v;
+}
+
+// A close view of a location's dots on the wall, from in front of it.
+render::CameraView DotPatternView(const Eigen::Vector3d& p_wall_m, const Eigen::Vector3d& outward) {
+  render::CameraView v;
+  v.lookat = p_wall_m;
+  v.distance_m = 0.45;
+  // MuJoCo's free camera looks along -(cos az, sin az): place it on the outward side.
+  v.azimuth_rad = std::atan2(-outward.y(), -outward.x());
+  v.elevation_rad = -0.15;
+  return v;
+}
+
 std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   const std::string log_dir = opt.out_dir + "/log";
   const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
@@ -204,6 +281,8 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   manager::Manager mgr(mux.NewClient("manager"), mux.NewClient("station"), robot, drives,
                        &s.site.model, s.stack.mpc,
                        s.stack.control, s.stack.manager, source);
+  if (!s.stack.calibration_file.empty())
+    mgr.SetHeadCalibration(fine_localization::LoadHeadCalibration(s.stack.calibration_file));
 
   // The mission: goals, building tasks, the experiment loop.
   std::vector<NavigationGoal> goals = s.mission.goals;
@@ -249,7 +328,7 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
         const double d = rng.Uniform(ex.leave_distance_m[0], ex.leave_distance_m[1]);
         const double a = rng.Uniform(-M_PI, M_PI);
         const Eigen::Vector3d p = rp.point_m + Eigen::Vector3d(d * std::cos(a), d * std::sin(a), 0.0);
-        if (!world->FloorHeight(p.x(), p.y()) || Clearance(*world, p.x(), p.y()) < 0.9) continue;
+        if (!world->FloorHeight(p.x(), p.y()) || Clearance(*world, p.x(), p.y()) < ex.leave_clearance_m) continue;
         leave.base_goal = {p.x(), p.y(), rng.Uniform(-M_PI, M_PI)};
         found = true;
       }
@@ -293,7 +372,34 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   std::string status = "ok";
   const auto wall0 = std::chrono::steady_clock::now();
   std::size_t done_reported = 0;
+  // Plan view: the true base path per task, every path_period_s.
+  constexpr double kPathPeriodS = 0.25;
+  json paths = json::array();
+  // The bare base (no margin): what the robot must not touch.
+  planning::FootprintParams footprint = s.stack.manager.navigation.planner.footprint;
+  footprint.margin_m = 0.0;
+  double base_clearance_m = 1e9;
+  std::string path_label;
+  double next_path_t = 0.0;
+  Renders renders(s, sim, opt.out_dir, opt.render);
+  json images = json::array();
+  std::set<std::string> rendered_locations;
   exec.RunUntil(s.duration_s, [&]() {
+    if (sim.Now() >= next_path_t) {
+      next_path_t += kPathPeriodS;
+      base_clearance_m = std::min(base_clearance_m, BaseClearance(*world, sim.Truth(), sim.Now(), footprint));
+      std::string label;
+      for (const auto& t : mgr.tasks())
+        if (t.status == manager::TaskStatus::kActive) label = t.id;
+      if (!label.empty()) {
+        if (label != path_label || paths.empty()) {
+          paths.push_back({{"label", label}, {"xy_m", json::array()}});
+          path_label = label;
+        }
+        const Eigen::Vector3d p = sim.Truth().T_building_base.translation();
+        paths.back()["xy_m"].push_back({p.x(), p.y()});
+      }
+    }
     for (std::size_t i = 0; i < mgr.tasks().size(); ++i) {
       const auto& t = mgr.tasks()[i];
       const bool ended = t.status == manager::TaskStatus::kDone || t.status == manager::TaskStatus::kFailed ||
@@ -310,6 +416,15 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
       }
       truth_at_end[i] = e;
       ++done_reported;
+      // The robot at each location, once: at the end of its first mark there.
+      if (t.type == manager::TaskType::kMark && t.status == manager::TaskStatus::kDone &&
+          rendered_locations.insert(t.location).second) {
+        const std::string name = "task_" + (t.location.empty() ? t.id : t.location);
+        const std::size_t before = renders.written().size();
+        renders.Shot(name, RobotAtTaskView(g), renders.DotDecorations());
+        if (renders.written().size() > before)
+          images.push_back({{"file", name + ".png"}, {"caption", "Waco after its first dot at " + t.location + " (" + t.id + ")"}});
+      }
       if (opt.progress) {
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
         const double left = done_reported < mgr.tasks().size()
@@ -327,6 +442,22 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
     return s.mission.stop_when_done && mgr.Done();
   });
   rec.Flush();
+  // The dot pattern at each location, at the end (every dot placed there).
+  for (const auto& [name, rp] : s.site.reference_points) {
+    bool any = false;
+    for (const auto& d : sim.dots()) any = any || (d.p_building_m - rp.point_m).norm() < 0.5;
+    if (!any) continue;
+    const std::string file = "dots_" + name;
+    const std::size_t before = renders.written().size();
+    renders.Shot(file, DotPatternView(rp.point_m, rp.normal), renders.DotDecorations());
+    if (renders.written().size() > before)
+      images.push_back({{"file", file + ".png"}, {"caption", "The dots at " + name + " on the as-built wall (ground truth)"}});
+  }
+  r["paths"] = paths;
+  r["site"] = SiteOutline(s.site.model);
+  r["images"] = images;
+  r["render_wall_time_s"] = renders.seconds();
+  if (!renders.errors().empty()) r["render_errors"] = renders.errors();
 
   // Tasks and dots.
   json task_list = json::array(), dots_json = json::array();
@@ -371,7 +502,8 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   const int missing = SummarizeTasks(dots_json, s.site, r);
 
   // Navigation and motion figures.
-  double min_clear = 1e9, arm_min_clear = 1e9;
+  // The simulator's probe (when enabled) measures every body; the ray probe the base.
+  double min_clear = base_clearance_m, arm_min_clear = 1e9;
   for (const auto& [body, d] : sim.min_clearance_m()) {
     const bool arm = body.rfind("arm_link_", 0) == 0 || body.rfind("lds_", 0) == 0 || body.rfind("marker", 0) == 0 ||
                      body == "flange" || body == "tool_body" || body == "ee";
@@ -381,9 +513,8 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   r["navigation"] = {{"goals", goals_total},
                      {"goals_reached", goals_reached},
                      {"collisions", sim.contacts().size()},
-                     {"min_clearance_m", min_clear >= 1e9 ? s.sim.physics.clearance_probe_m : min_clear},
-                     {"arm_min_clearance_m", arm_min_clear >= 1e9 ? s.sim.physics.clearance_probe_m : arm_min_clear},
-                     {"clearance_probe_m", s.sim.physics.clearance_probe_m},
+                     {"min_clearance_m", min_clear},
+                     {"min_clearance_source", "base: rays at 0.12/0.35/0.6 m every 0.25 s against the as-built world"},
                      {"replans", st.replans},
                      {"planning_time_ms", Stats(st.planning_ms)},
                      {"map_updates", st.map_updates},

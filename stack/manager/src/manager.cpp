@@ -129,7 +129,8 @@ void Manager::ReadRobot(double t) {
       const auto e = estimate_(ts);
       return (e ? e->T_building_base : at_start->T_building_base) * T_base_lidar;
     };
-    const std::vector<Eigen::Vector3f> pts = localization::Deskew(scan, scan.t_start_s, traj);
+    std::vector<Eigen::Vector3f> pts = localization::Deskew(scan, scan.t_start_s, traj);
+    RemoveSelfHits(T_base_lidar, &pts);
     const auto now = estimate_(t);
     const planning::Pose2 pose = ToPose2(now ? now->T_building_base : at_start->T_building_base);
     const auto t0 = std::chrono::steady_clock::now();
@@ -144,6 +145,31 @@ void Manager::ReadRobot(double t) {
       Log(t, std::string("re-planned: ") + planning::ToString(u.status));
     }
   }
+}
+
+void Manager::RemoveSelfHits(const common::Rigidd& T_base_lidar, std::vector<Eigen::Vector3f>* pts) const {
+  if (!arm_ || params_.self_filter_radius_m <= 0) return;
+  // The arm's skeleton in the lidar frame: arm base, each joint frame, the tool.
+  std::vector<common::Rigidd> frames;
+  chain_ee_.Frames(arm_->position_rad.data(), frames);
+  const common::Rigidd T_lidar_armbase = T_base_lidar.Inverse() * T_base_armbase_;
+  std::vector<Eigen::Vector3f> joints{T_lidar_armbase.p.cast<float>()};
+  for (const auto& F : frames) joints.push_back((T_lidar_armbase * F).p.cast<float>());
+  const float r = static_cast<float>(params_.self_filter_radius_m);
+  float reach = 0.f;   // nothing beyond the farthest joint plus r can be the arm
+  for (const auto& j : joints) reach = std::max(reach, j.norm());
+  reach += r;
+  auto near_arm = [&](const Eigen::Vector3f& p) {
+    if (p.squaredNorm() > reach * reach) return false;
+    for (std::size_t i = 0; i + 1 < joints.size(); ++i) {
+      const Eigen::Vector3f a = joints[i], ab = joints[i + 1] - a;
+      const float L2 = ab.squaredNorm();
+      const float u = L2 > 0 ? std::clamp((p - a).dot(ab) / L2, 0.f, 1.f) : 0.f;
+      if ((a + u * ab - p).squaredNorm() < r * r) return true;
+    }
+    return false;
+  };
+  pts->erase(std::remove_if(pts->begin(), pts->end(), near_arm), pts->end());
 }
 
 std::vector<mpc::BasePlanSample> Manager::PlanFromTrajectory() const {
@@ -168,7 +194,12 @@ void Manager::WriteHold() {
   c.wheels = hal::WheelVelocityCommand{};
   if (!hold_q_ && arm_) hold_q_ = arm_->position_rad;
   if (hold_q_) c = hold_controller_.HoldPosition(*hold_q_);
-  robot_.Write(c);
+  if (robot_.Write(c) != hal::Status::kOk && c.arm) {
+    // The hold was refused (a non-finite arm reading): stop the wheels at least.
+    hal::Commands wheels;
+    wheels.wheels = hal::WheelVelocityCommand{};
+    robot_.Write(wheels);
+  }
 }
 
 void Manager::WriteMotion(double t, const estimation::BaseEstimate& est) {
@@ -225,6 +256,7 @@ void Manager::StartTask(double t) {
   ManagedTask& task = tasks_[current_];
   task.status = TaskStatus::kActive;
   task.t_start_s = t;
+  t_no_path_ = -1.0;   // every task gets its own no-path wait
   Log(t, "task " + task.id + " (" + ToString(task.type) + ") started");
   if (task.type == TaskType::kNavigate) {
     approach_pose_ = task.base_goal;
@@ -329,13 +361,32 @@ void Manager::Resume(double t) {
     motion_->Reach(ee_goal_, {}, t);
     return;
   }
+  t_no_path_ = -1.0;   // a fresh plan: a fresh no-path wait
+  estimation::BaseEstimate est;
+  std::string why;
+  if (!EstimateOk(t, &est, &why)) {
+    // Nothing to plan from yet (a short dropout): Tick rides it out standing
+    // still, or fails the task after the grace period; planning is retried at
+    // once when the estimate is back.
+    navigator_->ClearGoal();
+    mode_ = Mode::kPlanning;
+    t_mode_ = t - 1.0;
+    Log(t, "resume: waiting for the estimate (" + why + ")");
+    return;
+  }
   EnterPlanning(t);
 }
 
 void Manager::Skip(double t, const std::string& why) {
   if (current_ < 0 || current_ >= static_cast<int>(tasks_.size()) || tasks_[current_].status != TaskStatus::kActive)
     return;
+  const bool paused = mode_ == Mode::kPaused;
   FinishTask(t, TaskStatus::kSkipped, why);
+  if (paused) {
+    // Still paused: the next task waits for the operator's Resume.
+    paused_from_ = Mode::kStopped;
+    mode_ = Mode::kPaused;
+  }
 }
 
 void Manager::Abort(double t, const std::string& why) {
@@ -469,6 +520,8 @@ void Manager::Tick(double t) {
       }
     }
     WriteMotion(t, est);
+    if (motion_->status() == MotionStatus::kFailed)
+      FinishTask(t, TaskStatus::kFailed, "whole-body motion failed: " + motion_->failure());
     return;
   }
 
@@ -495,7 +548,14 @@ void Manager::Tick(double t) {
       }
       // Station work from the estimate: HAL, marking by IK, stow.
       motion_->Idle();
-      station_ = std::make_unique<StationExecutor>(station_robot_, model_, *as_planned_, params_.station, std::nullopt);
+      // Stow into the MPC's navigation posture (x_j's arm part) unless the
+      // configuration names one: the next drive starts from it.
+      StationParams station = params_.station;
+      if (station.stow_rad.empty()) {
+        const auto& q = motion_->mpc_params().default_joints_rad;
+        station.stow_rad.assign(q.data(), q.data() + q.size());
+      }
+      station_ = std::make_unique<StationExecutor>(station_robot_, model_, *as_planned_, station, head_calibration_);
       station_->SetBasePose(est.T_building_base);
       if (task.hal) station_->QueueHal(task.geometry);
       for (const auto& d : task.dots) station_->QueueMark(d);

@@ -342,7 +342,7 @@ void StationExecutor::QueueMark(const MarkJob& job) {
 
 void StationExecutor::QueueStow() {
   AddJointMove("stow", [this]() -> std::optional<std::vector<double>> {
-    if (params_.stow_rad.empty()) return std::nullopt;
+    if (params_.stow_rad.empty()) return q_start_;   // where the arm was when the station began
     // Continuous joints take the nearest equivalent of the stow angle.
     std::vector<double> q = params_.stow_rad;
     for (int j = 0; j < 6; ++j)
@@ -357,7 +357,10 @@ void StationExecutor::Tick(double t) {
     for (const auto& r : readings_.laser_distances) laser_.push_back(r);
   }
   if (!arm_) return;
-  if (q_cmd_.empty()) q_cmd_.assign(arm_->position_rad.begin(), arm_->position_rad.end());
+  if (q_cmd_.empty()) {
+    q_cmd_.assign(arm_->position_rad.begin(), arm_->position_rad.end());
+    q_start_ = q_cmd_;
+  }
   if (state_ == StationState::kFailed) return;
   if (steps_.empty()) {
     if (state_ == StationState::kBusy) state_ = StationState::kDone;

@@ -107,8 +107,10 @@ hal::Commands WholeBodyMotion::Step(double t_s, const BaseState& base, const hal
       arrived = std::hypot(x[mpc::kIx] - e.x_m, x[mpc::kIy] - e.y_m) <= params_.switch_position_tolerance_m &&
                 std::abs(common::WrapAngle(x[mpc::kItheta] - e.yaw_rad)) <= params_.switch_yaw_tolerance_rad;
     }
-    if (!switched_ && t_s >= t_end - params_.switch_before_end_s &&
-        (arrived || t_s >= t_end + params_.switch_timeout_s)) {
+    // Without a base plan there is nothing to wait for: switch at once (with
+    // t_end = now, a negative switch_before_end_s would never be reached).
+    if (!switched_ && (reference_.base_plan.empty() || (t_s >= t_end - params_.switch_before_end_s &&
+                                                        (arrived || t_s >= t_end + params_.switch_timeout_s)))) {
       reference_.alpha.SwitchTo(t_s, 1.0, params_.alpha_transition_s);
       switched_ = true;
     }

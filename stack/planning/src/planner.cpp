@@ -49,6 +49,7 @@ void PlannerParams::Validate() const {
   common::RequireInRange(collision_step_m, 1e-3, 0.5, "collision_step_m");
   common::RequireInRange(bounds_margin_m, 0.0, 1000.0, "bounds_margin_m");
   if (simplify_rounds < 0 || simplify_rounds > 100) throw std::invalid_argument("simplify_rounds must be in 0..100");
+  common::RequireNonNegative(max_escape_m, "max_escape_m");
   if (optimize_after_first_iterations < 0)
     throw std::invalid_argument("optimize_after_first_iterations must be >= 0");
 }
@@ -318,6 +319,33 @@ double Planner::MotionCost(const Pose2& a, const Pose2& b) const {
 }
 
 PlanResult Planner::Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal) {
+  const FootprintChecker checker(grid, params_.footprint);
+  if (checker.IsValid(start)) return PlanFrom(std::move(grid), start, goal);
+  // An obstacle came within the margin (a person stepping up to the robot): if
+  // the bare base is free, back out or creep forward along the heading to the
+  // nearest pose that is valid with the margin, and plan from there. The short
+  // escape is checked with the bare footprint; anything closer is a stop.
+  FootprintParams bare_fp = params_.footprint;
+  bare_fp.margin_m = 0.0;
+  const FootprintChecker bare(grid, bare_fp);
+  if (!bare.IsValid(start)) return PlanFrom(std::move(grid), start, goal);   // reports invalid_start
+  const Eigen::Vector2d heading(std::cos(start.yaw_rad), std::sin(start.yaw_rad));
+  for (double d = params_.collision_step_m; d <= params_.max_escape_m + 1e-9; d += params_.collision_step_m)
+    for (double sign : {-1.0, 1.0}) {
+      const Pose2 c{start.x_m + sign * d * heading.x(), start.y_m + sign * d * heading.y(), start.yaw_rad};
+      if (!checker.IsValid(c)) continue;
+      bool free = true;
+      for (double u = params_.collision_step_m; u < d && free; u += params_.collision_step_m)
+        free = bare.IsValid({start.x_m + sign * u * heading.x(), start.y_m + sign * u * heading.y(), start.yaw_rad});
+      if (!free) continue;
+      PlanResult r = PlanFrom(grid, c, goal);
+      if (r.status == PlanStatus::kSolved) r.path.insert(r.path.begin(), start);
+      return r;
+    }
+  return PlanFrom(std::move(grid), start, goal);
+}
+
+PlanResult Planner::PlanFrom(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal) {
   const auto t_call = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_call).count(); };
   const std::uint64_t seed = common::DeriveSeed(params_.seed + 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(plans_),

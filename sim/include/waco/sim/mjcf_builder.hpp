@@ -35,8 +35,11 @@ struct PhysicsParams {
   int noslip_iterations = 0;
   // Robot-world geom pairs (other than wheels on the floor) report distances up to
   // this as inactive contacts (MuJoCo margin = gap): ground truth of the robot's
-  // clearance to the world, at no cost to the dynamics. 0 disables it.
-  double clearance_probe_m = 0.3;
+  // clearance to the world. Off by default: in MuJoCo 2.2 the convex (MPR)
+  // pairs report bogus distances within a margin, and a box-box pair once did
+  // too in a 30-run mission (an active phantom contact that threw the base 1 m),
+  // so the mission runner measures the base's clearance by ray casting instead.
+  double clearance_probe_m = 0.0;
   template <class V>
   void VisitFields(V& v) {
     v("timestep_s", timestep_s);

@@ -221,6 +221,10 @@ struct ExperimentLoop {
   int runs = 0;
   task_interface::PatternSpec pattern{3, 3, 0.05};
   std::array<double, 2> leave_distance_m{3.0, 6.0};
+  // Free space around a random start, from the as-built world: the footprint's
+  // corners reach 0.70 m from the base centre (0.05 m margin included), plus the
+  // map's 5 cm voxels and room to turn.
+  double leave_clearance_m = 1.1;
   std::string group;
   template <class V>
   void VisitFields(V& v) {
@@ -228,6 +232,7 @@ struct ExperimentLoop {
     v("runs", runs);
     v("pattern", pattern);
     v("leave_distance_m", leave_distance_m);
+    v("leave_clearance_m", leave_clearance_m);
     v("group", group);
   }
 };

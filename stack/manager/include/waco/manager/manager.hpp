@@ -71,6 +71,11 @@ struct ManagerParams {
   double reach_hold_s = 1.0;               // a reach task holds the pose this long before it is done
   double cycle_s = 0.01;                   // the MPC / controller period
   double stop_settle_s = 1.0;              // after a safe stop, before the next phase
+  // LiDAR returns this close to the arm's links (the segments between its
+  // joint frames, from the encoders) are the robot itself: they are dropped
+  // before the map update, or the arm in front of the mast would leave
+  // obstacles inside the footprint (and every later start pose invalid).
+  double self_filter_radius_m = 0.15;
   template <class V>
   void VisitFields(V& v) {
     v("motion", motion);
@@ -93,6 +98,7 @@ struct ManagerParams {
     v("reach_hold_s", reach_hold_s);
     v("cycle_s", cycle_s);
     v("stop_settle_s", stop_settle_s);
+    v("self_filter_radius_m", self_filter_radius_m);
   }
   void Validate() const;
 };
@@ -139,6 +145,11 @@ class Manager {
   ~Manager();
 
   void AddTask(ManagedTask task);
+  // The sensor head's extrinsic calibration (a self-calibration's result) for
+  // HAL and marking; without one the head's nominal extrinsics from the URDF.
+  void SetHeadCalibration(std::optional<fine_localization::HeadCalibration> calibration) {
+    head_calibration_ = std::move(calibration);
+  }
   // One cycle at robot time t_s (call every `cycle_s`).
   void Tick(double t_s);
 
@@ -170,6 +181,7 @@ class Manager {
   bool EstimateOk(double t, estimation::BaseEstimate* out, std::string* why) const;
   void Log(double t, const std::string& what) { events_.push_back({t, what}); }
   std::vector<mpc::BasePlanSample> PlanFromTrajectory() const;
+  void RemoveSelfHits(const common::Rigidd& T_base_lidar, std::vector<Eigen::Vector3f>* pts) const;
   void WriteMotion(double t, const estimation::BaseEstimate& est);
   void WriteHold();
 
@@ -182,6 +194,7 @@ class Manager {
   std::unique_ptr<WholeBodyMotion> motion_;
   std::unique_ptr<planning::Navigator> navigator_;
   std::unique_ptr<StationExecutor> station_;
+  std::optional<fine_localization::HeadCalibration> head_calibration_;
   control::WholeBodyController hold_controller_;
   common::KinematicChain chain_ee_;
   common::Rigidd T_base_armbase_;

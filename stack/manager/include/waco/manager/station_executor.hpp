@@ -152,6 +152,7 @@ class StationExecutor {
   hal::Readings readings_;
   std::optional<hal::ArmJointState> arm_;
   std::vector<double> q_cmd_;   // last commanded joint positions
+  std::vector<double> q_start_; // the arm's position when the station began (the default stow)
   std::vector<fine_localization::HalResult> hal_results_;
   std::optional<fine_localization::CalibrationResult> calibration_result_;
   std::vector<MarkRecord> marks_;

@@ -88,6 +88,9 @@ struct PlannerParams {
   double bounds_margin_m = 1.0;
   bool reachability_check = true;       // the inscribed-disk flood fill described above
   int simplify_rounds = 3;              // shortcut + reduce vertices
+  // A start inside the margin (not the bare base) escapes straight along the
+  // heading by at most this much to a valid pose, then plans from there.
+  double max_escape_m = 0.5;
   std::uint64_t seed = 1;
   template <class V>
   void VisitFields(V& v) {
@@ -104,6 +107,7 @@ struct PlannerParams {
     v("bounds_margin_m", bounds_margin_m);
     v("reachability_check", reachability_check);
     v("simplify_rounds", simplify_rounds);
+    v("max_escape_m", max_escape_m);
     v("seed", seed);
   }
   void Validate() const;
@@ -127,7 +131,10 @@ class Planner {
   explicit Planner(const PlannerParams& params);
   ~Planner();
 
-  // Plans from `start` to `goal` on the grid's snapshot.
+  // Plans from `start` to `goal` on the grid's snapshot. A start whose bare
+  // base is free but whose margin is not (someone stepped up to the robot)
+  // begins with a straight escape of at most max_escape_m (the path's first
+  // segment); otherwise kInvalidStart.
   PlanResult Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal);
 
   // The objective of a motion: travel time at the limits (s).
@@ -136,6 +143,8 @@ class Planner {
   int plans() const { return plans_; }
 
  private:
+  PlanResult PlanFrom(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal);
+
   PlannerParams params_;
   int plans_ = 0;
 };

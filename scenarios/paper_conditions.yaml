@@ -1,0 +1,54 @@
+# The paper's conditions (Gawel et al., Sec. IV-C): the same 30-run loop as
+# paper_experiment.yaml, but the stack does NOT know the head's 0.2 deg
+# rotational calibration error of the lateral laser sensor (no self-calibration,
+# nominal extrinsics), and HAL scans with the paper's mean incidence on the
+# lateral wall (poses yawed 20 deg off square-on: with symmetric poses the
+# rotation error cancels to first order). The lateral error then grows with the
+# distance to the lateral reference wall: A (1.7 m) best, C (4 m) and B (11.5 m)
+# worse, the pattern of the paper's Table I.
+name: paper_conditions
+description: The 30-run evaluation under the paper's conditions (uncalibrated 0.2 deg lateral sensor, far reference walls)
+seed: 2021
+site: ../scenes/hall/site.yaml
+duration_s: 5400.0
+start: {x_m: 4.0, y_m: 3.0, yaw_deg: 90.0}
+as_built:
+  components:
+    - {component: wall_east, material: brick}
+    - {component: wall_west, material: brick}
+    - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0]}
+  objects:
+    - {name: pipe_A, shape: cylinder, radius_m: 0.06, length_m: 5.0, position_m: [3.0, 0.25, 2.6], rotation_deg: [0, 90, 0], material: metal}
+    - {name: pipe_B, shape: cylinder, radius_m: 0.05, length_m: 6.0, position_m: [12.5, 15.7, 2.8], rotation_deg: [0, 90, 0], material: metal}
+    - {name: clutter_1, shape: box, size_m: [0.6, 0.4, 0.5], position_m: [9.5, 6.5, 0.25], material: cardboard}
+    - {name: clutter_2, shape: box, size_m: [0.8, 0.6, 0.9], position_m: [15.0, 12.5, 0.45], material: cardboard}
+  dynamic_obstacles:
+    - name: worker
+      size_m: [0.5, 0.4, 1.8]
+      path:
+        - {t_s: 0.0, x_m: 10.0, y_m: 1.5}
+        - {t_s: 120.0, x_m: 10.0, y_m: 14.0}
+        - {t_s: 240.0, x_m: 10.0, y_m: 1.5}
+        - {t_s: 5400.0, x_m: 10.0, y_m: 1.5}
+sim:
+  sensors:
+    laser_distance:
+      calibration_error:
+        - {}
+        - {rotation_deg: [0.0, 0.2, 0.0]}
+        - {}
+stack:
+  estimator: {}
+  manager:
+    station:
+      hal_poses: {yaw_offset_deg: 20.0}
+experiment:
+  locations: [A, B, C]
+  runs: 30
+  pattern: {rows: 3, cols: 3, spacing_m: 0.05}
+  leave_distance_m: [3.0, 6.0]
+  group: paper_conditions
+record:
+  lidar_every_n_scans: 0
+  imu: false
+render: {enabled: true}

@@ -1,0 +1,60 @@
+# The paper's evaluation (Gawel et al., Sec. IV, Table I) in the twin, fully
+# autonomous: 30 runs looping A -> B -> C. Each run leaves to a random free pose
+# 3 to 6 m from the next location (the random start), navigates back (RRT* on the
+# model-seeded, LiDAR-updated map), approaches with the whole-body MPC, refines
+# the base by HAL against the model, places one dot of that location's 3x3
+# pattern at 50 mm, stows. Ten dots per location (the pattern's nine, then the
+# first again), as the paper's ten runs per location.
+#
+# As built, like the paper's hall: rough brick instead of concrete at the
+# lateral references of B and C (wall_east) and at A's (wall_west), a 0.3 deg
+# inclined floor at C that the model lacks, unmodelled pipes, clutter, and a
+# worker walking across the hall into the robot's paths. The simulated head has
+# the paper's kind of calibration error (0.2 deg on the lateral sensor); the
+# stack uses the head's self-calibration (scenarios/calibration/, made by the
+# twin in hal_calibration_distances). See paper_conditions.yaml for the run
+# without it, and paper_simplified_model.yaml for larger model deviations.
+name: paper_experiment
+description: The paper's 30-run evaluation at A, B and C (3x3 at 50 mm), estimator on, self-calibrated head
+seed: 2021
+site: ../scenes/hall/site.yaml
+duration_s: 5400.0
+start: {x_m: 4.0, y_m: 3.0, yaw_deg: 90.0}
+as_built:
+  components:
+    - {component: wall_east, material: brick}
+    - {component: wall_west, material: brick}
+    - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0]}
+  objects:
+    - {name: pipe_A, shape: cylinder, radius_m: 0.06, length_m: 5.0, position_m: [3.0, 0.25, 2.6], rotation_deg: [0, 90, 0], material: metal}
+    - {name: pipe_B, shape: cylinder, radius_m: 0.05, length_m: 6.0, position_m: [12.5, 15.7, 2.8], rotation_deg: [0, 90, 0], material: metal}
+    - {name: clutter_1, shape: box, size_m: [0.6, 0.4, 0.5], position_m: [9.5, 6.5, 0.25], material: cardboard}
+    - {name: clutter_2, shape: box, size_m: [0.8, 0.6, 0.9], position_m: [15.0, 12.5, 0.45], material: cardboard}
+  dynamic_obstacles:
+    - name: worker
+      size_m: [0.5, 0.4, 1.8]
+      path:
+        - {t_s: 0.0, x_m: 10.0, y_m: 1.5}
+        - {t_s: 120.0, x_m: 10.0, y_m: 14.0}
+        - {t_s: 240.0, x_m: 10.0, y_m: 1.5}
+        - {t_s: 5400.0, x_m: 10.0, y_m: 1.5}
+sim:
+  sensors:
+    laser_distance:
+      calibration_error:
+        - {}
+        - {rotation_deg: [0.0, 0.2, 0.0]}
+        - {}
+stack:
+  estimator: {}
+  calibration_file: calibration/head_lds1_0p2deg.yaml
+experiment:
+  locations: [A, B, C]
+  runs: 30
+  pattern: {rows: 3, cols: 3, spacing_m: 0.05}
+  leave_distance_m: [3.0, 6.0]
+  group: twin
+record:
+  lidar_every_n_scans: 0
+  imu: false
+render: {enabled: true}

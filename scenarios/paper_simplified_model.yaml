@@ -1,0 +1,54 @@
+# A 'simplified building model' (Gawel et al., Sec. IV-C discuss how far the
+# as-built hall departs from its model): the same 30-run loop as
+# paper_experiment.yaml with larger deviations between the model the stack sees
+# and the world the simulator senses: the lateral reference walls shifted by
+# centimetres and turned by a fraction of a degree, a task wall (B) leaning, a
+# more inclined floor at C, and more unmodelled clutter. HAL measures against
+# the model, so what the model gets wrong goes straight into the dots.
+name: paper_simplified_model
+description: The 30-run evaluation against a simplified model (walls off by centimetres, leaning wall, inclined floor)
+seed: 2021
+site: ../scenes/hall/site.yaml
+duration_s: 5400.0
+start: {x_m: 4.0, y_m: 3.0, yaw_deg: 90.0}
+as_built:
+  components:
+    - {component: wall_east, material: brick, offset_m: [0.03, 0.0, 0.0], rotation_deg: [0.0, 0.0, 0.2]}
+    - {component: wall_west, material: brick, offset_m: [-0.02, 0.0, 0.0]}
+    - {component: wall_B, offset_m: [0.0, 0.015, 0.0], rotation_deg: [0.4, 0.0, 0.0]}
+    - {component: floor_C, rotation_deg: [0.6, 0.0, 0.0]}
+  objects:
+    - {name: pipe_A, shape: cylinder, radius_m: 0.06, length_m: 5.0, position_m: [3.0, 0.25, 2.6], rotation_deg: [0, 90, 0], material: metal}
+    - {name: pipe_B, shape: cylinder, radius_m: 0.05, length_m: 6.0, position_m: [12.5, 15.7, 2.8], rotation_deg: [0, 90, 0], material: metal}
+    - {name: clutter_1, shape: box, size_m: [0.6, 0.4, 0.5], position_m: [9.5, 6.5, 0.25], material: cardboard}
+    - {name: clutter_2, shape: box, size_m: [0.8, 0.6, 0.9], position_m: [15.0, 12.5, 0.45], material: cardboard}
+    - {name: clutter_3, shape: box, size_m: [1.0, 0.5, 0.7], position_m: [5.0, 9.0, 0.35], material: wood}
+    - {name: duct_C, shape: box, size_m: [4.0, 0.3, 0.3], position_m: [19.0, 7.7, 2.7], material: metal}
+  dynamic_obstacles:
+    - name: worker
+      size_m: [0.5, 0.4, 1.8]
+      path:
+        - {t_s: 0.0, x_m: 10.0, y_m: 1.5}
+        - {t_s: 120.0, x_m: 10.0, y_m: 14.0}
+        - {t_s: 240.0, x_m: 10.0, y_m: 1.5}
+        - {t_s: 5400.0, x_m: 10.0, y_m: 1.5}
+sim:
+  sensors:
+    laser_distance:
+      calibration_error:
+        - {}
+        - {rotation_deg: [0.0, 0.2, 0.0]}
+        - {}
+stack:
+  estimator: {}
+  calibration_file: calibration/head_lds1_0p2deg.yaml
+experiment:
+  locations: [A, B, C]
+  runs: 30
+  pattern: {rows: 3, cols: 3, spacing_m: 0.05}
+  leave_distance_m: [3.0, 6.0]
+  group: simplified_model
+record:
+  lidar_every_n_scans: 0
+  imu: false
+render: {enabled: true}
