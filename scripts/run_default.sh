@@ -5,5 +5,5 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh" waco
-scenario="${1:-$root/scenarios/smoke.yaml}"
+scenario="${1:-$root/scenarios/e2e_short.yaml}"
 "$root/build/apps/waco" run "$scenario" --out "$root/out/default"
