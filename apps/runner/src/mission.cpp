@@ -255,13 +255,8 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   std::unique_ptr<EstimatorMetrics> est_metrics;
   manager::EstimateSource source;
   if (s.stack.localization == "estimator") {
-    auto node = std::make_unique<estimation::EstimatorNode>(s.stack.estimator_params, s.site.model, robot,
-                                                            sim.Info().wheel_encoder_ticks_per_rev);
-    common::Rigidd start;
-    start.R = common::RotZ(s.start.yaw_rad + s.stack.initial_pose_error.yaw_rad);
-    start.p << s.start.x_m + s.stack.initial_pose_error.x_m, s.start.y_m + s.stack.initial_pose_error.y_m, 0.0;
-    node->Initialize(0.0, start);
-    estimator = std::make_unique<EstimatorComponent>(mux.NewClient("estimator"), std::move(node));
+    estimator = std::make_unique<EstimatorComponent>(
+        mux.NewClient("estimator"), MakeEstimatorNode(s, robot, sim.Info().wheel_encoder_ticks_per_rev));
     const estimation::EstimatorNode* n = &estimator->node();
     source = [n](double t) { return n->Estimate(t); };
   } else {

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <functional>
 #include <memory>
 
 #include "waco/common/base_geometry.hpp"
@@ -40,31 +41,18 @@ json PoseJson(const Eigen::Isometry3d& T) {
 }  // namespace
 
 namespace {
-json RunMissionScenario(const Scenario& s, const RunOptions& opt) {
+// A run made of its own parts (a mission, stations): the common header, the
+// part's results, wall time and real-time factor, written atomically.
+json RunAndWrite(const Scenario& s, const RunOptions& opt,
+                 const std::function<std::string(const Scenario&, const RunOptions&, json&)>& run) {
   const auto wall0 = std::chrono::steady_clock::now();
   json r;
   r["scenario"] = s.name;
   r["scenario_file"] = s.file;
   r["seed"] = s.seed;
   r["build"] = BuildInfo();
-  r["status"] = RunMission(s, opt, r);
+  r["status"] = run(s, opt, r);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  r["wall_time_s"] = wall_s;
-  r["real_time_factor"] = wall_s > 0 ? r["sim_time_s"].get<double>() / wall_s : 0.0;
-  common::WriteFileAtomic(opt.out_dir + "/results.json", r.dump(2) + "\n");
-  return r;
-}
-
-json RunStationScenario(const Scenario& s, const RunOptions& opt) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  json r;
-  r["scenario"] = s.name;
-  r["scenario_file"] = s.file;
-  r["seed"] = s.seed;
-  r["build"] = BuildInfo();
-  r["status"] = RunStations(s, opt, r);
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  r["sim_time_s"] = r["station_sim_time_s"];
   r["wall_time_s"] = wall_s;
   r["real_time_factor"] = wall_s > 0 ? r["sim_time_s"].get<double>() / wall_s : 0.0;
   common::WriteFileAtomic(opt.out_dir + "/results.json", r.dump(2) + "\n");
@@ -74,8 +62,8 @@ json RunStationScenario(const Scenario& s, const RunOptions& opt) {
 
 json RunScenario(const Scenario& s, const RunOptions& opt) {
   common::MakeDirectories(opt.out_dir);
-  if (!s.stations.empty()) return RunStationScenario(s, opt);
-  if (!s.mission.empty()) return RunMissionScenario(s, opt);
+  if (!s.stations.empty()) return RunAndWrite(s, opt, RunStations);
+  if (!s.mission.empty()) return RunAndWrite(s, opt, RunMission);
   const std::string log_dir = opt.out_dir + "/log";
   const auto wall0 = std::chrono::steady_clock::now();
 
@@ -96,13 +84,8 @@ json RunScenario(const Scenario& s, const RunOptions& opt) {
   std::unique_ptr<EstimatorComponent> estimator;
   std::unique_ptr<EstimatorMetrics> est_metrics;
   if (s.stack.estimator) {
-    auto node = std::make_unique<estimation::EstimatorNode>(s.stack.estimator_params, s.site.model, robot,
-                                                            sim.Info().wheel_encoder_ticks_per_rev);
-    common::Rigidd start;
-    start.R = common::RotZ(s.start.yaw_rad + s.stack.initial_pose_error.yaw_rad);
-    start.p << s.start.x_m + s.stack.initial_pose_error.x_m, s.start.y_m + s.stack.initial_pose_error.y_m, 0.0;
-    node->Initialize(0.0, start);
-    estimator = std::make_unique<EstimatorComponent>(mux.NewClient("estimator"), std::move(node));
+    estimator = std::make_unique<EstimatorComponent>(
+        mux.NewClient("estimator"), MakeEstimatorNode(s, robot, sim.Info().wheel_encoder_ticks_per_rev));
     exec.Add("estimator", estimator.get(), 0.01);
     est_metrics = std::make_unique<EstimatorMetrics>(sim, estimator->node(), s.metrics, log_dir);
     exec.Add("estimator_metrics", est_metrics.get(), 0.02);

@@ -180,6 +180,7 @@ std::string RunStations(const Scenario& s, const RunOptions& opt, json& results)
   results["stations"] = stations;
   results["tasks"] = tasks;
   results["station_sim_time_s"] = sim_time;
+  results["sim_time_s"] = sim_time;
   results["station_renders"] = renders;
   return overall;
 }

@@ -48,4 +48,14 @@ void RequireInRange(double value, double lo, double hi, const char* field) {
                                 std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
+YamlSection LoadYamlSection(const std::string& path, const std::string& key) {
+  const YAML::Node root = LoadYamlFile(path);
+  const ConfigContext ctx{path, ""};
+  FieldReader top(root, ctx);
+  top.Known(key);
+  top.RejectUnknownKeys();
+  if (!root[key]) ThrowConfigError(ctx, root, "missing key '" + key + "'");
+  return {root[key], ctx.Child(key)};
+}
+
 }  // namespace waco::common

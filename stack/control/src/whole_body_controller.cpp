@@ -18,13 +18,8 @@ WholeBodyControllerParams LoadControlParams(const YAML::Node& node, const common
 }
 
 WholeBodyControllerParams LoadControlParamsFile(const std::string& path) {
-  const YAML::Node root = common::LoadYamlFile(path);
-  common::ConfigContext ctx{path, ""};
-  common::FieldReader top(root, ctx);
-  top.Known("control");
-  top.RejectUnknownKeys();
-  if (!root["control"]) common::ThrowConfigError(ctx, root, "missing key 'control'");
-  return LoadControlParams(root["control"], ctx.Child("control"));
+  const common::YamlSection sec = common::LoadYamlSection(path, "control");
+  return LoadControlParams(sec.node, sec.ctx);
 }
 
 std::string DefaultControlConfigPath() { return std::string(WACO_SOURCE_DIR) + "/stack/control/config/control.yaml"; }

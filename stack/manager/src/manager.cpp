@@ -83,7 +83,8 @@ Manager::Manager(hal::RobotInterface& robot, hal::RobotInterface& station_robot,
                                                        params.seed_map_from_model ? as_planned : nullptr)),
       hold_controller_(model, drives, control),
       chain_ee_(model.Chain("arm_base", "ee")),
-      T_base_armbase_(model.FixedTransform("base_link", "arm_base")) {
+      T_base_armbase_(model.FixedTransform("base_link", "arm_base")),
+      T_base_lidar_(model.FixedTransform("base_link", "lidar")) {
   params_.Validate();
   for (int i = 0; i < 3; ++i) R_flange_lds_[i] = model.FixedTransform("flange", "lds_" + std::to_string(i)).R;
 }
@@ -121,20 +122,19 @@ void Manager::ReadRobot(double t) {
     arm_ = *readings_.arm;
   }
   if (readings_.lidar_scans.empty() || !estimate_) return;
-  const common::Rigidd T_base_lidar = model_.FixedTransform("base_link", "lidar");
   for (const hal::LidarScan& scan : readings_.lidar_scans) {
     const auto at_start = estimate_(scan.t_start_s);
     if (!at_start) continue;
     const localization::LidarTrajectory traj = [&](double ts) -> common::Rigidd {
       const auto e = estimate_(ts);
-      return (e ? e->T_building_base : at_start->T_building_base) * T_base_lidar;
+      return (e ? e->T_building_base : at_start->T_building_base) * T_base_lidar_;
     };
     std::vector<Eigen::Vector3f> pts = localization::Deskew(scan, scan.t_start_s, traj);
-    RemoveSelfHits(T_base_lidar, &pts);
+    RemoveSelfHits(&pts);
     const auto now = estimate_(t);
     const planning::Pose2 pose = ToPose2(now ? now->T_building_base : at_start->T_building_base);
     const auto t0 = std::chrono::steady_clock::now();
-    const planning::NavUpdate u = navigator_->OnScan(at_start->T_building_base * T_base_lidar, pts, pose, t);
+    const planning::NavUpdate u = navigator_->OnScan(at_start->T_building_base * T_base_lidar_, pts, pose, t);
     if (u.map_updated) {
       ++stats_.map_updates;
       stats_.map_update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
@@ -147,12 +147,12 @@ void Manager::ReadRobot(double t) {
   }
 }
 
-void Manager::RemoveSelfHits(const common::Rigidd& T_base_lidar, std::vector<Eigen::Vector3f>* pts) const {
+void Manager::RemoveSelfHits(std::vector<Eigen::Vector3f>* pts) const {
   if (!arm_ || params_.self_filter_radius_m <= 0) return;
   // The arm's skeleton in the lidar frame: arm base, each joint frame, the tool.
   std::vector<common::Rigidd> frames;
   chain_ee_.Frames(arm_->position_rad.data(), frames);
-  const common::Rigidd T_lidar_armbase = T_base_lidar.Inverse() * T_base_armbase_;
+  const common::Rigidd T_lidar_armbase = T_base_lidar_.Inverse() * T_base_armbase_;
   std::vector<Eigen::Vector3f> joints{T_lidar_armbase.p.cast<float>()};
   for (const auto& F : frames) joints.push_back((T_lidar_armbase * F).p.cast<float>());
   const float r = static_cast<float>(params_.self_filter_radius_m);

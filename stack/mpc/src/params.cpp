@@ -111,13 +111,8 @@ MpcParams LoadMpcParams(const YAML::Node& node, const common::ConfigContext& ctx
 }
 
 MpcParams LoadMpcParamsFile(const std::string& path) {
-  const YAML::Node root = common::LoadYamlFile(path);
-  common::ConfigContext ctx{path, ""};
-  common::FieldReader top(root, ctx);
-  top.Known("mpc");
-  top.RejectUnknownKeys();
-  if (!root["mpc"]) common::ThrowConfigError(ctx, root, "missing key 'mpc'");
-  return LoadMpcParams(root["mpc"], ctx.Child("mpc"));
+  const common::YamlSection sec = common::LoadYamlSection(path, "mpc");
+  return LoadMpcParams(sec.node, sec.ctx);
 }
 
 std::string DefaultMpcConfigPath() { return std::string(WACO_SOURCE_DIR) + "/stack/mpc/config/mpc.yaml"; }

@@ -78,13 +78,8 @@ std::vector<TaskSpec> LoadTaskList(const YAML::Node& node, const common::ConfigC
 }
 
 std::vector<TaskSpec> LoadTaskFile(const std::string& path) {
-  const YAML::Node root = common::LoadYamlFile(path);
-  const common::ConfigContext ctx{path, ""};
-  common::FieldReader top(root, ctx);
-  top.Known("tasks");
-  top.RejectUnknownKeys();
-  if (!root["tasks"]) common::ThrowConfigError(ctx, root, "missing key 'tasks'");
-  return LoadTaskList(root["tasks"], ctx.Child("tasks"));
+  const common::YamlSection sec = common::LoadYamlSection(path, "tasks");
+  return LoadTaskList(sec.node, sec.ctx);
 }
 
 TaskInterface::TaskInterface(const common::BuildingModel& model, const std::array<Eigen::Matrix3d, 3>& R_flange_lds,

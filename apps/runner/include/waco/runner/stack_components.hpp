@@ -14,6 +14,11 @@
 namespace waco::runner {
 
 // Reads the robot and runs the estimator node.
+// The scenario's estimator, initialized at the rough start pose the stack is
+// given (the true start plus stack.initial_pose_error).
+std::unique_ptr<estimation::EstimatorNode> MakeEstimatorNode(const Scenario& s, const common::RobotModel& robot,
+                                                             double wheel_encoder_ticks_per_rev);
+
 class EstimatorComponent final : public Component {
  public:
   EstimatorComponent(hal::RobotInterface& robot, std::unique_ptr<estimation::EstimatorNode> node)

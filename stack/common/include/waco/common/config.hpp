@@ -295,4 +295,13 @@ void RequirePositive(double value, const char* field);
 void RequireNonNegative(double value, const char* field);
 void RequireInRange(double value, double lo, double hi, const char* field);
 
+// A configuration file holding one section under a single top-level key (for
+// example `mpc:`): the section and its context. Throws ConfigError naming the
+// file for any other top-level key or a missing section.
+struct YamlSection {
+  YAML::Node node;
+  ConfigContext ctx;
+};
+YamlSection LoadYamlSection(const std::string& path, const std::string& key);
+
 }  // namespace waco::common

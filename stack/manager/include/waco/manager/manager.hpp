@@ -181,7 +181,8 @@ class Manager {
   bool EstimateOk(double t, estimation::BaseEstimate* out, std::string* why) const;
   void Log(double t, const std::string& what) { events_.push_back({t, what}); }
   std::vector<mpc::BasePlanSample> PlanFromTrajectory() const;
-  void RemoveSelfHits(const common::Rigidd& T_base_lidar, std::vector<Eigen::Vector3f>* pts) const;
+  // Drops the returns (lidar frame) that lie on the arm (self_filter_radius_m).
+  void RemoveSelfHits(std::vector<Eigen::Vector3f>* pts_lidar) const;
   void WriteMotion(double t, const estimation::BaseEstimate& est);
   void WriteHold();
 
@@ -198,6 +199,7 @@ class Manager {
   control::WholeBodyController hold_controller_;
   common::KinematicChain chain_ee_;
   common::Rigidd T_base_armbase_;
+  common::Rigidd T_base_lidar_;
   std::array<Eigen::Matrix3d, 3> R_flange_lds_;
 
   std::vector<ManagedTask> tasks_;
