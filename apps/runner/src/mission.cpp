@@ -457,7 +457,6 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   // Tasks and dots.
   json task_list = json::array(), dots_json = json::array();
   const auto& dots = sim.dots();
-  double prev_end = -1.0;
   int goals_total = 0, goals_reached = 0, failed = 0;
   json reach_errors = json::array();
   for (std::size_t i = 0; i < mgr.tasks().size(); ++i) {
@@ -485,12 +484,17 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
     if (t.hal_result) tj["hal"] = HalJson(*t.hal_result, t.hal_result->T_building_base.p - t.hal_result->correction_m,
                                           sim.Truth().T_building_base.translation());
     const json meta = {{"task", t.id}, {"location", t.location}, {"group", t.group}};
-    for (const auto& m : t.marks) {
-      dots_json.push_back(MarkResult(m, DotOfMark(dots, m, prev_end), t.geometry, meta));
-      prev_end = m.t_press_end_s;
-    }
+    for (const auto& m : t.marks) dots_json.push_back(MarkResult(m, DotOfMark(dots, m), t.geometry, meta));
     task_list.push_back(tj);
   }
+  json stray = json::array();
+  for (const auto& d : dots) {
+    bool owned = false;
+    for (const auto& t : mgr.tasks())
+      for (const auto& m : t.marks) owned = owned || InMarkWindow(d, m);
+    if (!owned) stray.push_back({{"t_s", d.t_s}, {"xyz_m", Vec(d.p_building_m)}, {"component", d.component}});
+  }
+  r["stray_dots"] = stray;
   r["task_status"] = task_list;
   r["tasks_rejected"] = rejected;
   r["tasks"] = dots_json;

@@ -105,11 +105,9 @@ std::string RunStations(const Scenario& s, const RunOptions& opt, json& results)
     // Dots: match each mark with the ground-truth dot made during its approach or press.
     json st_marks = json::array();
     const auto& dots = sim.dots();
-    double prev_end = -1.0;
     const json meta = {{"station", st.name}, {"location", st.location}, {"group", st.group}};
     for (const auto& m : exec.marks()) {
-      const json t = MarkResult(m, DotOfMark(dots, m, prev_end), g, meta);
-      prev_end = m.t_press_end_s;
+      const json t = MarkResult(m, DotOfMark(dots, m), g, meta);
       tasks.push_back(t);
       st_marks.push_back(t["id"]);
     }

@@ -37,9 +37,13 @@ double LateralReferenceDistance(const sim::Site& site, const std::string& name) 
   return best;
 }
 
-const sim::DotEvent* DotOfMark(const std::vector<sim::DotEvent>& dots, const manager::MarkRecord& m, double after_s) {
+bool InMarkWindow(const sim::DotEvent& dot, const manager::MarkRecord& m) {
+  return dot.t_s >= m.t_start_s - 1e-9 && dot.t_s <= m.t_press_end_s + 1e-9;
+}
+
+const sim::DotEvent* DotOfMark(const std::vector<sim::DotEvent>& dots, const manager::MarkRecord& m) {
   for (const auto& d : dots)
-    if (d.t_s > after_s && d.t_s <= m.t_press_end_s + 1e-9) return &d;
+    if (InMarkWindow(d, m)) return &d;
   return nullptr;
 }
 

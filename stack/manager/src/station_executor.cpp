@@ -309,9 +309,10 @@ void StationExecutor::QueueMark(const MarkJob& job) {
   const Eigen::Vector3d p = job.geometry.point_m;
   auto index = std::make_shared<std::size_t>(0);
   steps_.push_back({"mark " + job.id,
-                    [this, job, index](double) {
+                    [this, job, index](double t) {
                       MarkRecord m;
                       m.id = job.id;
+                      m.t_start_s = t;
                       m.commanded_m = job.geometry.point_m;
                       *index = marks_.size();
                       marks_.push_back(m);

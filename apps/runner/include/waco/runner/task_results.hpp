@@ -19,9 +19,12 @@ namespace waco::runner {
 
 nlohmann::json Vec(const Eigen::Vector3d& v);
 
-// The ground-truth dot of a mark: the first dot after `after_s` and before the
-// press ended; nullptr if the marker never touched.
-const sim::DotEvent* DotOfMark(const std::vector<sim::DotEvent>& dots, const manager::MarkRecord& m, double after_s);
+// The ground-truth dot of a mark: the first dot made while its job ran (from
+// the pre-pose to the end of the press); nullptr if the marker never touched.
+// A dot outside every mark's window (a second touch while retracting, a
+// touch while driving) is a stray dot, never anyone's result.
+const sim::DotEvent* DotOfMark(const std::vector<sim::DotEvent>& dots, const manager::MarkRecord& m);
+bool InMarkWindow(const sim::DotEvent& dot, const manager::MarkRecord& m);
 
 // One task entry: id, commanded_xyz_m, executed_xyz_m, abs_error_mm and its
 // parts (or null with a failure). `meta` (station, location, group) is merged in.

@@ -75,6 +75,7 @@ struct MarkJob {
 struct MarkRecord {
   std::string id;
   Eigen::Vector3d commanded_m = Eigen::Vector3d::Zero();
+  double t_start_s = 0.0;   // the mark job began (pre-pose): its dot is made after this
   double t_press_start_s = 0.0, t_press_end_s = 0.0;
   bool ok = false;
   std::string failure;
