@@ -33,11 +33,7 @@ TEST(Navigator, ReplansWhenASweepPutsABoxOnThePath) {
 
   // A crate the model lacks, on the lane, seen from the start.
   sim::AsBuiltSpec spec;
-  sim::StaticObject crate;
-  crate.name = "crate";
-  crate.size_m = {1.0, 1.0, 1.0};
-  crate.position_m = {8.0, 14.5, 0.5};
-  spec.objects.push_back(crate);
+  spec.objects.push_back(test::LaneCrate());
   const auto world = waco::test::HallWorld(spec);
   common::Rng rng(8);
   const BenchSweep sweep = test::Sweep(*world, kStart, rng);
@@ -131,6 +127,90 @@ TEST(Navigator, InsertsEveryNthSweepAndReportsArrival) {
   EXPECT_TRUE(nav.trajectory().empty());
   nav.ClearGoal();
   EXPECT_EQ(nav.status(), NavStatus::kIdle);
+}
+
+// Voxels left inside the base (an arm self-hit the filter missed) would make
+// every later start invalid while the robot stands still; each insertion
+// clears them, and the navigator plans again.
+TEST(Navigator, ClearsItsOwnFootprintOnEachInsertion) {
+  Navigator nav(NavigatorParams{}, &waco::test::HallSite().model);
+  nav.map().SetBox(Eigen::AlignedBox3d(Eigen::Vector3d(kStart.x_m - 0.2, kStart.y_m - 0.2, 0.6),
+                                       Eigen::Vector3d(kStart.x_m + 0.2, kStart.y_m + 0.2, 0.9)),
+                   true);
+  GoalRegion goal;
+  goal.pose = kGoalPose;
+  ASSERT_EQ(nav.SetGoal(goal, kStart, 0.0), NavStatus::kInvalidStart);
+  const auto world = waco::test::HallWorld();
+  common::Rng rng(4);
+  const BenchSweep s = test::Sweep(*world, kStart, rng);
+  const NavUpdate u = nav.OnScan(s.T_building_lidar, s.points_lidar, kStart, 1.5);
+  EXPECT_EQ(u.footprint_cleared, 8 * 8 * 6);
+  EXPECT_TRUE(u.replanned);
+  EXPECT_EQ(nav.status(), NavStatus::kFollowing);
+  NavigatorParams off;
+  off.clear_own_footprint = false;
+  Navigator keeps(off, &waco::test::HallSite().model);
+  keeps.map().SetBox(Eigen::AlignedBox3d(Eigen::Vector3d(kStart.x_m - 0.2, kStart.y_m - 0.2, 0.6),
+                                         Eigen::Vector3d(kStart.x_m + 0.2, kStart.y_m + 0.2, 0.9)),
+                     true);
+  ASSERT_EQ(keeps.SetGoal(goal, kStart, 0.0), NavStatus::kInvalidStart);
+  EXPECT_EQ(keeps.OnScan(s.T_building_lidar, s.points_lidar, kStart, 1.5).footprint_cleared, 0);
+  EXPECT_EQ(keeps.status(), NavStatus::kInvalidStart);
+}
+
+// Pipelined: a sweep's insertion is reported (and the trajectory checked
+// against it) by the next OnScan; the outcome is the synchronous one, one
+// sweep later.
+TEST(Navigator, PipelinedUpdatesReportTheSweepOneCallLater) {
+  NavigatorParams p;
+  p.pipeline_map_updates = true;
+  Navigator nav(p, &waco::test::HallSite().model);
+  GoalRegion goal;
+  goal.pose = kGoalPose;
+  ASSERT_EQ(nav.SetGoal(goal, kStart, 0.0), NavStatus::kFollowing);
+  sim::AsBuiltSpec spec;
+  spec.objects.push_back(test::LaneCrate());
+  const auto world = waco::test::HallWorld(spec);
+  common::Rng rng(8);
+  const BenchSweep sweep = test::Sweep(*world, kStart, rng);
+  const NavUpdate first = nav.OnScan(sweep.T_building_lidar, sweep.points_lidar, kStart, 0.1);
+  EXPECT_FALSE(first.map_updated) << "the insertion is still running";
+  EXPECT_FALSE(first.replanned);
+  const NavUpdate second = nav.OnScan(sweep.T_building_lidar, sweep.points_lidar, kStart, 0.2);
+  EXPECT_TRUE(second.map_updated);
+  EXPECT_GT(second.scan.grid_cells_changed, 0);
+  EXPECT_TRUE(second.replanned) << "the old trajectory runs into the crate";
+  EXPECT_EQ(nav.status(), NavStatus::kFollowing);
+  EXPECT_GT(MinDistanceTo(nav.trajectory(), 8.0, 14.5), 0.5 + 0.45) << "around the crate";
+  EXPECT_EQ(nav.map().scans_inserted(), 2) << "map() completes the second sweep's insertion";
+}
+
+// A start inside the margin (beside the north wall) plans with an escape whose
+// first samples are invalid with the margin by design: the sweeps that follow
+// must not re-plan it again and again.
+TEST(Navigator, AnEscapeIsNotReplannedOnEverySweep) {
+  Navigator nav(NavigatorParams{}, &waco::test::HallSite().model);
+  const FootprintParams& fp = NavigatorParams{}.planner.footprint;
+  // wall_north (x -0.25..2) has its face at y = 16 (face voxels 16.0..16.05):
+  // the left side 2 cm from them.
+  const Pose2 start{1.2, 16.0 - fp.y_max_m - 0.02, 0.0};
+  ASSERT_FALSE(FootprintChecker(nav.map().Grid(), fp).IsValid(start));
+  GoalRegion goal;
+  goal.pose = {4.0, 13.0, 0.0};
+  ASSERT_EQ(nav.SetGoal(goal, start, 0.0), NavStatus::kFollowing);
+  const auto world = waco::test::HallWorld();
+  common::Rng rng(5);
+  const BenchSweep s = test::Sweep(*world, start, rng);
+  // The first sweep adds the wall's own returns (its face voxels move): one
+  // re-plan may follow; after that the map is steady and so is the plan.
+  nav.OnScan(s.T_building_lidar, s.points_lidar, start, 0.1);
+  const int after_first = nav.replans();
+  EXPECT_LE(after_first, 1);
+  for (int i = 2; i <= 6; ++i) {
+    const NavUpdate u = nav.OnScan(s.T_building_lidar, s.points_lidar, start, 0.1 * i);
+    EXPECT_FALSE(u.replanned) << "sweep " << i;
+  }
+  EXPECT_EQ(nav.replans(), after_first);
 }
 
 TEST(NavigatorParams, ValidateNamesTheField) {

@@ -290,6 +290,32 @@ TEST(OccupancyMap, InsertScanStatusesAndRanges) {
   EXPECT_TRUE(map.octree().isNodeOccupied(map.octree().getRoot()));
 }
 
+// The robot's own footprint is set free (what a swinging arm or a jolt left
+// there); what lies outside it, and the floor below the band, stay.
+TEST(OccupancyMap, ClearFootprintFreesTheBaseAndNothingElse) {
+  OccupancyMap map(OccupancyMapParams{}, &test::HallSite().model);
+  const Pose2 pose{4.0, 3.0, 0.4};
+  FootprintParams fp;
+  fp.margin_m = 0.0;
+  // Junk over the base, and a box beside it (1 m off to the robot's left).
+  map.SetBox(Eigen::AlignedBox3d(Eigen::Vector3d(3.8, 2.8, 0.3), Eigen::Vector3d(4.2, 3.2, 1.0)), true);
+  const Eigen::Vector2d beside = Eigen::Vector2d(4.0, 3.0) + Eigen::Rotation2Dd(0.4) * Eigen::Vector2d(0.0, 1.0);
+  map.SetBox(Eigen::AlignedBox3d(Eigen::Vector3d(beside.x() - 0.1, beside.y() - 0.1, 0.3),
+                                 Eigen::Vector3d(beside.x() + 0.1, beside.y() + 0.1, 1.0)),
+             true);
+  const FootprintChecker before(map.Grid(), fp);
+  ASSERT_FALSE(before.IsValid(pose));
+  const std::uint64_t v = map.version();
+  const int cleared = map.ClearFootprint(pose, fp);
+  EXPECT_EQ(cleared, 8 * 8 * 14) << "every voxel of the junk: 8 x 8 columns, 14 voxels of 5 cm in 0.3..1.0 m";
+  EXPECT_GT(map.version(), v);
+  EXPECT_TRUE(FootprintChecker(map.Grid(), fp).IsValid(pose));
+  EXPECT_FALSE(map.VoxelOccupied({4.0, 3.0, 0.5}));
+  EXPECT_TRUE(map.VoxelOccupied({beside.x(), beside.y(), 0.5})) << "outside the footprint";
+  EXPECT_EQ(CellsDifferingFromARecount(map), 0);
+  EXPECT_EQ(map.ClearFootprint(pose, fp), 0) << "nothing left to clear";
+}
+
 TEST(OccupancyMapParams, ValidateAndLoadNameTheField) {
   OccupancyMapParams p;
   p.ray_voxel_m = 0.01;   // below the voxel size

@@ -162,6 +162,67 @@ TEST(Planner, LeavesAPoseInFrontOfAWallInReverse) {
   ExpectPathValid(checker, r.path, true);
 }
 
+// Parallel to a wall with the margin overlapping it (the bare base free): the
+// heading leads nowhere, a small turn and a drive out does. The escape is the
+// path's first motion, free for the bare base, and it ends farther from the wall.
+TEST(Planner, EscapesSidewaysFromAWallBesideTheBase) {
+  const auto grid = HallMap().Grid();
+  PlannerParams p;
+  FootprintParams bare_fp = p.footprint;
+  bare_fp.margin_m = 0.0;
+  const FootprintChecker checker(grid, p.footprint), bare(grid, bare_fp);
+  // Along wall_A (y = 0; its face voxels span y 0..0.05), the right side 2 cm
+  // from them: inside the 5 cm margin.
+  const Pose2 start{3.0, -p.footprint.y_min_m + 0.07, 0.0};
+  ASSERT_FALSE(checker.IsValid(start));
+  ASSERT_TRUE(bare.IsValid(start));
+  for (double d : {-0.5, 0.5}) ASSERT_FALSE(checker.IsValid({start.x_m + d, start.y_m, 0.0})) << "straight does not help";
+  GoalRegion goal;
+  goal.pose = {6.0, 4.0, M_PI / 2};
+  Planner planner(p);
+  const PlanResult r = planner.Plan(grid, start, goal);
+  ASSERT_EQ(r.status, PlanStatus::kSolved);
+  ASSERT_GE(r.path.size(), 3u);
+  EXPECT_EQ(r.path[0].x_m, start.x_m);
+  EXPECT_EQ(r.path[0].y_m, start.y_m);
+  const Pose2& out = r.path[1];
+  EXPECT_TRUE(checker.IsValid(out));
+  EXPECT_GT(out.y_m, start.y_m + 0.01) << "away from the wall";
+  EXPECT_LE(std::hypot(out.x_m - start.x_m, out.y_m - start.y_m), p.max_escape_m + 1e-9);
+  EXPECT_LE(std::abs(out.yaw_rad - start.yaw_rad), p.max_escape_turn_rad + 1e-9);
+  EXPECT_TRUE(bare.MotionValid(start, out, true, 0.005));
+  for (std::size_t i = 1; i + 1 < r.path.size(); ++i)
+    EXPECT_TRUE(checker.MotionValid(r.path[i], r.path[i + 1], true, 0.005)) << "motion " << i;
+  // Without the turn the escape is the old straight one, and fails here.
+  PlannerParams straight = p;
+  straight.max_escape_turn_rad = 0.0;
+  EXPECT_EQ(Planner(straight).Plan(grid, start, goal).status, PlanStatus::kInvalidStart);
+}
+
+// A wall within a cell of the base: the coarse map says the bare base overlaps
+// it (the cell spans y -0.50..-0.45, the base reaches -0.455). The start may
+// escape, no deeper into the cell; with no overlap allowed it is a stop.
+TEST(Planner, EscapesFromAStartThatOverlapsACellOfAWallBesideIt) {
+  OccupancyMap map(OccupancyMapParams{}, nullptr);
+  map.SetBox(Eigen::AlignedBox3d(Eigen::Vector3d(1.0, -0.5, 0.2), Eigen::Vector3d(5.0, -0.45, 1.0)), true);
+  PlannerParams p;
+  FootprintParams bare_fp = p.footprint;
+  bare_fp.margin_m = 0.0;
+  const Pose2 start{3.0, 0.0, 0.0};
+  ASSERT_FALSE(FootprintChecker(map.Grid(), bare_fp).IsValid(start));
+  GoalRegion goal;
+  goal.pose = {7.0, 2.0, 0.0};
+  const PlanResult r = Planner(p).Plan(map.Grid(), start, goal);
+  ASSERT_EQ(r.status, PlanStatus::kSolved);
+  ASSERT_GE(r.path.size(), 2u);
+  EXPECT_GT(r.path[1].y_m, start.y_m) << "away from the wall";
+  const FootprintChecker checker(map.Grid(), p.footprint);
+  EXPECT_TRUE(checker.IsValid(r.path[1]));
+  PlannerParams strict = p;
+  strict.max_escape_overlap_m = 0.0;
+  EXPECT_EQ(Planner(strict).Plan(map.Grid(), start, goal).status, PlanStatus::kInvalidStart);
+}
+
 // Without a building model: an empty map plans straight; a wall seen later is
 // driven around within the margin the planner keeps around start and goal.
 TEST(Planner, PlansOnAMapBuiltFromScratch) {

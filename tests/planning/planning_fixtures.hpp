@@ -49,6 +49,15 @@ inline Pose2 RandomFreePose(const FootprintChecker& checker, const Eigen::Aligne
   }
 }
 
+// A 1 m crate the model lacks, on the north lane of the hall at (8, 14.5).
+inline sim::StaticObject LaneCrate() {
+  sim::StaticObject crate;
+  crate.name = "crate";
+  crate.size_m = {1.0, 1.0, 1.0};
+  crate.position_m = {8.0, 14.5, 0.5};
+  return crate;
+}
+
 inline Eigen::AlignedBox2d HallBox() { return Eigen::AlignedBox2d(Eigen::Vector2d(0, 0), Eigen::Vector2d(24, 16)); }
 
 }  // namespace waco::planning::test

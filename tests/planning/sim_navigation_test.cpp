@@ -49,11 +49,7 @@ class TruthTrail {
 // base drives and stops where the path rejoins it.
 TEST(NavigationInSimulation, DrivesAroundAnUnmodelledCrateAndACartToTheGoal) {
   sim::AsBuiltSpec spec;
-  sim::StaticObject crate;
-  crate.name = "crate";
-  crate.size_m = {1.0, 1.0, 1.0};
-  crate.position_m = {8.0, 14.5, 0.5};
-  spec.objects.push_back(crate);
+  spec.objects.push_back(test::LaneCrate());
   sim::DynamicObstacle cart;
   cart.name = "cart";
   cart.size_m = {0.8, 0.6, 1.0};

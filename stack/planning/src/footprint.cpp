@@ -15,6 +15,16 @@ void FootprintParams::Validate() const {
   common::RequireInRange(margin_m, 0.0, 2.0, "margin_m");
 }
 
+FootprintParams FootprintParams::Bare(double overlap_m) const {
+  FootprintParams f = *this;
+  f.margin_m = 0.0;
+  f.x_min_m += overlap_m;
+  f.x_max_m -= overlap_m;
+  f.y_min_m += overlap_m;
+  f.y_max_m -= overlap_m;
+  return f;
+}
+
 std::array<Eigen::Vector2d, 4> FootprintParams::Corners() const {
   const double x0 = x_min_m - margin_m, x1 = x_max_m + margin_m;
   const double y0 = y_min_m - margin_m, y1 = y_max_m + margin_m;

@@ -50,9 +50,16 @@ Navigator::Navigator(const NavigatorParams& params, const common::BuildingModel*
 PlanResult Navigator::PlanFrom(const Pose2& start, double t_s) {
   last_attempt_s_ = t_s;
   PlanResult r = planner_.Plan(map_.Grid(), start, *goal_);
+  escape_end_ = 0;
   if (r.status == PlanStatus::kSolved) {
     trajectory_ = TimeParameterize(r.path, params_.planner.limits, params_.planner.allow_reverse, t_s,
                                    params_.sample_period_s);
+    // An escape (the start inside the margin) is invalid with the margin by
+    // design: its samples are checked with the bare base later, or every
+    // sweep would re-plan it.
+    const FootprintChecker checker(map_.Grid(), params_.planner.footprint);
+    const auto& smp = trajectory_.samples();
+    while (escape_end_ < smp.size() && !checker.IsValid(smp[escape_end_].pose())) ++escape_end_;
   } else {
     trajectory_ = BaseTrajectory();
   }
@@ -64,13 +71,16 @@ PlanResult Navigator::PlanFrom(const Pose2& start, double t_s) {
 }
 
 NavStatus Navigator::SetGoal(const GoalRegion& goal, const Pose2& T_building_base, double t_s) {
+  Join();
   goal_ = goal;
   PlanFrom(T_building_base, t_s);
   return status_;
 }
 
 void Navigator::ClearGoal() {
+  Join();
   goal_.reset();
+  escape_end_ = 0;
   trajectory_ = BaseTrajectory();
   ++trajectory_id_;
   progress_ = 0;
@@ -96,28 +106,72 @@ void Navigator::UpdateProgress(const Pose2& pose) {
   progress_ = best_i;
 }
 
+Navigator::~Navigator() { Join(); }
+
+void Navigator::Join() const {
+  if (pending_.valid()) joined_ = pending_.get();
+}
+
+Navigator::Inserted Navigator::Insert(const common::Rigidd& T_building_lidar,
+                                      const std::vector<Eigen::Vector3f>& points_lidar, const Pose2& T_building_base) {
+  Inserted r;
+  r.scan = map_.InsertScan(T_building_lidar, points_lidar);
+  if (params_.clear_own_footprint) r.footprint_cleared = map_.ClearFootprint(T_building_base, params_.planner.footprint.Bare());
+  return r;
+}
+
 NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, const std::vector<Eigen::Vector3f>& points_lidar,
                             const Pose2& T_building_base, double t_s) {
   const bool insert = scans_seen_++ % params_.map_update_every_n_scans == 0;
-  if (!insert) {
-    NavUpdate u;
-    u.status = status_;
+  if (!params_.pipeline_map_updates) {
+    if (!insert) {
+      NavUpdate u;
+      u.status = status_;
+      return u;
+    }
+    const Inserted ins = Insert(T_building_lidar, points_lidar, T_building_base);
+    NavUpdate u = OnMapUpdated(T_building_base, t_s);
+    u.map_updated = ins.scan.status == ScanInsertStatus::kInserted;
+    u.scan = ins.scan;
+    u.footprint_cleared = ins.footprint_cleared;
     return u;
   }
-  const ScanInsertStats st = map_.InsertScan(T_building_lidar, points_lidar);
-  NavUpdate u = OnMapUpdated(T_building_base, t_s);
-  u.map_updated = st.status == ScanInsertStatus::kInserted;
-  u.scan = st;
+  // Pipelined: report the previous sweep's insertion, then start this one.
+  Join();
+  NavUpdate u;
+  u.status = status_;
+  if (joined_) {
+    const Inserted prev = *joined_;
+    joined_.reset();
+    u = OnMapUpdated(T_building_base, t_s);
+    u.map_updated = prev.scan.status == ScanInsertStatus::kInserted;
+    u.scan = prev.scan;
+    u.footprint_cleared = prev.footprint_cleared;
+  }
+  if (insert)
+    pending_ = std::async(std::launch::async, [this, T_building_lidar, points_lidar, T_building_base] {
+      return Insert(T_building_lidar, points_lidar, T_building_base);
+    });
   return u;
 }
 
 NavUpdate Navigator::OnMapUpdated(const Pose2& pose, double t_s) {
+  Join();
   NavUpdate u;
   if (goal_) {
     if (status_ == NavStatus::kFollowing) {
       UpdateProgress(pose);
       const FootprintChecker checker(map_.Grid(), params_.planner.footprint);
-      u.collision_index = FirstCollision(checker, trajectory_, progress_);
+      u.collision_index = FirstCollision(checker, trajectory_, std::max(progress_, escape_end_));
+      if (progress_ < escape_end_) {
+        // The escape: the bare base, allowed the planner's overlap (what it was planned with).
+        const FootprintChecker lenient(map_.Grid(), params_.planner.footprint.Bare(params_.planner.max_escape_overlap_m));
+        for (std::size_t i = progress_; i < escape_end_; ++i)
+          if (!lenient.IsValid(trajectory_.samples()[i].pose())) {
+            u.collision_index = static_cast<long>(i);
+            break;
+          }
+      }
       if (u.collision_index >= 0) {
         u.plan = PlanFrom(pose, t_s);
         u.replanned = true;

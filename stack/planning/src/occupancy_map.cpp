@@ -626,6 +626,44 @@ void OccupancyMap::SetBox(const Eigen::AlignedBox3d& box, bool occupied) {
   inner_stale_ = true;
 }
 
+int OccupancyMap::ClearFootprint(const Pose2& pose, const FootprintParams& fp) {
+  const Eigen::Rotation2Dd R(pose.yaw_rad);
+  const Eigen::Vector2d p(pose.x_m, pose.y_m);
+  Eigen::AlignedBox2d box;
+  for (const Eigen::Vector2d& c : fp.Corners()) box.extend(p + R * c);
+  const double x0 = fp.x_min_m - fp.margin_m, x1 = fp.x_max_m + fp.margin_m;
+  const double y0 = fp.y_min_m - fp.margin_m, y1 = fp.y_max_m + fp.margin_m;
+  const float free_value = tree_.getClampingThresMinLog();
+  int cleared = 0;
+  const int kx_lo = tree_.coordToKey(box.min().x()), kx_hi = tree_.coordToKey(box.max().x());
+  const int ky_lo = tree_.coordToKey(box.min().y()), ky_hi = tree_.coordToKey(box.max().y());
+  for (int ky = ky_lo; ky <= ky_hi; ++ky)
+    for (int kx = kx_lo; kx <= kx_hi; ++kx) {
+      const long ci = ColumnIndex(kx, ky);
+      if (ci < 0) continue;
+      const std::uint32_t range = occupied_range_[static_cast<std::size_t>(ci)];
+      if (range == kNoOccupied) continue;
+      const Eigen::Vector2d centre(tree_.keyToCoord(static_cast<octomap::key_type>(kx)),
+                                   tree_.keyToCoord(static_cast<octomap::key_type>(ky)));
+      const Eigen::Vector2d q = R.inverse() * (centre - p);
+      if (q.x() < x0 || q.x() > x1 || q.y() < y0 || q.y() > y1) continue;
+      const Column& col = columns_[static_cast<std::size_t>(ci)];
+      const int lo = std::max<int>(range & 0xFFFF, col.band_lo), hi = std::min<int>(range >> 16, col.band_hi);
+      for (int kz = lo; kz <= hi; ++kz) {
+        const octomap::OcTreeKey k(static_cast<octomap::key_type>(kx), static_cast<octomap::key_type>(ky),
+                                   static_cast<octomap::key_type>(kz));
+        const octomap::OcTreeNode* node = tree_.search(k);
+        if (!node || !tree_.isNodeOccupied(node)) continue;
+        tree_.setNodeValue(k, free_value, /*lazy_eval=*/true);
+        scratch_->saturated.Erase(Pack(k));
+        OnFlip(k, false, nullptr);
+        ++cleared;
+      }
+    }
+  if (cleared > 0) inner_stale_ = true;
+  return cleared;
+}
+
 const octomap::OcTree& OccupancyMap::octree() const {
   if (inner_stale_) {
     tree_.updateInnerOccupancy();

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "waco/common/config.hpp"
@@ -50,6 +51,9 @@ void PlannerParams::Validate() const {
   common::RequireInRange(bounds_margin_m, 0.0, 1000.0, "bounds_margin_m");
   if (simplify_rounds < 0 || simplify_rounds > 100) throw std::invalid_argument("simplify_rounds must be in 0..100");
   common::RequireNonNegative(max_escape_m, "max_escape_m");
+  common::RequireNonNegative(max_escape_turn_rad, "max_escape_turn_rad");
+  common::RequirePositive(escape_turn_step_rad, "escape_turn_step_rad");
+  common::RequireInRange(max_escape_overlap_m, 0.0, 0.1, "max_escape_overlap_m");
   if (optimize_after_first_iterations < 0)
     throw std::invalid_argument("optimize_after_first_iterations must be >= 0");
 }
@@ -321,28 +325,43 @@ double Planner::MotionCost(const Pose2& a, const Pose2& b) const {
 PlanResult Planner::Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal) {
   const FootprintChecker checker(grid, params_.footprint);
   if (checker.IsValid(start)) return PlanFrom(std::move(grid), start, goal);
-  // An obstacle came within the margin (a person stepping up to the robot): if
-  // the bare base is free, back out or creep forward along the heading to the
-  // nearest pose that is valid with the margin, and plan from there. The short
-  // escape is checked with the bare footprint; anything closer is a stop.
-  FootprintParams bare_fp = params_.footprint;
-  bare_fp.margin_m = 0.0;
-  const FootprintChecker bare(grid, bare_fp);
-  if (!bare.IsValid(start)) return PlanFrom(std::move(grid), start, goal);   // reports invalid_start
-  const Eigen::Vector2d heading(std::cos(start.yaw_rad), std::sin(start.yaw_rad));
+  // An obstacle came within the margin (a person stepping up to the robot, a
+  // wall beside it after a tight manoeuvre): if the bare base is free, turn a
+  // little and drive out, forward or back, to the nearest pose that is valid
+  // with the margin, and plan from there. The escape is checked with the bare
+  // footprint; anything closer is a stop.
+  // The map's cells are coarse: a wall 1 cm beside the base fills a cell the
+  // bare base overlaps. Such a start may still escape, with a motion that goes
+  // no deeper into the cells than the start already is (the bare base shrunk
+  // by that overlap); deeper than max_escape_overlap_m is a stop.
+  double overlap = 0.0;
+  while (!FootprintChecker(grid, params_.footprint.Bare(overlap)).IsValid(start)) {
+    overlap += params_.collision_step_m;
+    if (overlap > params_.max_escape_overlap_m + 1e-9) return PlanFrom(std::move(grid), start, goal);   // invalid_start
+  }
+  const FootprintChecker bare(grid, params_.footprint.Bare(overlap));
+  std::optional<Pose2> best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  const int turns = static_cast<int>(std::floor(params_.max_escape_turn_rad / params_.escape_turn_step_rad + 1e-9));
   for (double d = params_.collision_step_m; d <= params_.max_escape_m + 1e-9; d += params_.collision_step_m)
-    for (double sign : {-1.0, 1.0}) {
-      const Pose2 c{start.x_m + sign * d * heading.x(), start.y_m + sign * d * heading.y(), start.yaw_rad};
-      if (!checker.IsValid(c)) continue;
-      bool free = true;
-      for (double u = params_.collision_step_m; u < d && free; u += params_.collision_step_m)
-        free = bare.IsValid({start.x_m + sign * u * heading.x(), start.y_m + sign * u * heading.y(), start.yaw_rad});
-      if (!free) continue;
-      PlanResult r = PlanFrom(grid, c, goal);
-      if (r.status == PlanStatus::kSolved) r.path.insert(r.path.begin(), start);
-      return r;
-    }
-  return PlanFrom(std::move(grid), start, goal);
+    for (int k = -turns; k <= turns; ++k)
+      for (double sign : {-1.0, 1.0}) {
+        if (sign < 0 && !params_.allow_reverse) continue;
+        const double yaw = start.yaw_rad + k * params_.escape_turn_step_rad;
+        const double x = start.x_m + sign * d * std::cos(yaw), y = start.y_m + sign * d * std::sin(yaw);
+        for (const double end_yaw : {yaw, start.yaw_rad}) {
+          const Pose2 c{x, y, end_yaw};
+          const double cost = MotionCost(start, c);
+          if (cost >= best_cost || !checker.IsValid(c)) continue;
+          if (!bare.MotionValid(start, c, params_.allow_reverse, params_.collision_step_m)) continue;
+          best = c;
+          best_cost = cost;
+        }
+      }
+  if (!best) return PlanFrom(std::move(grid), start, goal);
+  PlanResult r = PlanFrom(grid, *best, goal);
+  if (r.status == PlanStatus::kSolved) r.path.insert(r.path.begin(), start);
+  return r;
 }
 
 PlanResult Planner::PlanFrom(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal) {

@@ -48,6 +48,9 @@ struct FootprintParams {
   double CircumscribedRadius() const { return std::hypot(HalfLength(), HalfWidth()); }
   // Corners with margin in base_link, counter-clockwise.
   std::array<Eigen::Vector2d, 4> Corners() const;
+  // The bare base (no margin), shrunk by `overlap_m` on every side: what may
+  // touch obstacle cells by that much (an escape from a start beside a wall).
+  FootprintParams Bare(double overlap_m = 0.0) const;
 };
 
 // Axis-aligned bounding box in base_link of every visual and collision shape of

@@ -5,7 +5,8 @@
 //   SetGoal      plans from the current pose to the goal region and time-
 //                parameterizes the path (the base reference for the MPC);
 //   OnScan       inserts every Nth de-skewed sweep into the map (the update-
-//                rate policy), then OnMapUpdated;
+//                rate policy), clears the robot's own footprint in it, then
+//                OnMapUpdated;
 //   OnMapUpdated checks the rest of the trajectory (from the sample nearest the
 //                current pose on) against the updated map and, when a sample
 //                collides, re-plans from the current pose. When no path exists
@@ -14,6 +15,16 @@
 //                map updates at most every `blocked_retry_period_s`, since a
 //                person in the way walks on. A path through an obstacle is
 //                never kept.
+//
+// Pipelined map updates (`pipeline_map_updates`): the insertion of a sweep
+// (the map's expensive part, ~6 ms) runs on a worker thread while the caller
+// goes on with its control cycle, and OnScan first completes the previous
+// sweep's insertion and checks the trajectory against it: the check and a
+// re-plan come one sweep (0.1 s) later, the result is the same on every
+// machine (the join points are fixed in robot time, not by how fast the
+// worker is). Every call that reads the map (SetGoal, OnMapUpdated, map())
+// completes a pending insertion first. The navigator is still used from one
+// thread; the worker touches only the map.
 //
 // Planning runs synchronously inside these calls (up to the planner's time
 // limit; the first solution typically within tens of ms). The navigator does
@@ -27,6 +38,7 @@
 // Frame: building; times on the robot clock.
 
 #include <cstdint>
+#include <future>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -44,6 +56,10 @@ struct NavigatorParams {
   int map_update_every_n_scans = 1;   // 1: every sweep (10 Hz); see the report for measured costs
   double sample_period_s = 0.05;      // of the trajectory
   double blocked_retry_period_s = 1.0;
+  // After each insertion, voxels inside the bare base at the current pose are
+  // set free (OccupancyMap::ClearFootprint): the robot is standing there.
+  bool clear_own_footprint = true;
+  bool pipeline_map_updates = false;   // see the header comment
   template <class V>
   void VisitFields(V& v) {
     v("map", map);
@@ -51,6 +67,8 @@ struct NavigatorParams {
     v("map_update_every_n_scans", map_update_every_n_scans);
     v("sample_period_s", sample_period_s);
     v("blocked_retry_period_s", blocked_retry_period_s);
+    v("clear_own_footprint", clear_own_footprint);
+    v("pipeline_map_updates", pipeline_map_updates);
   }
   void Validate() const;
 };
@@ -68,6 +86,7 @@ const char* ToString(NavStatus s);
 struct NavUpdate {
   bool map_updated = false;
   ScanInsertStats scan;             // when map_updated
+  int footprint_cleared = 0;        // voxels inside the bare base set free after the insertion
   long collision_index = -1;        // first colliding sample found, -1: none
   bool replanned = false;
   std::optional<PlanResult> plan;   // when the planner ran
@@ -78,6 +97,9 @@ class Navigator {
  public:
   // Seeds the map from `model` when given (not kept).
   Navigator(const NavigatorParams& params, const common::BuildingModel* model);
+  ~Navigator();
+  Navigator(const Navigator&) = delete;
+  Navigator& operator=(const Navigator&) = delete;
 
   NavStatus SetGoal(const GoalRegion& goal, const Pose2& T_building_base, double t_s);
   void ClearGoal();
@@ -93,13 +115,28 @@ class Navigator {
   std::size_t progress_index() const { return progress_; }
   int replans() const { return replans_; }
   const std::optional<PlanResult>& last_plan() const { return last_plan_; }
-  OccupancyMap& map() { return map_; }
-  const OccupancyMap& map() const { return map_; }
+  OccupancyMap& map() {
+    Join();
+    return map_;
+  }
+  const OccupancyMap& map() const {
+    Join();
+    return map_;
+  }
   const NavigatorParams& params() const { return params_; }
 
  private:
   PlanResult PlanFrom(const Pose2& start, double t_s);
   void UpdateProgress(const Pose2& pose);
+  // The insertion of one sweep and the clearing of the base (what the worker runs).
+  struct Inserted {
+    ScanInsertStats scan;
+    int footprint_cleared = 0;
+  };
+  Inserted Insert(const common::Rigidd& T_building_lidar, const std::vector<Eigen::Vector3f>& points_lidar,
+                  const Pose2& T_building_base);
+  // Completes a pending insertion (no-op without one); its stats wait in joined_.
+  void Join() const;
   NavigatorParams params_;
   OccupancyMap map_;
   Planner planner_;
@@ -107,11 +144,14 @@ class Navigator {
   BaseTrajectory trajectory_;
   std::uint64_t trajectory_id_ = 0;
   std::size_t progress_ = 0;
+  std::size_t escape_end_ = 0;   // samples before it are the plan's escape (invalid with the margin)
   NavStatus status_ = NavStatus::kIdle;
   int replans_ = 0;
   int scans_seen_ = 0;
   double last_attempt_s_ = -1e300;
   std::optional<PlanResult> last_plan_;
+  mutable std::future<Inserted> pending_;
+  mutable std::optional<Inserted> joined_;   // completed, not yet reported by OnScan
 };
 
 }  // namespace waco::planning

@@ -152,6 +152,14 @@ class OccupancyMap {
   // box is set to the clamping bound of occupied or free.
   void SetBox(const Eigen::AlignedBox3d& box_building_m, bool occupied);
 
+  // The robot's own volume is free: sets free every occupied voxel in the
+  // height band whose centre lies inside the footprint rectangle (as given,
+  // margin included; callers pass the bare base) at the pose. A sweep can leave
+  // cells there that no later ray clears: self-hits of a swinging arm that the
+  // self-filter missed, returns of a jolt, a person who walked away through
+  // the robot's blind spot. Returns the number of voxels cleared.
+  int ClearFootprint(const Pose2& T_building_base, const FootprintParams& footprint);
+
   // Occupancy of the voxel containing p (unknown: false).
   bool VoxelOccupied(const Eigen::Vector3d& p_building_m) const;
   // The floor height the band of the column under (x, y) is measured from.

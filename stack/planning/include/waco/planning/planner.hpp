@@ -88,9 +88,20 @@ struct PlannerParams {
   double bounds_margin_m = 1.0;
   bool reachability_check = true;       // the inscribed-disk flood fill described above
   int simplify_rounds = 3;              // shortcut + reduce vertices
-  // A start inside the margin (not the bare base) escapes straight along the
-  // heading by at most this much to a valid pose, then plans from there.
-  double max_escape_m = 0.5;
+  // A start inside the margin (not the bare base) escapes to the nearest valid
+  // pose (travel time) reachable by a turn in place of at most
+  // max_escape_turn_rad (in steps of escape_turn_step_rad), a straight drive,
+  // forward or back, of at most max_escape_m, and optionally a turn back to the
+  // start's heading, the motion free for the bare base; then plans from there.
+  // Beside a wall neither straight along the heading nor a turn in place gets
+  // out (the corners swing out by 0.4 m per radian): a shallow diagonal does,
+  // 2 deg over 1.5 m moves the base 5 cm sideways.
+  double max_escape_m = 1.5;
+  double max_escape_turn_rad = 0.7853981633974483;    // 45 deg
+  double escape_turn_step_rad = 0.017453292519943295; // 1 deg
+  // A start whose bare base overlaps obstacle cells by up to this much (a map
+  // cell: a wall closer than one cell fills it) escapes too, no deeper.
+  double max_escape_overlap_m = 0.05;
   std::uint64_t seed = 1;
   template <class V>
   void VisitFields(V& v) {
@@ -108,6 +119,9 @@ struct PlannerParams {
     v("reachability_check", reachability_check);
     v("simplify_rounds", simplify_rounds);
     v("max_escape_m", max_escape_m);
+    v("max_escape_turn_rad", max_escape_turn_rad);
+    v("escape_turn_step_rad", escape_turn_step_rad);
+    v("max_escape_overlap_m", max_escape_overlap_m);
     v("seed", seed);
   }
   void Validate() const;
@@ -132,9 +146,9 @@ class Planner {
   ~Planner();
 
   // Plans from `start` to `goal` on the grid's snapshot. A start whose bare
-  // base is free but whose margin is not (someone stepped up to the robot)
-  // begins with a straight escape of at most max_escape_m (the path's first
-  // segment); otherwise kInvalidStart.
+  // base is free but whose margin is not (someone stepped up to the robot, a
+  // wall beside it) begins with a short escape (turn, then drive at most
+  // max_escape_m: the path's first segment); otherwise kInvalidStart.
   PlanResult Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal);
 
   // The objective of a motion: travel time at the limits (s).
