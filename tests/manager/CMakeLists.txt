@@ -3,5 +3,5 @@
 # task-status transitions; WholeBodyMotion's reach statuses. Most cases run on
 # hal::MockRobot with a fake estimator.
 waco_test(test_manager
-  SOURCES manager/manager_test.cpp
+  SOURCES manager/manager_test.cpp manager/station_executor_test.cpp
   DEPS waco_manager waco_sim waco_test_support)

@@ -29,6 +29,8 @@ planning::Pose2 ToPose2(const common::Rigidd& T) { return planning::ToPose2(T); 
 void ManagerParams::Validate() const {
   common::RequirePositive(pre_pose_standoff_m, "pre_pose_standoff_m");
   common::RequirePositive(rest_base_distance_m, "rest_base_distance_m");
+  common::RequireInRange(rest_pose_margin_m, 0.0, 0.5, "rest_pose_margin_m");
+  common::RequireInRange(approach_timeout_handover_m, 0.0, 0.1, "approach_timeout_handover_m");
   common::RequirePositive(approach_distance_m, "approach_distance_m");
   common::RequirePositive(goal_position_tolerance_m, "goal_position_tolerance_m");
   common::RequirePositive(goal_yaw_tolerance_rad, "goal_yaw_tolerance_rad");
@@ -94,6 +96,11 @@ Manager::~Manager() = default;
 void Manager::AddTask(ManagedTask task) {
   task.status = TaskStatus::kPending;
   tasks_.push_back(std::move(task));
+  // Added after every task was handled (an operator's submit_task): it runs next.
+  if (mode_ == Mode::kDone) {
+    current_ = static_cast<int>(tasks_.size()) - 2;
+    mode_ = Mode::kIdle;
+  }
 }
 
 bool Manager::EstimateOk(double t, estimation::BaseEstimate* out, std::string* why) const {
@@ -133,11 +140,10 @@ void Manager::ReadRobot(double t) {
     RemoveSelfHits(&pts);
     const auto now = estimate_(t);
     const planning::Pose2 pose = ToPose2(now ? now->T_building_base : at_start->T_building_base);
-    const auto t0 = std::chrono::steady_clock::now();
     const planning::NavUpdate u = navigator_->OnScan(at_start->T_building_base * T_base_lidar_, pts, pose, t);
     if (u.map_updated) {
       ++stats_.map_updates;
-      stats_.map_update_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      stats_.map_update_ms.push_back(u.scan.wall_ms);   // the insertion (on the worker when pipelined)
     }
     if (u.plan) stats_.planning_ms.push_back(1e3 * u.plan->planning_s);
     if (u.replanned) {
@@ -295,11 +301,19 @@ void Manager::StartTask(double t) {
                     rest_pose_->y_m - params_.final_straight_m * std::sin(rest_pose_->yaw_rad), rest_pose_->yaw_rad};
   // The straight must be free in the map (the navigator checks everything else).
   {
-    const planning::FootprintChecker checker(navigator_->map().Grid(), params_.navigation.planner.footprint);
+    planning::FootprintParams fp = params_.navigation.planner.footprint;
+    fp.margin_m = params_.rest_pose_margin_m;
+    const planning::FootprintChecker checker(navigator_->map().Grid(), fp);
     const planning::BaseTrajectory straight =
         planning::TimeParameterize({approach_pose_, *rest_pose_}, params_.navigation.planner.limits, false, 0.0);
-    if (planning::FirstCollision(checker, straight, 0) >= 0) {
-      FinishTask(t, TaskStatus::kFailed, "the base pose for the task, or the straight drive to it, is blocked in the map");
+    const long hit = planning::FirstCollision(checker, straight, 0);
+    if (hit >= 0) {
+      const planning::Pose2 at = straight.samples()[static_cast<std::size_t>(hit)].pose();
+      std::ostringstream m;
+      m.precision(2);
+      m << std::fixed << "the base pose for the task, or the straight drive to it, is blocked in the map (at "
+        << at.x_m << ", " << at.y_m << ")";
+      FinishTask(t, TaskStatus::kFailed, m.str());
       return;
     }
   }
@@ -314,6 +328,18 @@ void Manager::StartTask(double t) {
   EnterPlanning(t);
 }
 
+planning::GoalRegion Manager::GoalFor(const ManagedTask& task) const {
+  planning::GoalRegion goal;
+  goal.pose = approach_pose_;
+  goal.position_tolerance_m = params_.goal_position_tolerance_m;
+  goal.yaw_tolerance_rad = params_.goal_yaw_tolerance_rad;
+  if (task.type == TaskType::kNavigate) {
+    if (task.goal_position_tolerance_m) goal.position_tolerance_m = *task.goal_position_tolerance_m;
+    if (task.goal_yaw_tolerance_rad) goal.yaw_tolerance_rad = *task.goal_yaw_tolerance_rad;
+  }
+  return goal;
+}
+
 void Manager::EnterPlanning(double t) {
   mode_ = Mode::kPlanning;
   t_mode_ = t;
@@ -323,10 +349,7 @@ void Manager::EnterPlanning(double t) {
     FinishTask(t, TaskStatus::kFailed, why);
     return;
   }
-  planning::GoalRegion goal;
-  goal.pose = approach_pose_;
-  goal.position_tolerance_m = params_.goal_position_tolerance_m;
-  goal.yaw_tolerance_rad = params_.goal_yaw_tolerance_rad;
+  const planning::GoalRegion goal = GoalFor(tasks_[current_]);
   const planning::NavStatus s = navigator_->SetGoal(goal, ToPose2(est.T_building_base), t);
   if (navigator_->last_plan()) stats_.planning_ms.push_back(1e3 * navigator_->last_plan()->planning_s);
   Log(t, std::string("plan: ") + planning::ToString(s));
@@ -465,7 +488,11 @@ void Manager::Tick(double t) {
       // retries on map updates; the manager retries planning every second.
       if (t_no_path_ < 0.0) {
         t_no_path_ = t;
-        Log(t, std::string("no path: ") + planning::ToString(ns));
+        const planning::Pose2 at = ToPose2(est.T_building_base);
+        std::ostringstream m;
+        m << "no path: " << planning::ToString(ns) << " from (" << at.x_m << ", " << at.y_m << ", "
+          << at.yaw_rad * 180.0 / M_PI << " deg)";
+        Log(t, m.str());
       }
       if (t - t_no_path_ > params_.no_path_timeout_s) {
         t_no_path_ = -1.0;
@@ -490,10 +517,7 @@ void Manager::Tick(double t) {
     const planning::Pose2 pose = ToPose2(est.T_building_base);
     const double plan_end = navigator_->trajectory().end_time_s();
     if (task.type == TaskType::kNavigate) {
-      planning::GoalRegion goal;
-      goal.pose = approach_pose_;
-      goal.position_tolerance_m = params_.goal_position_tolerance_m;
-      goal.yaw_tolerance_rad = params_.goal_yaw_tolerance_rad;
+      const planning::GoalRegion goal = GoalFor(task);
       const double speed = est.v_building_mps.norm();
       if (t >= plan_end && goal.Contains(pose) && speed < 0.02) {
         FinishTask(t, TaskStatus::kDone, "");
@@ -532,15 +556,21 @@ void Manager::Tick(double t) {
       FinishTask(t, TaskStatus::kFailed, "whole-body motion failed: " + motion_->failure());
       return;
     }
-    if (mode_ == Mode::kApproaching && t - t_mode_ > params_.approach_timeout_s) {
+    const bool timed_out = mode_ == Mode::kApproaching && t - t_mode_ > params_.approach_timeout_s;
+    // A mark approach that creeps on (slower than the stall test) but is close:
+    // the station's IK finishes it, as after a stall.
+    const bool hand_over = timed_out && task.type == TaskType::kMark &&
+                           motion_->ee_error_m() <= params_.approach_timeout_handover_m;
+    if (timed_out && !hand_over) {
       FinishTask(t, TaskStatus::kFailed, "approach timed out with the tool " + Mm(motion_->ee_error_m()) +
                                              " from its pre-pose");
       return;
     }
-    if (mode_ == Mode::kApproaching && (ms == MotionStatus::kReached || ms == MotionStatus::kStalled)) {
+    if (mode_ == Mode::kApproaching && (ms == MotionStatus::kReached || ms == MotionStatus::kStalled || hand_over)) {
       task.reach_error_m = motion_->ee_error_m();
       task.reach_error_rad = motion_->ee_error_rad();
-      Log(t, std::string("approach ") + ToString(ms) + ": tool " + Mm(task.reach_error_m) + " from its pre-pose");
+      Log(t, std::string("approach ") + (hand_over ? "timed out" : ToString(ms)) + ": tool " + Mm(task.reach_error_m) +
+                 " from its pre-pose");
       if (task.type == TaskType::kReach) {
         mode_ = Mode::kHolding;
         t_mode_ = t;

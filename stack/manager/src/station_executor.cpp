@@ -1,15 +1,23 @@
 #include "waco/manager/station_executor.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
-#include "waco/arm_motion/pose_interpolation.hpp"
 #include "waco/common/config.hpp"
 
 namespace waco::manager {
 
 using fine_localization::LaserMeasurement;
 using fine_localization::TaskGeometry;
+
+namespace {
+arm_motion::IkParams TrackingIk(arm_motion::IkParams p) {
+  p.restarts = 0;
+  p.max_iterations *= 4;   // a seed a tick away converges in a few; this is the margin
+  return p;
+}
+}  // namespace
 
 void StationParams::Validate() const {
   hal.Validate();
@@ -26,6 +34,13 @@ void StationParams::Validate() const {
   if (calibration_poses < 10) throw std::invalid_argument("calibration_poses must be at least 10");
   common::RequireInRange(calibration_tilt_rad, 0.0, 1.4, "calibration_tilt_rad");
   if (!stow_rad.empty() && stow_rad.size() != 6) throw std::invalid_argument("stow_rad needs 6 joint angles");
+  common::RequireInRange(wall_clearance_m, 0.0, approach_distance_m, "wall_clearance_m");   // the pre-pose must pass
+  common::RequireInRange(wall_standoff_m, approach_distance_m, 0.5, "wall_standoff_m");
+  common::RequireInRange(cartesian_speed_mps, 0.001, 0.5, "cartesian_speed_mps");
+  common::RequirePositive(max_ik_step_rad, "max_ik_step_rad");
+  if (max_retreats < 0 || max_retreats > 10) throw std::invalid_argument("max_retreats must be in [0, 10]");
+  if (pre_pose_candidates < 0 || pre_pose_candidates > 200)
+    throw std::invalid_argument("pre_pose_candidates must be in [0, 200]");
 }
 
 const char* ToString(StationState s) {
@@ -51,6 +66,8 @@ StationExecutor::StationExecutor(hal::RobotInterface& robot, const common::Robot
       chain_flange_(model.Chain("arm_base", "flange")),
       ik_ee_(chain_ee_, params.ik),
       ik_flange_(chain_flange_, params.ik),
+      track_ee_(chain_ee_, TrackingIk(params.ik)),
+      track_flange_(chain_flange_, TrackingIk(params.ik)),
       rng_(params.seed, "station") {
   params_.Validate();
   const std::string root = model.links()[model.root_link()].name;
@@ -78,9 +95,9 @@ common::Rigidd StationExecutor::SensorPose(int sensor, const std::vector<double>
 
 std::optional<std::vector<double>> StationExecutor::SolveIk(const common::Rigidd& T_building_tool,
                                                             const std::string& tool,
-                                                            const std::vector<double>& seed) const {
+                                                            const std::vector<double>& seed, bool track) const {
   const common::Rigidd T_armbase_tool = (T_building_base_ * T_base_armbase_).Inverse() * T_building_tool;
-  const auto& ik = tool == "flange" ? ik_flange_ : ik_ee_;
+  const auto& ik = tool == "flange" ? (track ? track_flange_ : ik_flange_) : (track ? track_ee_ : ik_ee_);
   const auto r = ik.Solve(T_armbase_tool, seed);
   if (r.status != arm_motion::IkStatus::kConverged) return std::nullopt;
   return r.q;
@@ -107,29 +124,150 @@ void StationExecutor::CommandJoints(const std::vector<double>& q, const std::vec
   q_cmd_ = q;
 }
 
-void StationExecutor::AddJointMove(const std::string& name, std::function<std::optional<std::vector<double>>()> target) {
+common::Rigidd StationExecutor::ToolPoseAt(const std::vector<double>& q) const {
+  return T_building_base_ * T_base_armbase_ * chain_ee_.Pose(q.data());
+}
+
+double StationExecutor::WallClearance(const Plane& wall, const std::vector<double>& q0,
+                                      const std::vector<double>& q1) const {
+  // 2 deg of the largest joint change per sample: at the arm's 1 m reach, 3.5 cm.
+  double span = 0.0;
+  for (int j = 0; j < 6; ++j) span = std::max(span, std::abs(q1[j] - q0[j]));
+  const int n = std::max(2, static_cast<int>(std::ceil(span / (2.0 * M_PI / 180.0))));
+  const common::Rigidd T_building_armbase = T_building_base_ * T_base_armbase_;
+  double clearance = std::numeric_limits<double>::infinity();
+  std::vector<double> q(6);
+  for (int i = 0; i <= n; ++i) {
+    const double u = static_cast<double>(i) / n;
+    for (int j = 0; j < 6; ++j) q[j] = q0[j] + u * (q1[j] - q0[j]);
+    auto in_front = [&](const Eigen::Vector3d& p) { clearance = std::min(clearance, wall.normal.dot(p - wall.point_m)); };
+    in_front((T_building_armbase * chain_ee_.Pose(q.data())).p);
+    in_front((T_building_armbase * chain_flange_.Pose(q.data())).p);
+    for (int k = 0; k < 3; ++k) in_front((T_building_base_ * chain_lds_[k].Pose(q.data())).p);
+  }
+  return clearance;
+}
+
+bool StationExecutor::TrackCartesian(CartesianTrack& c, double t, const std::string& tool, const std::string& name) {
+  const double tau = t - c.t0;
+  const auto q = SolveIk(c.path->At(tau), tool, q_cmd_, /*track=*/true);
+  if (!q) {
+    Fail(t, name + ": no inverse-kinematics solution on the straight path (from the last command)");
+    return false;
+  }
+  double jump = 0.0;
+  for (int j = 0; j < 6; ++j) jump = std::max(jump, std::abs((*q)[j] - q_cmd_[j]));
+  if (jump > params_.max_ik_step_rad) {
+    std::ostringstream m;
+    m << name << ": the inverse kinematics jumped " << jump << " rad in one tick (another branch)";
+    Fail(t, m.str());
+    return false;
+  }
+  const double dt = std::max(1e-3, t - c.t_prev);
+  std::vector<double> dq(6);
+  for (int j = 0; j < 6; ++j) dq[j] = ((*q)[j] - q_cmd_[j]) / dt;
+  c.t_prev = t;
+  CommandJoints(*q, dq);
+  return tau >= c.path->duration_s();
+}
+
+void StationExecutor::AddJointMove(const std::string& name, std::function<std::optional<std::vector<double>>()> target,
+                                   std::optional<Plane> wall) {
   struct S {
     std::vector<double> q0, q1;
     double t0 = 0, T = 1;
+    CartesianTrack cartesian;   // the replacement move, when the joint line is in the way
+    bool cartesian_active = false;
+    bool joint_after = false;   // the joint move follows the Cartesian retreat
+    int retreats = 0;           // further retreats after the first
+    std::optional<std::vector<double>> q_final;   // set while moving to a via point
   };
   auto s = std::make_shared<S>();
+  auto start_joint = [this, s](double t) {
+    s->q0 = q_cmd_;
+    s->t0 = t;
+    double T = 0.3;
+    for (int j = 0; j < 6; ++j)
+      T = std::max(T, 15.0 / 8.0 * std::abs(s->q1[j] - s->q0[j]) / (params_.joint_speed_fraction * vel_limit_[j]));
+    s->T = T;
+  };
+  auto start_cartesian = [this, s](double t, const common::Rigidd& to) {
+    const common::Rigidd from = ToolPoseAt(q_cmd_);
+    const double T = std::max(0.2, (to.p - from.p).norm() / params_.cartesian_speed_mps * 15.0 / 8.0);
+    s->cartesian.path = std::make_unique<arm_motion::PoseInterpolation>(from, to, T);
+    s->cartesian.t0 = s->cartesian.t_prev = t;
+    s->cartesian_active = true;
+  };
   steps_.push_back({name,
-                    [this, s, target, name](double t) {
+                    [this, s, target, name, wall, start_joint, start_cartesian](double t) {
                       auto q = target();
                       if (!q) {
                         Fail(t, name + ": no inverse-kinematics solution (target out of reach)");
                         return;
                       }
-                      s->q0 = q_cmd_;
                       s->q1 = *q;
-                      s->t0 = t;
-                      double T = 0.3;
-                      for (int j = 0; j < 6; ++j)
-                        T = std::max(T, 15.0 / 8.0 * std::abs(s->q1[j] - s->q0[j]) /
-                                            (params_.joint_speed_fraction * vel_limit_[j]));
-                      s->T = T;
+                      s->cartesian_active = s->joint_after = false;
+                      s->retreats = 0;
+                      s->q_final.reset();
+                      if (wall && WallClearance(*wall, q_cmd_, s->q1) < params_.wall_clearance_m) {
+                        // Via the standoff in front of the target, on the target's own
+                        // branch: two joint moves, each in front of the wall.
+                        common::Rigidd via = ToolPoseAt(s->q1);
+                        via.p += std::max(0.0, params_.wall_standoff_m - wall->normal.dot(via.p - wall->point_m)) *
+                                 wall->normal;
+                        const auto q_via = SolveIk(via, "ee", s->q1, /*track=*/true);
+                        if (q_via && WallClearance(*wall, q_cmd_, *q_via) >= params_.wall_clearance_m &&
+                            WallClearance(*wall, *q_via, s->q1) >= params_.wall_clearance_m) {
+                          s->q_final = s->q1;
+                          s->q1 = *q_via;
+                          Log(t, name + ": the joint path passes the wall, via the standoff in front of the target");
+                          start_joint(t);
+                          return;
+                        }
+                        // Out along the wall's normal first (then the joint move to
+                        // exactly this target: the IK solution chosen for it).
+                        common::Rigidd out = ToolPoseAt(q_cmd_);
+                        const double tip_now = wall->normal.dot(out.p - wall->point_m);
+                        out.p += std::max(0.0, params_.wall_standoff_m - tip_now) * wall->normal;
+                        start_cartesian(t, out);
+                        s->joint_after = true;
+                        std::ostringstream m;
+                        m << name << ": the joint path passes the wall, retreat " << params_.wall_standoff_m
+                          << " m out first";
+                        Log(t, m.str());
+                        return;
+                      }
+                      start_joint(t);
                     },
-                    [this, s](double t) {
+                    [this, s, name, wall, start_joint, start_cartesian](double t) {
+                      if (s->cartesian_active) {
+                        if (!TrackCartesian(s->cartesian, t, "ee", name)) return false;
+                        s->cartesian_active = false;
+                        if (!s->joint_after) return true;
+                        if (WallClearance(*wall, q_cmd_, s->q1) >= params_.wall_clearance_m) {
+                          start_joint(t);
+                          return false;
+                        }
+                        // Still in the way: out by another standoff, a few times.
+                        if (++s->retreats <= params_.max_retreats) {
+                          common::Rigidd out = ToolPoseAt(q_cmd_);
+                          out.p += params_.wall_standoff_m * wall->normal;
+                          start_cartesian(t, out);
+                          return false;
+                        }
+                        // A target near the wall can still be reached along a straight
+                        // tool path (both ends in front of the wall), on the current branch.
+                        const common::Rigidd goal = ToolPoseAt(s->q1);
+                        if (wall->normal.dot(goal.p - wall->point_m) < params_.wall_standoff_m) {
+                          Log(t, name + ": no wall-safe joint path, straight tool path instead");
+                          start_cartesian(t, goal);
+                          s->joint_after = false;
+                          return false;
+                        }
+                        Fail(t, name + ": no wall-safe path (the joint path passes the wall even " +
+                                    std::to_string(params_.max_retreats + 1) + " standoffs out)");
+                        return false;
+                      }
                       const double u = std::min(1.0, (t - s->t0) / s->T);
                       const double p = arm_motion::SmoothProfile(u), dp = arm_motion::SmoothProfileRate(u) / s->T;
                       std::vector<double> q(6), dq(6);
@@ -138,7 +276,14 @@ void StationExecutor::AddJointMove(const std::string& name, std::function<std::o
                         dq[j] = dp * (s->q1[j] - s->q0[j]);
                       }
                       CommandJoints(q, dq);
-                      return u >= 1.0;
+                      if (u < 1.0) return false;
+                      if (s->q_final) {   // the via point: now the target
+                        s->q1 = *s->q_final;
+                        s->q_final.reset();
+                        start_joint(t);
+                        return false;
+                      }
+                      return true;
                     }});
 }
 
@@ -183,40 +328,25 @@ void StationExecutor::AddMeasure(std::vector<LaserMeasurement>* out, int pose_in
 
 void StationExecutor::AddCartesian(const std::string& name, std::function<common::Rigidd()> from,
                                    std::function<common::Rigidd()> to, double speed, const std::string& tool) {
-  struct S {
-    std::unique_ptr<arm_motion::PoseInterpolation> path;
-    double t0 = 0, t_prev = 0;
-  };
-  auto s = std::make_shared<S>();
+  auto c = std::make_shared<CartesianTrack>();
   steps_.push_back({name,
-                    [s, from, to, speed](double t) {
+                    [c, from, to, speed](double t) {
                       const common::Rigidd a = from(), b = to();
                       const double T = std::max(0.2, (b.p - a.p).norm() / speed * 15.0 / 8.0);
-                      s->path = std::make_unique<arm_motion::PoseInterpolation>(a, b, T);
-                      s->t0 = s->t_prev = t;
+                      c->path = std::make_unique<arm_motion::PoseInterpolation>(a, b, T);
+                      c->t0 = c->t_prev = t;
                     },
-                    [this, s, tool, name](double t) {
-                      const double tau = t - s->t0;
-                      const auto q = SolveIk(s->path->At(tau), tool, q_cmd_);
-                      if (!q) {
-                        Fail(t, name + ": no inverse-kinematics solution on the straight approach");
-                        return false;
-                      }
-                      const double dt = std::max(1e-3, t - s->t_prev);
-                      std::vector<double> dq(6);
-                      for (int j = 0; j < 6; ++j) dq[j] = ((*q)[j] - q_cmd_[j]) / dt;
-                      s->t_prev = t;
-                      CommandJoints(*q, dq);
-                      return tau >= s->path->duration_s();
-                    }});
+                    [this, c, tool, name](double t) { return TrackCartesian(*c, t, tool, name); }});
 }
 
 void StationExecutor::QueueHal(const TaskGeometry& task) {
   const auto poses = fine_localization::HalFlangePoses(task, params_.hal_poses, R_flange_lds_);
+  last_wall_ = Plane{task.point_m, task.wall_normal.normalized()};
   steps_.push_back({"hal begin", [this](double) { hal_beams_.clear(); }, [](double) { return true; }});
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const common::Rigidd pose = poses[i];
-    AddJointMove("hal pose " + std::to_string(i), [this, pose]() { return SolveIk(pose, "flange", q_cmd_); });
+    AddJointMove("hal pose " + std::to_string(i), [this, pose]() { return SolveIk(pose, "flange", q_cmd_); },
+                 Plane{task.point_m, task.wall_normal.normalized()});
     AddWait(params_.settle_s);
     AddMeasure(&hal_beams_, static_cast<int>(i));
   }
@@ -304,9 +434,65 @@ void StationExecutor::QueueCalibration(const TaskGeometry& corner) {
                     [](double) { return true; }});
 }
 
+bool StationExecutor::ApproachTrackable(const std::vector<double>& q_pre, const TaskGeometry& g,
+                                        const Eigen::Vector3d& p, const Eigen::Vector3d& n, double approach,
+                                        double depth) const {
+  // The straight approach in steps of at most 5 mm, by the tracking IK from the
+  // pre-pose solution: every step converges and none jumps.
+  const int steps = std::max(2, static_cast<int>(std::ceil((approach + depth) / 0.005)));
+  std::vector<double> q = q_pre;
+  for (int i = 1; i <= steps; ++i) {
+    const double d = approach - (approach + depth) * i / steps;
+    const auto next = SolveIk(ToolPose(g, p + d * n), "ee", q, /*track=*/true);
+    if (!next) return false;
+    for (int j = 0; j < 6; ++j)
+      if (std::abs((*next)[j] - q[j]) > params_.max_ik_step_rad) return false;
+    q = *next;
+  }
+  return true;
+}
+
+std::optional<std::vector<double>> StationExecutor::PrePose(const TaskGeometry& g, const Eigen::Vector3d& p,
+                                                           const Eigen::Vector3d& n, double approach, double depth) {
+  const common::Rigidd target = ToolPose(g, p + approach * n);
+  const Plane wall{p, n};
+  // Best: the approach is trackable and the joint move there passes in front of the wall.
+  auto good = [&](const std::vector<double>& q) {
+    return ApproachTrackable(q, g, p, n, approach, depth) && WallClearance(wall, q_cmd_, q) >= params_.wall_clearance_m;
+  };
+  const auto first = SolveIk(target, "ee", q_cmd_);
+  if (first && good(*first)) return first;
+  std::optional<std::vector<double>> trackable;   // the move there needs a detour
+  if (first && ApproachTrackable(*first, g, p, n, approach, depth)) trackable = first;
+  // The nearest solution leads the approach into a joint limit or a branch
+  // change: look for another one (seeded random starts, then the nearest
+  // equivalent of the continuous joints).
+  const common::Rigidd T_armbase_tool = (T_building_base_ * T_base_armbase_).Inverse() * target;
+  for (int k = 0; k < params_.pre_pose_candidates; ++k) {
+    std::vector<double> seed(6);
+    for (int j = 0; j < 6; ++j) {
+      const double lo = std::isfinite(chain_ee_.lower()[j]) ? chain_ee_.lower()[j] : q_cmd_[j] - M_PI;
+      const double hi = std::isfinite(chain_ee_.upper()[j]) ? chain_ee_.upper()[j] : q_cmd_[j] + M_PI;
+      seed[j] = rng_.Uniform(lo, hi);
+    }
+    const auto r = ik_ee_.Solve(T_armbase_tool, seed);
+    if (r.status != arm_motion::IkStatus::kConverged) continue;
+    std::vector<double> q = r.q;
+    for (int j = 0; j < 6; ++j)
+      if (!std::isfinite(chain_ee_.lower()[j])) q[j] = q_cmd_[j] + std::remainder(q[j] - q_cmd_[j], 2.0 * M_PI);
+    if (good(q)) {
+      Log(t_now_, "pre-pose: another IK solution (candidate " + std::to_string(k) + ") keeps the approach trackable");
+      return q;
+    }
+    if (!trackable && ApproachTrackable(q, g, p, n, approach, depth)) trackable = q;
+  }
+  return trackable ? trackable : first;   // else the approach fails with its reason
+}
+
 void StationExecutor::QueueMark(const MarkJob& job) {
   const Eigen::Vector3d n = job.geometry.wall_normal.normalized();
   const Eigen::Vector3d p = job.geometry.point_m;
+  last_wall_ = Plane{p, n};
   auto index = std::make_shared<std::size_t>(0);
   steps_.push_back({"mark " + job.id,
                     [this, job, index](double t) {
@@ -320,7 +506,8 @@ void StationExecutor::QueueMark(const MarkJob& job) {
                     [](double) { return true; }});
   const TaskGeometry g = job.geometry;
   const double approach = params_.approach_distance_m, depth = params_.press_depth_m;
-  AddJointMove("pre-pose " + job.id, [this, g, p, n, approach]() { return SolveIk(ToolPose(g, p + approach * n), "ee", q_cmd_); });
+  AddJointMove("pre-pose " + job.id, [this, g, p, n, approach, depth]() { return PrePose(g, p, n, approach, depth); },
+               Plane{p, n});
   AddWait(0.3);
   AddCartesian("approach " + job.id, [this, g, p, n, approach]() { return ToolPose(g, p + approach * n); },
                [this, g, p, n, depth]() { return ToolPose(g, p - depth * n); }, params_.approach_speed_mps, "ee");
@@ -342,17 +529,21 @@ void StationExecutor::QueueMark(const MarkJob& job) {
 }
 
 void StationExecutor::QueueStow() {
-  AddJointMove("stow", [this]() -> std::optional<std::vector<double>> {
-    if (params_.stow_rad.empty()) return q_start_;   // where the arm was when the station began
-    // Continuous joints take the nearest equivalent of the stow angle.
-    std::vector<double> q = params_.stow_rad;
-    for (int j = 0; j < 6; ++j)
-      if (!std::isfinite(chain_ee_.lower()[j])) q[j] = q_cmd_[j] + std::remainder(q[j] - q_cmd_[j], 2.0 * M_PI);
-    return q;
-  });
+  AddJointMove(
+      "stow",
+      [this]() -> std::optional<std::vector<double>> {
+        if (params_.stow_rad.empty()) return q_start_;   // where the arm was when the station began
+        // Continuous joints take the nearest equivalent of the stow angle.
+        std::vector<double> q = params_.stow_rad;
+        for (int j = 0; j < 6; ++j)
+          if (!std::isfinite(chain_ee_.lower()[j])) q[j] = q_cmd_[j] + std::remainder(q[j] - q_cmd_[j], 2.0 * M_PI);
+        return q;
+      },
+      last_wall_);
 }
 
 void StationExecutor::Tick(double t) {
+  t_now_ = t;
   if (robot_.Read(readings_) == hal::Status::kOk || !readings_.imu.empty()) {
     if (readings_.arm) arm_ = readings_.arm;
     for (const auto& r : readings_.laser_distances) laser_.push_back(r);

@@ -49,7 +49,17 @@ namespace waco::manager {
 struct ManagerParams {
   WholeBodyMotionParams motion;
   StationParams station;
-  planning::NavigatorParams navigation;
+  // The map insertion runs beside the control cycle, on the second core
+  // (NavigatorParams::pipeline_map_updates): re-plans come one sweep later.
+  // The footprint margin is 10 cm, not the planner's 5: the whole-body MPC
+  // tracks the plan as a cost, and in paper_experiment it cut the corner of a
+  // turn by 8 cm (a wheel clipped wall_partition with the 5 cm margin).
+  planning::NavigatorParams navigation = [] {
+    planning::NavigatorParams n;
+    n.pipeline_map_updates = true;
+    n.planner.footprint.margin_m = 0.10;
+    return n;
+  }();
   bool seed_map_from_model = true;         // false: the navigator maps from scratch (HAL still uses the model)
   double pre_pose_standoff_m = 0.10;       // the MPC's tool target: this far off the wall at the task point
   double rest_base_distance_m = 0.9;       // guess of the base's distance from the wall for the rest state
@@ -58,12 +68,20 @@ struct ManagerParams {
   // corrects a sideways offset only while driving, and the MPC (1 s horizon) does
   // not plan a parking manoeuvre.
   double final_straight_m = 0.6;
+  // Margin of the footprint for the rest pose and the final straight to it:
+  // slow and straight toward the wall, tracked to millimetres, so the planner's
+  // 5 cm rather than the navigation's 10 (a diagonal rest pose at B is 0.77 m
+  // from wall B at the corner).
+  double rest_pose_margin_m = 0.05;
   double approach_distance_m = 1.5;        // tool this close to its target: end-effector tracking
   double goal_position_tolerance_m = 0.05; // navigator goal region around the approach pose
   double goal_yaw_tolerance_rad = 0.05;
   double no_path_timeout_s = 10.0;
   double navigate_timeout_s = 180.0;
   double approach_timeout_s = 40.0;
+  // A mark approach that times out with the tool this close to its pre-pose
+  // goes on to the station (whose IK finishes it, as after a stall).
+  double approach_timeout_handover_m = 0.02;
   double station_timeout_s = 400.0;
   double estimator_max_sigma_m = 0.10;
   double estimator_startup_s = 15.0;       // wait this long for the first good estimate
@@ -85,12 +103,14 @@ struct ManagerParams {
     v("pre_pose_standoff_m", pre_pose_standoff_m);
     v("rest_base_distance_m", rest_base_distance_m);
     v("final_straight_m", final_straight_m);
+    v("rest_pose_margin_m", rest_pose_margin_m);
     v("approach_distance_m", approach_distance_m);
     v("goal_position_tolerance_m", goal_position_tolerance_m);
     v("goal_yaw_tolerance_rad", goal_yaw_tolerance_rad);
     v("no_path_timeout_s", no_path_timeout_s);
     v("navigate_timeout_s", navigate_timeout_s);
     v("approach_timeout_s", approach_timeout_s);
+    v("approach_timeout_handover_m", approach_timeout_handover_m);
     v("station_timeout_s", station_timeout_s);
     v("estimator_max_sigma_m", estimator_max_sigma_m);
     v("estimator_startup_s", estimator_startup_s);
@@ -111,6 +131,10 @@ struct ManagedTask {
   std::string id;
   TaskType type = TaskType::kMark;
   planning::Pose2 base_goal;                      // kNavigate: where the base goes
+  // kNavigate: the goal region around base_goal (default: the manager's
+  // goal_position_tolerance_m / goal_yaw_tolerance_rad). A loose one is for
+  // "somewhere around there" goals, such as the experiment's random starts.
+  std::optional<double> goal_position_tolerance_m, goal_yaw_tolerance_rad;
   fine_localization::TaskGeometry geometry;       // kReach, kMark: the wall point, normal, lateral direction
   std::vector<MarkJob> dots;                      // kMark: the dots (building frame, on the wall's face)
   bool hal = true;                                // kMark: refine the base pose by HAL first
@@ -144,6 +168,9 @@ class Manager {
           const control::WholeBodyControllerParams& control, const ManagerParams& params, EstimateSource estimate);
   ~Manager();
 
+  // Appends a task; it runs after those before it. Tasks may be added at any
+  // time (an operator's submit_task): one added after all were handled (or
+  // after an abort) starts at the next Tick.
   void AddTask(ManagedTask task);
   // The sensor head's extrinsic calibration (a self-calibration's result) for
   // HAL and marking; without one the head's nominal extrinsics from the URDF.
@@ -177,6 +204,7 @@ class Manager {
   void FinishTask(double t, TaskStatus status, const std::string& reason);
   void SafeStop(double t, const std::string& why);
   void EnterPlanning(double t);
+  planning::GoalRegion GoalFor(const ManagedTask& task) const;   // around approach_pose_
   void ReadRobot(double t);
   bool EstimateOk(double t, estimation::BaseEstimate* out, std::string* why) const;
   void Log(double t, const std::string& what) { events_.push_back({t, what}); }

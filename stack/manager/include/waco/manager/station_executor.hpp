@@ -10,6 +10,24 @@
 // velocity limits, and straight tool-axis approaches by pose interpolation with
 // iterative IK at every tick; the arm stays in joint-position mode throughout,
 // as in the paper.
+//
+// Near the wall. A joint-space move is a straight line in joint space, not in
+// the workspace: from a HAL pose to a pre-pose 5 cm from the wall, or from there
+// to the stowed posture, the tool can swing through the wall (the twin saw a
+// dot dragged 22 cm and a second touch while stowing). So every move of a
+// station is checked before it starts: the marker tip, the flange and the three
+// laser sensors, sampled along the joint path, must stay `wall_clearance_m`
+// in front of the task's wall plane. A move that does not goes via the
+// standoff in front of its target on the target's own IK branch (two joint
+// moves, each checked), else retreats along the wall's normal to
+// `wall_standoff_m` and then makes the joint move (checked again; still in the
+// way: another standoff out, up to `max_retreats` times; then, for a target
+// near the wall, a straight Cartesian tool path; else the station fails with
+// the reason). A dot's pre-pose is the IK solution from which its straight
+// approach can be tracked and the joint move is wall-safe (up to
+// `pre_pose_candidates` other solutions are tried). Cartesian moves track with
+// a seed-only IK (no random restarts: a local descent stays on its branch) and
+// fail rather than jump more than `max_ik_step_rad` from the last command.
 
 #include <deque>
 #include <functional>
@@ -19,6 +37,7 @@
 #include <vector>
 
 #include "waco/arm_motion/ik.hpp"
+#include "waco/arm_motion/pose_interpolation.hpp"
 #include "waco/common/robot_model.hpp"
 #include "waco/fine_localization/calibration.hpp"
 #include "waco/fine_localization/hal.hpp"
@@ -43,6 +62,16 @@ struct StationParams {
   double calibration_tilt_rad = 1.0;   // how far candidates turn from facing the corner
   std::uint64_t seed = 3;
   std::vector<double> stow_rad;        // the arm's stowed posture (empty: where it starts)
+  // Moves near the wall (see the header comment).
+  double wall_clearance_m = 0.02;      // tip, flange and sensors in front of the wall plane on joint moves
+  double wall_standoff_m = 0.15;       // tip distance a retreat goes out to
+  double cartesian_speed_mps = 0.1;    // of the tool on those replacement moves
+  double max_ik_step_rad = 0.1;        // per tick on Cartesian moves; more is a jump to another IK branch
+  int max_retreats = 2;                // further standoffs out when the joint path still passes the wall
+  // A pre-pose IK solution from which the straight approach cannot be tracked
+  // (a joint limit, a branch change on the way) is replaced by one of up to
+  // this many other solutions (seeded random starts) that can.
+  int pre_pose_candidates = 40;
   template <class V>
   void VisitFields(V& v) {
     v("hal", hal);
@@ -60,6 +89,12 @@ struct StationParams {
     v("calibration_tilt_rad", calibration_tilt_rad);
     v("seed", seed);
     v("stow_rad", stow_rad);
+    v("wall_clearance_m", wall_clearance_m);
+    v("wall_standoff_m", wall_standoff_m);
+    v("cartesian_speed_mps", cartesian_speed_mps);
+    v("max_ik_step_rad", max_ik_step_rad);
+    v("max_retreats", max_retreats);
+    v("pre_pose_candidates", pre_pose_candidates);
   }
   void Validate() const;
 };
@@ -122,9 +157,30 @@ class StationExecutor {
   void Fail(double t, const std::string& why);
   void Log(double t, const std::string& what) { events_.push_back({t, what}); }
   std::optional<std::vector<double>> SolveIk(const common::Rigidd& T_building_tool, const std::string& tool,
-                                             const std::vector<double>& seed) const;
+                                             const std::vector<double>& seed, bool track = false) const;
   common::Rigidd ToolPose(const fine_localization::TaskGeometry& g, const Eigen::Vector3d& tip_point) const;
-  void AddJointMove(const std::string& name, std::function<std::optional<std::vector<double>>()> target);
+  // The wall plane a move must stay in front of: a point on it and its outward normal.
+  struct Plane {
+    Eigen::Vector3d point_m, normal;
+  };
+  void AddJointMove(const std::string& name, std::function<std::optional<std::vector<double>>()> target,
+                    std::optional<Plane> wall = std::nullopt);
+  // Smallest distance in front of the plane of the tip, flange and sensors on
+  // the joint-space line q0 -> q1.
+  double WallClearance(const Plane& wall, const std::vector<double>& q0, const std::vector<double>& q1) const;
+  common::Rigidd ToolPoseAt(const std::vector<double>& q) const;   // T_building_ee
+  // Pose interpolation + IK at every tick; false while running. Fails the
+  // station (and returns false) on no IK or a jump.
+  struct CartesianTrack {
+    std::unique_ptr<arm_motion::PoseInterpolation> path;
+    double t0 = 0, t_prev = 0;
+  };
+  bool TrackCartesian(CartesianTrack& c, double t, const std::string& tool, const std::string& name);
+  // The joint angles of a dot's pre-pose from which its straight approach is trackable.
+  std::optional<std::vector<double>> PrePose(const fine_localization::TaskGeometry& g, const Eigen::Vector3d& p,
+                                             const Eigen::Vector3d& n, double approach, double depth);
+  bool ApproachTrackable(const std::vector<double>& q_pre, const fine_localization::TaskGeometry& g,
+                         const Eigen::Vector3d& p, const Eigen::Vector3d& n, double approach, double depth) const;
   void AddWait(double seconds);
   void AddMeasure(std::vector<fine_localization::LaserMeasurement>* out, int pose_index);
   void AddCartesian(const std::string& name, std::function<common::Rigidd()> from, std::function<common::Rigidd()> to,
@@ -141,6 +197,9 @@ class StationExecutor {
   common::KinematicChain chain_ee_, chain_flange_;
   std::array<common::KinematicChain, 3> chain_lds_;   // base_link -> lds_i
   arm_motion::InverseKinematics ik_ee_, ik_flange_;
+  // Seed-only IK for Cartesian tracking: a local descent from the last command
+  // cannot switch branches (random restarts can: a 3 rad wrist flip in a tick).
+  arm_motion::InverseKinematics track_ee_, track_flange_;
   common::Rigidd T_base_armbase_;
   std::array<Eigen::Matrix3d, 3> R_flange_lds_;
   std::vector<double> vel_limit_;
@@ -162,6 +221,8 @@ class StationExecutor {
   std::vector<hal::LaserDistanceReading> laser_;
   std::vector<fine_localization::LaserMeasurement> hal_beams_;          // with the calibrated head
   std::vector<fine_localization::LaserMeasurement> calibration_beams_;  // with the nominal head
+  std::optional<Plane> last_wall_;
+  double t_now_ = 0.0;               // of the current Tick (for the log of steps that start in it)   // of the last queued HAL scan or mark: the stow keeps clear of it
 };
 
 }  // namespace waco::manager
