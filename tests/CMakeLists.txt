@@ -39,8 +39,8 @@ foreach(module planning mpc control arm_motion fine_localization task_interface 
 endforeach()
 
 waco_test(test_apps
-  SOURCES apps/scenario_test.cpp apps/determinism_test.cpp apps/report_test.cpp
-  DEPS waco_runner waco_test_support)
+  SOURCES apps/scenario_test.cpp apps/determinism_test.cpp apps/report_test.cpp apps/operator_link_test.cpp
+  DEPS waco_runner waco_test_support waco_rosbridge_websocketpp)
 
 # The command line: errors name file, field and value, with a non-zero exit.
 set(WACO_CLI $<TARGET_FILE:waco>)

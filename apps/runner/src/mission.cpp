@@ -1,6 +1,7 @@
 #include "waco/runner/mission.hpp"
 
 #include "waco/runner/renders.hpp"
+#include "waco/render/offscreen.hpp"
 #include "waco/fine_localization/calibration.hpp"
 
 #include <set>
@@ -14,6 +15,7 @@
 #include "waco/common/random.hpp"
 #include "waco/hal_iface/multiplexer.hpp"
 #include "waco/runner/lockstep.hpp"
+#include "waco/runner/operator_link.hpp"
 #include "waco/runner/recorder.hpp"
 #include "waco/runner/stack_components.hpp"
 #include "waco/runner/task_results.hpp"
@@ -151,24 +153,6 @@ class MotionMetrics final : public Component {
   double simultaneous_s_ = 0, base_moving_s_ = 0, arm_moving_s_ = 0, last_t_ = -1;
 };
 
-manager::ManagedTask FromResolved(const task_interface::ResolvedTask& r) {
-  manager::ManagedTask t;
-  t.id = r.spec.id;
-  t.type = r.spec.type == "reach" ? manager::TaskType::kReach : manager::TaskType::kMark;
-  t.geometry = r.geometry;
-  t.hal = r.spec.hal;
-  t.location = r.spec.location.empty() ? r.spec.id : r.spec.location;
-  t.group = r.spec.group;
-  for (const auto& d : r.dots) {
-    manager::MarkJob j;
-    j.id = d.id;
-    j.geometry = r.geometry;
-    j.geometry.point_m = d.p_building_m;
-    t.dots.push_back(j);
-  }
-  return t;
-}
-
 }  // namespace
 
 std::vector<NavigationGoal> DrawRandomGoals(const sim::AsBuiltWorld& world, const RandomGoals& spec,
@@ -218,6 +202,50 @@ json SiteOutline(const common::BuildingModel& model) {
 
 // A view of the robot at its task: from behind and above its base, the wall in
 // front of it.
+// The navigation map as the robot saw it (obstacle cells black, free white),
+// a window of `half_m` around `centre`, the estimated base's bare footprint
+// (red) and footprint with margin (orange) drawn on it, 4 pixels per cell,
+// north up.
+render::Image MapSnapshot(const planning::ObstacleGrid& grid, const Eigen::Vector2d& centre,
+                          const planning::Pose2& base, const planning::FootprintParams& fp, double half_m) {
+  constexpr int kPx = 4;
+  const double res = grid.resolution_m();
+  const int cells = static_cast<int>(std::ceil(2.0 * half_m / res));
+  render::Image img;
+  img.width = img.height = cells * kPx;
+  img.rgb.assign(static_cast<std::size_t>(img.width) * img.height * 3, 255);
+  const double x0 = centre.x() - half_m, y0 = centre.y() - half_m;
+  planning::FootprintParams bare = fp;
+  bare.margin_m = 0.0;
+  const Eigen::Rotation2Dd R(base.yaw_rad);
+  auto inside = [&](const planning::FootprintParams& f, const Eigen::Vector2d& p) {
+    const Eigen::Vector2d q = R.inverse() * (p - Eigen::Vector2d(base.x_m, base.y_m));
+    return q.x() >= f.x_min_m - f.margin_m && q.x() <= f.x_max_m + f.margin_m && q.y() >= f.y_min_m - f.margin_m &&
+           q.y() <= f.y_max_m + f.margin_m;
+  };
+  for (int py = 0; py < img.height; ++py)
+    for (int px = 0; px < img.width; ++px) {
+      const Eigen::Vector2d p(x0 + (px + 0.5) * res / kPx, y0 + (img.height - py - 0.5) * res / kPx);
+      unsigned char* c = &img.rgb[(static_cast<std::size_t>(py) * img.width + px) * 3];
+      const int ix = grid.CellX(p.x()), iy = grid.CellY(p.y());
+      const bool in_grid = ix >= 0 && iy >= 0 && ix < grid.nx() && iy < grid.ny();
+      const bool occ = in_grid && grid.Occupied(ix, iy);
+      if (occ) {
+        c[0] = c[1] = c[2] = inside(fp, p) ? 90 : 0;   // an obstacle under the robot shows grey
+        if (inside(bare, p)) c[0] = 200;
+        continue;
+      }
+      if (!in_grid) c[0] = c[1] = c[2] = 200;
+      if (inside(bare, p)) {
+        c[1] = c[2] = 120;
+      } else if (inside(fp, p)) {
+        c[2] = 100;
+        c[1] = 200;
+      }
+    }
+  return img;
+}
+
 render::CameraView RobotAtTaskView(const sim::GroundTruth& g) {
   render::CameraView v;
   v.lookat = g.T_building_base.translation() + Eigen::Vector3d(0, 0, 0.7);
@@ -302,7 +330,7 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
       rejected.push_back({{"id", spec.id}, {"reason", res.reason}});
       return;
     }
-    mgr.AddTask(FromResolved(*res.task));
+    mgr.AddTask(ManagedTaskFromResolved(*res.task));
   };
   for (const auto& spec : s.mission.tasks) add_spec(spec);
   const ExperimentLoop& ex = s.mission.experiment;
@@ -325,6 +353,8 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
         const Eigen::Vector3d p = rp.point_m + Eigen::Vector3d(d * std::cos(a), d * std::sin(a), 0.0);
         if (!world->FloorHeight(p.x(), p.y()) || Clearance(*world, p.x(), p.y()) < ex.leave_clearance_m) continue;
         leave.base_goal = {p.x(), p.y(), rng.Uniform(-M_PI, M_PI)};
+        leave.goal_position_tolerance_m = ex.leave_tolerance_m;
+        leave.goal_yaw_tolerance_rad = M_PI;
         found = true;
       }
       if (!found) throw std::runtime_error("experiment: no free start pose near location " + loc);
@@ -351,6 +381,13 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   GroundTruthRecorder gt(sim, log_dir);
   MotionMetrics motion(sim, robot, s.stack.mpc);
   ManagerComponent mc(mgr, s.mission.operator_commands);
+  // The live operator endpoint: after the manager's step in each cycle, so a
+  // command acts at the next one.
+  std::unique_ptr<OperatorLink> link;
+  if (s.operator_link) {
+    link = std::make_unique<OperatorLink>(*s.operator_link, mgr, ti, source);
+    spdlog::info("{}: operator endpoint (rosbridge v2) on ws://{}:{}", s.name, s.operator_link->server.host, link->port());
+  }
   LockstepExecutor exec(sim);
   if (estimator) {
     exec.Add("estimator", estimator.get(), 0.01);
@@ -358,6 +395,7 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
     exec.Add("estimator_metrics", est_metrics.get(), 0.02);
   }
   exec.Add("manager", &mc, s.stack.manager.cycle_s);
+  if (link) exec.Add("operator_link", link.get(), s.stack.manager.cycle_s);
   exec.Add("motion_metrics", &motion, 0.02);
   exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
 
@@ -379,6 +417,8 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   Renders renders(s, sim, opt.out_dir, opt.render);
   json images = json::array();
   std::set<std::string> rendered_locations;
+  constexpr int kMapSnapshots = 4;
+  int map_snapshots = 0;
   exec.RunUntil(s.duration_s, [&]() {
     if (sim.Now() >= next_path_t) {
       next_path_t += kPathPeriodS;
@@ -394,6 +434,10 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
         const Eigen::Vector3d p = sim.Truth().T_building_base.translation();
         paths.back()["xy_m"].push_back({p.x(), p.y()});
       }
+    }
+    if (seen.size() < mgr.tasks().size()) {   // an operator submitted tasks
+      seen.resize(mgr.tasks().size(), false);
+      truth_at_end.resize(mgr.tasks().size());
     }
     for (std::size_t i = 0; i < mgr.tasks().size(); ++i) {
       const auto& t = mgr.tasks()[i];
@@ -411,6 +455,31 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
       }
       truth_at_end[i] = e;
       ++done_reported;
+      // Why a task failed is often in the map: a snapshot of the first few.
+      if (t.status == manager::TaskStatus::kFailed && map_snapshots < kMapSnapshots && opt.render) {
+        const auto est = source(sim.Now());
+        if (est) {
+          const planning::Pose2 at{est->T_building_base.p.x(), est->T_building_base.p.y(),
+                                   std::atan2(est->T_building_base.R(1, 0), est->T_building_base.R(0, 0))};
+          std::string name = "map_" + t.id;
+          std::replace(name.begin(), name.end(), '/', '_');
+          // A building task: around the place in front of it (where its base pose is).
+          Eigen::Vector2d centre(at.x_m, at.y_m);
+          if (t.type != manager::TaskType::kNavigate)
+            centre = (t.geometry.point_m + t.geometry.wall_normal.normalized()).head<2>();
+          try {
+            render::WritePng(MapSnapshot(*mgr.navigator().map().Grid(), centre, at,
+                                         s.stack.manager.navigation.planner.footprint, 3.0),
+                             opt.out_dir + "/" + name + ".png");
+            images.push_back({{"file", name + ".png"},
+                              {"caption", "The navigation map around the robot when " + t.id + " failed (" + t.reason +
+                                              "): obstacle cells black, the bare base red, its margin orange"}});
+            ++map_snapshots;
+          } catch (const std::exception& ex) {
+            spdlog::warn("{}: map snapshot: {}", s.name, ex.what());
+          }
+        }
+      }
       // The robot at each location, once: at the end of its first mark there.
       if (t.type == manager::TaskType::kMark && t.status == manager::TaskStatus::kDone &&
           rendered_locations.insert(t.location).second) {
@@ -528,6 +597,7 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   }
   r["mpc"] = mpc;
   if (est_metrics) r["estimator"] = est_metrics->Summary();
+  if (link) r["operator_link"] = link->Stats();
   json events = json::array();
   for (const auto& e : mgr.events()) events.push_back({{"t_s", e.t_s}, {"what", e.what}});
   r["events"] = events;

@@ -63,7 +63,7 @@ json RunAndWrite(const Scenario& s, const RunOptions& opt,
 json RunScenario(const Scenario& s, const RunOptions& opt) {
   common::MakeDirectories(opt.out_dir);
   if (!s.stations.empty()) return RunAndWrite(s, opt, RunStations);
-  if (!s.mission.empty()) return RunAndWrite(s, opt, RunMission);
+  if (!s.mission.empty() || s.operator_link) return RunAndWrite(s, opt, RunMission);
   const std::string log_dir = opt.out_dir + "/log";
   const auto wall0 = std::chrono::steady_clock::now();
 

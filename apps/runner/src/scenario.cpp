@@ -57,6 +57,15 @@ task_interface::TaskInterface MakeTaskInterface(const common::BuildingModel& mod
   return task_interface::TaskInterface(model, R_flange_lds);
 }
 
+void ExperimentLoop::Validate() const {
+  if (runs < 0 || runs > 10000) throw std::invalid_argument("runs must be in [0, 10000], got " + std::to_string(runs));
+  if (runs > 0 && locations.empty()) throw std::invalid_argument("locations must name at least one reference point");
+  common::RequirePositive(leave_distance_m[0], "leave_distance_m[0]");
+  if (leave_distance_m[1] < leave_distance_m[0]) throw std::invalid_argument("leave_distance_m must be [min, max]");
+  common::RequirePositive(leave_clearance_m, "leave_clearance_m");
+  common::RequireInRange(leave_tolerance_m, 0.01, 3.0, "leave_tolerance_m");
+}
+
 void RandomGoals::Validate() const {
   if (count < 0 || count > 1000) throw std::invalid_argument("count must be in [0, 1000], got " + std::to_string(count));
   common::RequirePositive(min_distance_m, "min_distance_m");
@@ -111,6 +120,12 @@ Scenario LoadScenario(const std::string& path) {
   r("experiment", s.mission.experiment);
   r("operator", s.mission.operator_commands);
   r("stop_when_done", s.mission.stop_when_done);
+  if (root["operator_link"]) {
+    OperatorLinkParams link;
+    r("operator_link", link);
+    s.operator_link = link;
+  }
+  r.Known("operator_link");
   r.Known("stack");
   r.Known("tasks");
   r.Known("task_file");

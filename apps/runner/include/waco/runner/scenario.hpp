@@ -16,10 +16,13 @@
 //   tasks, task_file, goals, random_goals, experiment, operator:
 //              the manager's mission (building tasks, navigation goals, the
 //              paper's experiment loop, scripted operator commands)
+//   operator_link: the live rosbridge endpoint for an operator console
+//              (OperatorLink; absent: none)
 //
 // Every error names the file, the field and the value (common::ConfigError).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +31,7 @@
 #include "waco/manager/manager.hpp"
 #include "waco/manager/station_executor.hpp"
 #include "waco/mpc/params.hpp"
+#include "waco/runner/operator_link.hpp"
 #include "waco/task_interface/tasks.hpp"
 #include "waco/sim/as_built.hpp"
 #include "waco/sim/mjcf_builder.hpp"
@@ -225,6 +229,10 @@ struct ExperimentLoop {
   // corners reach 0.70 m from the base centre (0.05 m margin included), plus the
   // map's 5 cm voxels and room to turn.
   double leave_clearance_m = 1.1;
+  // The random start is a region: a pose within this of the drawn one, of any
+  // heading, will do (a drawn pose can be blocked in the map, e.g. by where a
+  // worker was seen standing, out of LiDAR range since).
+  double leave_tolerance_m = 0.75;
   std::string group;
   template <class V>
   void VisitFields(V& v) {
@@ -233,8 +241,10 @@ struct ExperimentLoop {
     v("pattern", pattern);
     v("leave_distance_m", leave_distance_m);
     v("leave_clearance_m", leave_clearance_m);
+    v("leave_tolerance_m", leave_tolerance_m);
     v("group", group);
   }
+  void Validate() const;
 };
 
 // An operator command at a time (pause, resume, skip, abort).
@@ -295,6 +305,7 @@ struct Scenario {
   MetricsParams metrics;
   std::vector<Station> stations;   // when present, the run is these sub-runs
   MissionConfig mission;           // when present, the manager runs it
+  std::optional<OperatorLinkParams> operator_link;   // the live operator endpoint of a mission
 };
 
 // Throws common::ConfigError (file:line: field: message) or std::runtime_error

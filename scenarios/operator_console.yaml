@@ -1,0 +1,28 @@
+# A live operator session on the hall: no tasks; the rosbridge endpoint on
+# ws://127.0.0.1:9090 takes tasks and commands from a roslibjs / roslibpy
+# console (docs/tasks_and_manager.md), the simulation runs in real time for an
+# hour and publishes the robot's state and the tasks' status.
+name: operator_console
+description: Live operator session - tasks and commands over rosbridge, real time
+seed: 7
+site: ../scenes/hall/site.yaml
+duration_s: 3600.0
+start: {x_m: 4.0, y_m: 3.0, yaw_deg: 90.0}
+stack:
+  estimator: {}
+  calibration_file: calibration/head_lds1_0p2deg.yaml
+sim:
+  sensors:
+    laser_distance:
+      calibration_error:
+        - {}
+        - {rotation_deg: [0.0, 0.2, 0.0]}
+        - {}
+operator_link:
+  server: {host: 127.0.0.1, port: 9090}
+  pace_real_time_factor: 1.0
+stop_when_done: false
+record:
+  lidar_every_n_scans: 0
+  imu: false
+render: {enabled: true}
