@@ -55,5 +55,31 @@ TEST(Determinism, SameSeedSameResultsAndLogs) {
   for (const char* k : {"scenario", "seed", "sim_time_s", "wall_time_s", "real_time_factor"}) EXPECT_TRUE(ra.contains(k)) << k;
 }
 
+// A mission with the estimator, LiDAR map updates on the navigator's worker
+// thread (pipelined), re-plans around a worker stepping in: the same logs and
+// events however fast the worker thread is (its results join at fixed robot
+// times). Timing statistics (ms) are wall clock and are not compared.
+TEST(Determinism, AMissionWithPipelinedMapUpdatesIsBitIdentical) {
+  auto mission = [] {
+    Scenario s = LoadScenario(test::SourcePath("scenarios/navigation_dynamic_obstacle.yaml"));
+    s.duration_s = 15.0;
+    s.render.enabled = false;
+    return s;
+  };
+  ASSERT_TRUE(mission().stack.manager.navigation.pipeline_map_updates);
+  const std::string a = testing::TempDir() + "/det_mission_a", b = testing::TempDir() + "/det_mission_b";
+  RunOptions opt;
+  opt.progress = false;
+  opt.out_dir = a;
+  const auto ra = RunScenario(mission(), opt);
+  opt.out_dir = b;
+  const auto rb = RunScenario(mission(), opt);
+  ASSERT_GT(ra["navigation"].value("map_updates", 0), 100);
+  EXPECT_EQ(ra["events"].dump(), rb["events"].dump());
+  EXPECT_EQ(ra["navigation"]["replans"], rb["navigation"]["replans"]);
+  for (const char* f : {"ground_truth.csv", "estimate.csv", "commands.csv"})
+    EXPECT_EQ(Slurp(a + "/log/" + f), Slurp(b + "/log/" + f)) << f;
+}
+
 }  // namespace
 }  // namespace waco::runner
