@@ -25,6 +25,14 @@ using nlohmann::json;
 using rosbridge::testing::WsClient;
 using namespace std::chrono_literals;
 
+// The robot's estimate: standing at (4, 3) in the hall.
+std::optional<estimation::BaseEstimate> StandingAt43(double t) {
+  estimation::BaseEstimate e;
+  e.t_s = t;
+  e.T_building_base.p = {4.0, 3.0, 0.0};
+  return e;
+}
+
 class OperatorLinkTest : public ::testing::Test {
  protected:
   OperatorLinkTest()
@@ -36,20 +44,10 @@ class OperatorLinkTest : public ::testing::Test {
     manager_client_.Activate();
     mgr_ = std::make_unique<manager::Manager>(
         manager_client_, station_client_, test::Robot(), test::Drives(), &test::HallSite().model, mpc::MpcParams{},
-        control::WholeBodyControllerParams{}, manager::ManagerParams{}, [](double t) {
-          estimation::BaseEstimate e;
-          e.t_s = t;
-          e.T_building_base.p = {4.0, 3.0, 0.0};
-          return std::optional<estimation::BaseEstimate>(e);
-        });
+        control::WholeBodyControllerParams{}, manager::ManagerParams{}, StandingAt43);
     OperatorLinkParams p;
     p.server.port = 0;
-    link_ = std::make_unique<OperatorLink>(p, *mgr_, tasks_, [](double t) {
-      estimation::BaseEstimate e;
-      e.t_s = t;
-      e.T_building_base.p = {4.0, 3.0, 0.0};
-      return std::optional<estimation::BaseEstimate>(e);
-    });
+    link_ = std::make_unique<OperatorLink>(p, *mgr_, tasks_, StandingAt43);
   }
 
   // Calls `service` and runs the link's steps (10 ms of simulated time each)

@@ -37,6 +37,7 @@
 #include "waco/hal_iface/multiplexer.hpp"
 #include "waco/manager/manager.hpp"
 #include "waco/mpc/approach.hpp"
+#include "waco/runner/stack_components.hpp"
 #include "waco/sim/sim_robot.hpp"
 #include "waco/task_interface/tasks.hpp"
 
@@ -54,19 +55,7 @@ bool Contains(const std::string& s, const std::string& part) { return s.find(par
 // ---------------------------------------------------------------------------
 // Building models.
 
-void AddBox(common::BuildingModel& m, const std::string& name, ComponentKind kind, const Eigen::Vector3d& lo,
-            const Eigen::Vector3d& hi) {
-  std::vector<Eigen::Vector3d> v;
-  for (int i = 0; i < 8; ++i)
-    v.emplace_back((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
-  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  std::vector<Eigen::Vector3i> f;
-  for (const auto& quad : q) {
-    f.emplace_back(quad[0], quad[1], quad[2]);
-    f.emplace_back(quad[0], quad[2], quad[3]);
-  }
-  m.AddComponent(name, kind, v, f);
-}
+using test::AddBox;
 
 constexpr double kRoomL = 8.0, kRoomW = 6.0, kRoomH = 3.0;
 
@@ -327,6 +316,14 @@ class Rig {
     if (mgr->mode() != modes.back()) modes.push_back(mgr->mode());
   }
 
+  // Task i failed with a reason that contains `reason_part`.
+  const ManagedTask& ExpectFailed(const std::string& reason_part, int i = 0) const {
+    const ManagedTask& t = task(i);
+    EXPECT_EQ(t.status, TaskStatus::kFailed);
+    EXPECT_TRUE(Contains(t.reason, reason_part)) << t.reason;
+    return t;
+  }
+
   bool Seen(Mode m) const { return std::find(modes.begin(), modes.end(), m) != modes.end(); }
   bool Logged(const std::string& part) const {
     for (const auto& e : mgr->events())
@@ -482,17 +479,7 @@ TEST(ManagerNominal, ReachTaskInSimulationGoesThroughEveryMotionMode) {
   ASSERT_EQ(sim.Configure(), hal::Status::kOk);
   ASSERT_EQ(sim.Activate(), hal::Status::kOk);
   hal::Multiplexer mux(sim);
-  const sim::SimRobot* simp = &sim;
-  EstimateSource truth = [simp](double t) -> std::optional<estimation::BaseEstimate> {
-    const sim::GroundTruth g = simp->Truth();
-    estimation::BaseEstimate e;
-    e.t_s = t;
-    e.T_building_base = common::FromIsometry(g.T_building_base);
-    e.v_building_mps = g.v_building_base_mps;
-    e.omega_base_radps = g.T_building_base.linear().transpose() * g.omega_building_base_radps;
-    e.covariance = estimation::Mat6::Identity() * 1e-8;
-    return e;
-  };
+  const EstimateSource truth = runner::GroundTruthEstimate(sim);
   // As scenarios/mpc_reach_wall.yaml tunes the MPC.
   mpc::MpcParams mp;
   mp.limits.joint_velocity_scale = 0.9;
@@ -561,9 +548,7 @@ TEST(ManagerFailure, GoalWalledInFailsAfterTheNoPathTimeout) {
   rig.Add(NavigateTask("walled_in", {6.5, 4.5, 0.0}));
   rig.Add(NavigateTask("next", {3.0, 2.0, 0.0}));
   ASSERT_TRUE(rig.RunUntil([&] { return rig.task(0).status != TaskStatus::kActive && rig.Now() > 0.05; }, 10.0));
-  const ManagedTask& t = rig.task(0);
-  EXPECT_EQ(t.status, TaskStatus::kFailed);
-  EXPECT_TRUE(Contains(t.reason, "no path")) << t.reason;
+  const ManagedTask& t = rig.ExpectFailed("no path");
   EXPECT_GE(t.t_end_s - t.t_start_s, rig.params().no_path_timeout_s) << "the manager waits for a path first";
   EXPECT_TRUE(rig.Logged("no path: no_path"));
   EXPECT_TRUE(rig.Logged("safe stop: no path"));
@@ -586,9 +571,7 @@ TEST(ManagerFailure, GoalInsideAnObstacleFailsAfterTheNoPathTimeout) {
   EXPECT_EQ(rig.task(0).status, TaskStatus::kActive);
   rig.ExpectSafeStop("waiting for a path");
   ASSERT_TRUE(rig.RunUntilDone(10.0));
-  const ManagedTask& t = rig.task(0);
-  EXPECT_EQ(t.status, TaskStatus::kFailed);
-  EXPECT_TRUE(Contains(t.reason, "no path to the approach pose: invalid_goal")) << t.reason;
+  rig.ExpectFailed("no path to the approach pose: invalid_goal");
   rig.ExpectSafeStop("after the failure");
 }
 
@@ -639,9 +622,7 @@ TEST(ManagerFailure, TargetOutOfReachFailsAtTheStart) {
   rig.Add(NavigateTask("next", {3.0, 3.0, 0.0}));
   ASSERT_TRUE(rig.RunUntil([&] { return rig.task(0).status != TaskStatus::kPending &&
                                         rig.task(0).status != TaskStatus::kActive; }, 1.0));
-  const ManagedTask& t = rig.task(0);
-  EXPECT_EQ(t.status, TaskStatus::kFailed);
-  EXPECT_TRUE(Contains(t.reason, "target out of reach")) << t.reason;
+  rig.ExpectFailed("target out of reach");
   EXPECT_EQ(rig.mgr->mode(), Mode::kStopped);
   rig.ExpectSafeStop("after the failure");
   ASSERT_TRUE(rig.RunUntilDone(40.0));
@@ -655,9 +636,7 @@ TEST(ManagerFailure, BlockedRestPoseFailsAtTheStart) {
   Rig rig(o);
   rig.Add(ReachTask("blocked", WallPoint()));
   ASSERT_TRUE(rig.RunUntilDone(2.0));
-  const ManagedTask& t = rig.task(0);
-  EXPECT_EQ(t.status, TaskStatus::kFailed);
-  EXPECT_TRUE(Contains(t.reason, "blocked in the map")) << t.reason;
+  rig.ExpectFailed("blocked in the map");
   rig.ExpectSafeStop("after the failure");
 }
 
@@ -704,9 +683,7 @@ TEST(ManagerFailure, EstimatorLostMidTaskFailsAfterTheGracePeriod) {
   EXPECT_EQ(rig.task(0).status, TaskStatus::kActive);
   rig.ExpectSafeStop("riding out a bad estimate");
   ASSERT_TRUE(rig.RunUntil([&] { return rig.task(0).status != TaskStatus::kActive; }, 2.0));
-  const ManagedTask& t = rig.task(0);
-  EXPECT_EQ(t.status, TaskStatus::kFailed);
-  EXPECT_TRUE(Contains(t.reason, "estimator lost: position sigma 500.0 mm")) << t.reason;
+  const ManagedTask& t = rig.ExpectFailed("estimator lost: position sigma 500.0 mm");
   EXPECT_GE(t.t_end_s - t_lost, rig.params().estimator_grace_s);
   rig.ExpectSafeStop("after the failure");
   // The estimate comes back: the next task runs.
@@ -735,9 +712,7 @@ TEST(ManagerFailure, HalWithoutALateralReferenceIsRefused) {
   Rig rig(o);
   rig.Add(MarkTask("mark", WallPoint(), /*hal=*/true));
   ASSERT_TRUE(rig.RunUntilDone(60.0)) << "mode " << ToString(rig.mgr->mode());
-  const ManagedTask& t = rig.task(0);
-  EXPECT_EQ(t.status, TaskStatus::kFailed);
-  EXPECT_TRUE(Contains(t.reason, "HAL refused: unconstrained")) << t.reason;
+  const ManagedTask& t = rig.ExpectFailed("HAL refused: unconstrained");
   ASSERT_TRUE(t.hal_result);
   EXPECT_EQ(t.hal_result->status, fine_localization::HalStatus::kUnconstrained);
   EXPECT_TRUE(t.marks.empty()) << "no dot after a refused HAL";
@@ -751,9 +726,7 @@ TEST(ManagerFailure, SilentLaserHeadFailsTheStation) {
   Rig rig(o);
   rig.Add(MarkTask("mark", WallPoint(), /*hal=*/true));
   ASSERT_TRUE(rig.RunUntilDone(60.0));
-  const ManagedTask& t = rig.task(0);
-  EXPECT_EQ(t.status, TaskStatus::kFailed);
-  EXPECT_TRUE(Contains(t.reason, "laser head did not answer")) << t.reason;
+  rig.ExpectFailed("laser head did not answer");
   rig.ExpectSafeStop("after the failure");
 }
 
@@ -782,9 +755,7 @@ TEST(ManagerFailure, ApproachTimeout) {
   Rig rig(o);
   rig.Add(ReachTask("reach", WallPoint()));
   ASSERT_TRUE(rig.RunUntilDone(30.0));
-  const ManagedTask& t = rig.task(0);
-  EXPECT_EQ(t.status, TaskStatus::kFailed);
-  EXPECT_TRUE(Contains(t.reason, "approach timed out")) << t.reason;
+  rig.ExpectFailed("approach timed out");
   EXPECT_TRUE(rig.Seen(Mode::kApproaching));
   rig.ExpectSafeStop("after the failure");
 }
@@ -811,9 +782,7 @@ TEST(ManagerFailure, MotionFailureWhileNavigatingFailsTheTask) {
   bad[2] = std::numeric_limits<double>::quiet_NaN();
   rig.robot().SetArmPosition(bad);
   ASSERT_TRUE(rig.RunUntilDone(5.0)) << "mode " << ToString(rig.mgr->mode());
-  const ManagedTask& t = rig.task(0);
-  EXPECT_EQ(t.status, TaskStatus::kFailed);
-  EXPECT_TRUE(Contains(t.reason, "whole-body motion failed: non-finite state")) << t.reason;
+  rig.ExpectFailed("whole-body motion failed: non-finite state");
   // No position to hold: at least the wheels stop.
   for (int i = 0; i < hal::kNumWheels; ++i) EXPECT_EQ(rig.robot().LastWheelCommand().velocity_radps[i], 0.0);
 }

@@ -36,6 +36,21 @@ inline std::shared_ptr<const sim::AsBuiltWorld> HallWorld(const sim::AsBuiltSpec
 
 namespace waco::test {
 
+// An axis-aligned box [lo, hi] as a closed triangle mesh component of `m`.
+inline void AddBox(common::BuildingModel& m, const std::string& name, common::ComponentKind kind,
+                   const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  std::vector<Eigen::Vector3d> v;
+  for (int i = 0; i < 8; ++i)
+    v.emplace_back((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  std::vector<Eigen::Vector3i> f;
+  for (const auto& quad : q) {
+    f.emplace_back(quad[0], quad[1], quad[2]);
+    f.emplace_back(quad[0], quad[2], quad[3]);
+  }
+  m.AddComponent(name, kind, v, f);
+}
+
 // An analytic test room: the inside faces of an axis-aligned box [0, L] x [0, W] x
 // [0, H], as six thin slabs named floor, ceiling, wall_xmin, wall_xmax, wall_ymin,
 // wall_ymax (the last one optionally glass).
@@ -45,16 +60,7 @@ inline sim::Site BoxRoomSite(double L, double W, double H, bool glass_ymax = fal
   site.yaml_path = "<box room>";
   site.materials = sim::BuiltinMaterials();
   auto slab = [&](const std::string& name, common::ComponentKind kind, Eigen::Vector3d lo, Eigen::Vector3d hi) {
-    std::vector<Eigen::Vector3d> v;
-    for (int i = 0; i < 8; ++i)
-      v.emplace_back((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
-    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-    std::vector<Eigen::Vector3i> f;
-    for (const auto& quad : q) {
-      f.emplace_back(quad[0], quad[1], quad[2]);
-      f.emplace_back(quad[0], quad[2], quad[3]);
-    }
-    site.model.AddComponent(name, kind, v, f);
+    AddBox(site.model, name, kind, lo, hi);
   };
   const double t = 0.2;
   using K = common::ComponentKind;

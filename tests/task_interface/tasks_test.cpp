@@ -124,16 +124,7 @@ TEST(TaskInterface, ADotBehindAnObstacleIsRejected) {
   // A wall with a box 10 cm in front of part of its face.
   common::BuildingModel m;
   auto box = [&](const std::string& name, common::ComponentKind kind, Eigen::Vector3d lo, Eigen::Vector3d hi) {
-    std::vector<Eigen::Vector3d> v;
-    for (int i = 0; i < 8; ++i)
-      v.emplace_back((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
-    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-    std::vector<Eigen::Vector3i> f;
-    for (const auto& quad : q) {
-      f.emplace_back(quad[0], quad[1], quad[2]);
-      f.emplace_back(quad[0], quad[2], quad[3]);
-    }
-    m.AddComponent(name, kind, v, f);
+    test::AddBox(m, name, kind, lo, hi);
   };
   box("wall", common::ComponentKind::kWall, {0, -0.2, 0}, {4, 0, 3});
   box("pipe_duct", common::ComponentKind::kOther, {1.0, 0.08, 0.8}, {1.5, 0.15, 1.2});

@@ -215,13 +215,10 @@ render::Image MapSnapshot(const planning::ObstacleGrid& grid, const Eigen::Vecto
   img.width = img.height = cells * kPx;
   img.rgb.assign(static_cast<std::size_t>(img.width) * img.height * 3, 255);
   const double x0 = centre.x() - half_m, y0 = centre.y() - half_m;
-  planning::FootprintParams bare = fp;
-  bare.margin_m = 0.0;
+  const planning::FootprintParams bare = fp.Bare();
   const Eigen::Rotation2Dd R(base.yaw_rad);
   auto inside = [&](const planning::FootprintParams& f, const Eigen::Vector2d& p) {
-    const Eigen::Vector2d q = R.inverse() * (p - Eigen::Vector2d(base.x_m, base.y_m));
-    return q.x() >= f.x_min_m - f.margin_m && q.x() <= f.x_max_m + f.margin_m && q.y() >= f.y_min_m - f.margin_m &&
-           q.y() <= f.y_max_m + f.margin_m;
+    return f.ContainsLocal(R.inverse() * (p - Eigen::Vector2d(base.x_m, base.y_m)));
   };
   for (int py = 0; py < img.height; ++py)
     for (int px = 0; px < img.width; ++px) {
@@ -288,17 +285,7 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
     const estimation::EstimatorNode* n = &estimator->node();
     source = [n](double t) { return n->Estimate(t); };
   } else {
-    const sim::SimRobot* sp = &sim;
-    source = [sp](double t) -> std::optional<estimation::BaseEstimate> {
-      const sim::GroundTruth g = sp->Truth();
-      estimation::BaseEstimate e;
-      e.t_s = t;
-      e.T_building_base = common::FromIsometry(g.T_building_base);
-      e.v_building_mps = g.v_building_base_mps;
-      e.omega_base_radps = g.T_building_base.linear().transpose() * g.omega_building_base_radps;
-      e.covariance = estimation::Mat6::Identity() * 1e-8;
-      return e;
-    };
+    source = GroundTruthEstimate(sim);
   }
 
   manager::Manager mgr(mux.NewClient("manager"), mux.NewClient("station"), robot, drives,

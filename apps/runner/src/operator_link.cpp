@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
@@ -94,22 +95,13 @@ rosbridge::ServiceReply OperatorLink::Handle(const rosbridge::Request& r, double
       ++rejected_;
       return api::TriggerReply(false, "task '" + spec.id + "' rejected: " + res.reason);
     }
-    manager_.AddTask(ManagedTaskFromResolved(*res.task));
+    manager_.AddTask(ManagedTaskFromResolved(*res.task));   // task_status goes out at the end of this Tick
     ++submitted_;
-    PublishStatus(t);
     return api::TriggerReply(true, "task '" + spec.id + "' queued (" + std::to_string(manager_.tasks().size()) +
                                        " tasks in the list)");
   }
   // Declared names only reach here; an operator_command with another word.
   return api::TriggerReply(false, "not an operator command");
-}
-
-void OperatorLink::PublishStatus(double) {
-  std::vector<api::TaskStatus> list;
-  for (const auto& task : manager_.tasks())
-    list.push_back({task.id, task_interface::ToString(task.status), task.reason});
-  api::PublishTaskStatus(*server_, list);
-  last_status_ = api::ToJson(list).dump();
 }
 
 void OperatorLink::Tick(double t) {
@@ -138,9 +130,14 @@ void OperatorLink::Tick(double t) {
   std::vector<api::TaskStatus> list;
   for (const auto& task : manager_.tasks())
     list.push_back({task.id, task_interface::ToString(task.status), task.reason});
-  if (t >= next_status_t_ - 1e-9 || api::ToJson(list).dump() != last_status_) {
+  auto same = [](const api::TaskStatus& a, const api::TaskStatus& b) {
+    return a.id == b.id && a.state == b.state && a.reason == b.reason;
+  };
+  const bool changed = !std::equal(list.begin(), list.end(), last_status_.begin(), last_status_.end(), same);
+  if (t >= next_status_t_ - 1e-9 || changed) {
     next_status_t_ = t + params_.status_period_s;
-    PublishStatus(t);
+    api::PublishTaskStatus(*server_, list);
+    last_status_ = std::move(list);
   }
 }
 

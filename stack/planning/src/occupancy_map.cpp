@@ -631,8 +631,6 @@ int OccupancyMap::ClearFootprint(const Pose2& pose, const FootprintParams& fp) {
   const Eigen::Vector2d p(pose.x_m, pose.y_m);
   Eigen::AlignedBox2d box;
   for (const Eigen::Vector2d& c : fp.Corners()) box.extend(p + R * c);
-  const double x0 = fp.x_min_m - fp.margin_m, x1 = fp.x_max_m + fp.margin_m;
-  const double y0 = fp.y_min_m - fp.margin_m, y1 = fp.y_max_m + fp.margin_m;
   const float free_value = tree_.getClampingThresMinLog();
   int cleared = 0;
   const int kx_lo = tree_.coordToKey(box.min().x()), kx_hi = tree_.coordToKey(box.max().x());
@@ -645,8 +643,7 @@ int OccupancyMap::ClearFootprint(const Pose2& pose, const FootprintParams& fp) {
       if (range == kNoOccupied) continue;
       const Eigen::Vector2d centre(tree_.keyToCoord(static_cast<octomap::key_type>(kx)),
                                    tree_.keyToCoord(static_cast<octomap::key_type>(ky)));
-      const Eigen::Vector2d q = R.inverse() * (centre - p);
-      if (q.x() < x0 || q.x() > x1 || q.y() < y0 || q.y() > y1) continue;
+      if (!fp.ContainsLocal(R.inverse() * (centre - p))) continue;
       const Column& col = columns_[static_cast<std::size_t>(ci)];
       const int lo = std::max<int>(range & 0xFFFF, col.band_lo), hi = std::min<int>(range >> 16, col.band_hi);
       for (int kz = lo; kz <= hi; ++kz) {

@@ -27,10 +27,12 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "waco/manager/manager.hpp"
+#include "waco/rosbridge/operator_api.hpp"
 #include "waco/rosbridge/server.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/task_interface/tasks.hpp"
@@ -75,7 +77,6 @@ class OperatorLink final : public Component {
 
  private:
   rosbridge::ServiceReply Handle(const rosbridge::Request& r, double t);
-  void PublishStatus(double t);
 
   OperatorLinkParams params_;
   manager::Manager& manager_;
@@ -83,7 +84,7 @@ class OperatorLink final : public Component {
   manager::EstimateSource estimate_;
   std::unique_ptr<rosbridge::Server> server_;
   double next_state_t_ = 0.0, next_status_t_ = 0.0;
-  std::string last_status_;
+  std::vector<rosbridge::operator_api::TaskStatus> last_status_;   // as last published
   std::uint64_t requests_ = 0, commands_ = 0, submitted_ = 0, rejected_ = 0;
   std::chrono::steady_clock::time_point wall0_;
   double t0_ = -1.0;

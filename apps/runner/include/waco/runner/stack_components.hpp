@@ -7,11 +7,17 @@
 #include <nlohmann/json.hpp>
 
 #include "waco/estimation/estimator_node.hpp"
+#include "waco/manager/manager.hpp"
+#include "waco/sim/sim_robot.hpp"
 #include "waco/hal_iface/robot_interface.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/scenario.hpp"
 
 namespace waco::runner {
+
+// Ground truth as the stack's base estimate (stack.localization: truth): the
+// simulator's pose and velocities, a negligible covariance. `sim` must outlive it.
+manager::EstimateSource GroundTruthEstimate(const sim::SimRobot& sim);
 
 // Reads the robot and runs the estimator node.
 // The scenario's estimator, initialized at the rough start pose the stack is

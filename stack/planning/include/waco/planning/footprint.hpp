@@ -48,6 +48,11 @@ struct FootprintParams {
   double CircumscribedRadius() const { return std::hypot(HalfLength(), HalfWidth()); }
   // Corners with margin in base_link, counter-clockwise.
   std::array<Eigen::Vector2d, 4> Corners() const;
+  // Whether a point in base_link lies in the rectangle (margin included).
+  bool ContainsLocal(const Eigen::Vector2d& p_base) const {
+    return p_base.x() >= x_min_m - margin_m && p_base.x() <= x_max_m + margin_m && p_base.y() >= y_min_m - margin_m &&
+           p_base.y() <= y_max_m + margin_m;
+  }
   // The bare base (no margin), shrunk by `overlap_m` on every side: what may
   // touch obstacle cells by that much (an escape from a start beside a wall).
   FootprintParams Bare(double overlap_m = 0.0) const;
