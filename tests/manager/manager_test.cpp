@@ -760,6 +760,41 @@ TEST(ManagerFailure, ApproachTimeout) {
   rig.ExpectSafeStop("after the failure");
 }
 
+// A mark approach that creeps (the frozen arm holds the tool about 1 cm from its
+// pre-pose, the stall test set too slow to fire) times out close to the goal:
+// handed over to the station's IK, which finishes the mark; farther than
+// approach_timeout_handover_m it fails instead.
+RigOptions CreepingMarkApproach(double handover_m) {
+  RigOptions o = AtRestPose();
+  (*o.arm_q)[0] += 0.015;   // ~1 cm of tool at the arm's reach
+  o.params.approach_timeout_s = 1.0;
+  o.params.motion.stall_window_s = 30.0;
+  o.params.approach_timeout_handover_m = handover_m;
+  return o;
+}
+
+TEST(ManagerFailure, CloseMarkApproachThatTimesOutIsHandedToTheStation) {
+  Rig rig(CreepingMarkApproach(0.02));
+  rig.Add(MarkTask("mark", WallPoint(), /*hal=*/false));
+  ASSERT_TRUE(rig.RunUntilDone(60.0));
+  EXPECT_TRUE(rig.Logged("approach timed out")) << "the hand-over is logged";
+  EXPECT_GT(rig.task(0).reach_error_m, rig.params().motion.reached_position_m) << "not reached by the MPC";
+  EXPECT_LE(rig.task(0).reach_error_m, 0.02);
+  EXPECT_TRUE(rig.Seen(Mode::kStation));
+  EXPECT_EQ(rig.task(0).status, TaskStatus::kDone) << rig.task(0).reason;
+  ASSERT_EQ(rig.task(0).marks.size(), 1u);
+  EXPECT_TRUE(rig.task(0).marks[0].ok);
+}
+
+TEST(ManagerFailure, FarMarkApproachThatTimesOutFails) {
+  Rig rig(CreepingMarkApproach(0.004));
+  rig.Add(MarkTask("mark", WallPoint(), /*hal=*/false));
+  ASSERT_TRUE(rig.RunUntilDone(60.0));
+  rig.ExpectFailed("approach timed out");
+  EXPECT_FALSE(rig.Seen(Mode::kStation));
+  rig.ExpectSafeStop("after the failure");
+}
+
 TEST(ManagerFailure, NavigationTimeout) {
   RigOptions o;
   o.kinematic_base = false;   // the base does not move
@@ -885,6 +920,27 @@ TEST(WholeBodyMotion, ReachThatDoesNotImproveStalls) {
   // A new reach starts over.
   r.motion->Reach(goal, {}, 10.0);
   EXPECT_EQ(r.motion->status(), MotionStatus::kReaching);
+}
+
+TEST(WholeBodyMotion, FirstStepAfterAGapStartsTheArmReferenceAtTheMeasurement) {
+  // The station held the arm away from the posture (position mode) for 40 s
+  // without stepping the motion; the next task's first torque command must not
+  // integrate the MPC's joint rates over those 40 s (it did: q_ref jumped by the
+  // 0.2 rad anti-windup bound, a 0.1 s velocity spike of joints 3 and 6).
+  MotionRig r;
+  const std::vector<mpc::BasePlanSample> stand{{0.0, 2.0, 1.0, 0.3}, {100.0, 2.0, 1.0, 0.3}};
+  r.motion->TrackBase(stand);
+  r.Run(0.0, 0.2, {});
+  r.motion->Idle();
+  r.arm.position_rad[2] += 0.4;
+  r.arm.position_rad[5] -= 0.4;
+  r.motion->TrackBase(stand);
+  const hal::Commands c = r.motion->Step(40.0, r.base, r.arm);
+  ASSERT_TRUE(c.arm);
+  const control::ArmControllerParams ap;
+  for (int j = 0; j < 6; ++j)   // one period of the slew-limited rate at most
+    EXPECT_LE(std::abs(c.arm->position_rad[j] - r.arm.position_rad[j]), ap.max_accel_radps2 * kDt * kDt + 1e-12)
+        << "joint " << j + 1;
 }
 
 TEST(WholeBodyMotion, NonFiniteStateFailsAndCommandsTheWheelsToRest) {

@@ -23,6 +23,7 @@ void WholeBodyMotionParams::Validate() const {
   common::RequirePositive(stall_improvement_m, "stall_improvement_m");
   if (stall_angle_weight_m < 0.0) throw std::invalid_argument("stall_angle_weight_m must be >= 0");
   if (max_solve_failures < 1) throw std::invalid_argument("max_solve_failures must be >= 1");
+  common::RequirePositive(max_step_gap_s, "max_step_gap_s");
 }
 
 const char* ToString(MotionStatus s) {
@@ -79,7 +80,11 @@ void WholeBodyMotion::Idle() {
 }
 
 hal::Commands WholeBodyMotion::Step(double t_s, const BaseState& base, const hal::ArmJointState& arm) {
-  const double dt = t_last_ < 0.0 ? 0.01 : std::max(1e-4, t_s - t_last_);
+  double dt = params_.mpc_period_s;
+  if (t_last_ >= 0.0 && t_s - t_last_ <= params_.max_step_gap_s)
+    dt = std::max(1e-4, t_s - t_last_);
+  else if (t_last_ >= 0.0)
+    controller_.Reset();
   t_last_ = t_s;
   hal::Commands hold;
   hold.wheels = hal::WheelVelocityCommand{};

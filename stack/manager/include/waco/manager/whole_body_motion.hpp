@@ -54,6 +54,11 @@ struct WholeBodyMotionParams {
   double stall_improvement_m = 0.0005;
   double stall_angle_weight_m = 0.2;       // metres per radian
   int max_solve_failures = 5;              // consecutive failed solves: fail
+  // A gap between two Steps longer than this (the station drove the arm in
+  // position mode meanwhile) restarts the controller from the measurement and
+  // steps it by mpc_period_s: integrating the MPC's rates over the whole gap
+  // would throw the torque loop's position reference 0.2 rad ahead.
+  double max_step_gap_s = 0.1;
   template <class V>
   void VisitFields(V& v) {
     v("mpc_period_s", mpc_period_s);
@@ -70,6 +75,7 @@ struct WholeBodyMotionParams {
     v("stall_improvement_m", stall_improvement_m);
     v("stall_angle_weight_m", stall_angle_weight_m);
     v("max_solve_failures", max_solve_failures);
+    v("max_step_gap_s", max_step_gap_s);
   }
   void Validate() const;
 };
