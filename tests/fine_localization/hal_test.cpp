@@ -4,6 +4,7 @@
 #include "waco/fine_localization/hal.hpp"
 
 #include <ceres/jet.h>
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include "support/fixtures.hpp"
@@ -195,6 +196,73 @@ TEST(HalPoses, HeadOrientationPointsTheBeamsAtWallSideAndFloor) {
     EXPECT_NEAR(std::max(b1.dot(lateral), b2.dot(lateral)), 1.0, 1e-12);
     EXPECT_NEAR(std::max(-b1.z(), -b2.z()), 1.0, 1e-12);
   }
+}
+
+
+// Beams of `poses` (building frame) along the task's lateral direction that
+// return in `world` (noiseless), and the mean turn of those beams toward the
+// task wall (rad).
+std::pair<int, double> LateralReturns(const HallStation& s, const std::vector<common::Rigidd>& poses,
+                                      const sim::AsBuiltWorld& world, const sim::LaserDistanceModel& lds) {
+  int returns = 0;
+  double toward_sum = 0.0;
+  for (const auto& m : s.Measure(poses, world, lds, nullptr)) {
+    const Eigen::Vector3d d = (s.T_building_base * m.T_base_lds).R.col(2);
+    if (d.dot(s.task.lateral_direction) < 0.9) continue;
+    toward_sum += std::asin(std::clamp(d.dot(-s.task.wall_normal), -1.0, 1.0));
+    returns += m.range_m.has_value();
+  }
+  return {returns, toward_sum / static_cast<double>(poses.size())};
+}
+
+TEST(HalPoses, AFarLateralReferenceKeepsEveryLateralBeamWithSymmetricPoses) {
+  // Location B: the lateral reference (wall_east) 11.5 m away along wall B. The
+  // default 0.1 rad of yaw turns half the lateral beams into wall B at grazing
+  // incidence (no return); the checked poses scale that yaw down until the
+  // model expects every beam back, and the simulator agrees.
+  HallStation s;
+  s.task.point_m = {12.5, 16.0, 1.0};
+  s.task.wall_normal = {0, -1, 0};
+  s.task.lateral_direction = {1, 0, 0};
+  s.T_building_base.R = common::RotZ(M_PI / 2);
+  s.T_building_base.p = {12.5, 15.1, 0.0};
+  const auto world = test::HallWorld();
+  const sim::LaserDistanceModel lds(sim::LaserDistanceParams{});
+  const HighAccuracyLocalizer hal(s.site.model, HalParams{});
+  const HalPoseParams pp;
+  std::array<common::Rigidd, 3> T_flange_lds;
+  for (int i = 0; i < 3; ++i) T_flange_lds[i] = s.robot.FixedTransform("flange", "lds_" + std::to_string(i));
+  const auto usable = [&](const common::Rigidd& T_building_flange) {
+    for (const auto& T : T_flange_lds)
+      if (!hal.ExpectUsable(T_building_flange * T, pp.max_beam_range_m, pp.incidence_margin_rad)) return false;
+    return true;
+  };
+  const auto plain = LateralReturns(s, HalFlangePoses(s.task, pp, s.R_flange_lds), *world, lds);
+  EXPECT_LE(plain.first, pp.num_poses - 2) << "the unchecked scan loses lateral beams at B";
+
+  const CheckedHalPoses checked = HalFlangePosesChecked(s.task, pp, s.R_flange_lds, usable);
+  ASSERT_TRUE(checked.all_usable);
+  RecordProperty("unchecked_lateral_returns", plain.first);
+  RecordProperty("yaw_scale", std::to_string(checked.yaw_scale));
+  EXPECT_LT(checked.yaw_scale, 1.0);
+  EXPECT_GE(checked.yaw_scale, 0.1) << "still some yaw, so the beams meet different bricks";
+  const auto kept = LateralReturns(s, checked.poses, *world, lds);
+  EXPECT_EQ(kept.first, pp.num_poses);
+  EXPECT_NEAR(kept.second, 0.0, 1e-9) << "symmetric about the nominal";
+  // Their hit points still spread along wall_east.
+  double y_min = 1e9, y_max = -1e9;
+  for (const auto& m : s.Measure(checked.poses, *world, lds, nullptr)) {
+    const common::Rigidd T = s.T_building_base * m.T_base_lds;
+    if (T.R.col(2).dot(s.task.lateral_direction) < 0.9 || !m.range_m) continue;
+    const double y = (T.p + *m.range_m * T.R.col(2)).y();
+    y_min = std::min(y_min, y);
+    y_max = std::max(y_max, y);
+  }
+  EXPECT_GT(y_max - y_min, 0.1);
+
+  // At A (1.7 m) nothing needs scaling.
+  HallStation a;
+  EXPECT_EQ(HalFlangePosesChecked(a.task, pp, a.R_flange_lds, usable).yaw_scale, 1.0);
 }
 
 }  // namespace

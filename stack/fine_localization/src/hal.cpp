@@ -5,6 +5,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -66,6 +67,13 @@ struct BeamCost {
 HighAccuracyLocalizer::HighAccuracyLocalizer(const common::BuildingModel& model, const HalParams& params)
     : model_(model), caster_(model), params_(params) {
   params_.Validate();
+}
+
+bool HighAccuracyLocalizer::ExpectUsable(const common::Rigidd& T_building_lds, double max_range_m,
+                                         double margin_rad) const {
+  const Eigen::Vector3d d = T_building_lds.R.col(2);
+  const auto hit = caster_.Cast(T_building_lds.p, d, 1e-3, max_range_m);
+  return hit && std::abs(hit->normal.dot(d)) >= std::cos(std::max(0.0, params_.max_incidence_rad - margin_rad));
 }
 
 HalResult HighAccuracyLocalizer::Localize(const common::Rigidd& T0, const std::vector<LaserMeasurement>& beams) const {

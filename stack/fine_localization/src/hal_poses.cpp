@@ -1,6 +1,7 @@
 #include "waco/fine_localization/hal_poses.hpp"
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 #include "waco/common/config.hpp"
@@ -13,6 +14,9 @@ void HalPoseParams::Validate() const {
   common::RequireInRange(tilt_rad, 0.0, 0.5, "tilt_rad");
   common::RequireInRange(spread_m, 0.0, 0.3, "spread_m");
   common::RequireInRange(yaw_offset_rad, -0.6, 0.6, "yaw_offset_rad");
+  common::RequirePositive(max_beam_range_m, "max_beam_range_m");
+  common::RequireInRange(incidence_margin_rad, 0.0, 1.0, "incidence_margin_rad");
+  if (max_yaw_halvings < 0 || max_yaw_halvings > 20) throw std::invalid_argument("max_yaw_halvings must be in 0..20");
 }
 
 Eigen::Matrix3d HeadOrientation(const TaskGeometry& task, const std::array<Eigen::Matrix3d, 3>& R_flange_lds) {
@@ -46,8 +50,10 @@ common::Rigidd NominalHeadPose(const TaskGeometry& task, const HalPoseParams& pa
 }
 }  // namespace
 
-std::vector<common::Rigidd> HalFlangePoses(const TaskGeometry& task, const HalPoseParams& params,
-                                           const std::array<Eigen::Matrix3d, 3>& R_flange_lds) {
+namespace {
+// The HAL scan with the variation about the vertical scaled by yaw_scale.
+std::vector<common::Rigidd> ScaledHalPoses(const TaskGeometry& task, const HalPoseParams& params,
+                                           const std::array<Eigen::Matrix3d, 3>& R_flange_lds, double yaw_scale) {
   params.Validate();
   // The yaw offset turns the lateral beam away from the task wall, never into it.
   const Eigen::Vector3d front = -task.wall_normal.normalized();
@@ -62,11 +68,31 @@ std::vector<common::Rigidd> HalFlangePoses(const TaskGeometry& task, const HalPo
   for (int k = 0; k < params.num_poses; ++k) {
     const double a = 2.0 * M_PI * k / params.num_poses;
     common::Rigidd T = nominal;
-    const Eigen::Matrix3d tilt = Eigen::AngleAxisd(params.tilt_rad * std::cos(a), up).toRotationMatrix() *
-                                 Eigen::AngleAxisd(params.tilt_rad * std::sin(a), side).toRotationMatrix();
+    const Eigen::Matrix3d tilt =
+        Eigen::AngleAxisd(yaw_scale * params.tilt_rad * std::cos(a), up).toRotationMatrix() *
+        Eigen::AngleAxisd(params.tilt_rad * std::sin(a), side).toRotationMatrix();
     T.R = tilt * R;
     T.p += params.spread_m * (std::cos(a) * side + std::sin(a) * up);
     out.push_back(T);
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<common::Rigidd> HalFlangePoses(const TaskGeometry& task, const HalPoseParams& params,
+                                           const std::array<Eigen::Matrix3d, 3>& R_flange_lds) {
+  return ScaledHalPoses(task, params, R_flange_lds, 1.0);
+}
+
+CheckedHalPoses HalFlangePosesChecked(const TaskGeometry& task, const HalPoseParams& params,
+                                      const std::array<Eigen::Matrix3d, 3>& R_flange_lds,
+                                      const std::function<bool(const common::Rigidd& T_building_flange)>& usable) {
+  CheckedHalPoses out;
+  for (int h = 0; h <= params.max_yaw_halvings; ++h) {
+    out.yaw_scale = std::ldexp(1.0, -h);
+    out.poses = ScaledHalPoses(task, params, R_flange_lds, out.yaw_scale);
+    out.all_usable = std::all_of(out.poses.begin(), out.poses.end(), usable);
+    if (out.all_usable) break;
   }
   return out;
 }

@@ -73,7 +73,8 @@ StationExecutor::StationExecutor(hal::RobotInterface& robot, const common::Robot
   const std::string root = model.links()[model.root_link()].name;
   for (int i = 0; i < 3; ++i) {
     chain_lds_[i] = model.Chain(root, "lds_" + std::to_string(i));
-    R_flange_lds_[i] = model.FixedTransform("flange", "lds_" + std::to_string(i)).R;
+    T_flange_lds_[i] = model.FixedTransform("flange", "lds_" + std::to_string(i));
+    R_flange_lds_[i] = T_flange_lds_[i].R;
   }
   T_base_armbase_ = model.FixedTransform(root, "arm_base");
   vel_limit_ = chain_ee_.velocity_limit();
@@ -340,7 +341,23 @@ void StationExecutor::AddCartesian(const std::string& name, std::function<common
 }
 
 void StationExecutor::QueueHal(const TaskGeometry& task) {
-  const auto poses = fine_localization::HalFlangePoses(task, params_.hal_poses, R_flange_lds_);
+  // Poses whose three beams the as-planned model expects back (the flange poses
+  // are in the building frame: no base pose needed).
+  const fine_localization::HalPoseParams& pp = params_.hal_poses;
+  const auto checked = fine_localization::HalFlangePosesChecked(
+      task, pp, R_flange_lds_, [this, &pp](const common::Rigidd& T_building_flange) {
+        for (const auto& T_flange_lds : T_flange_lds_)
+          if (!hal_.ExpectUsable(T_building_flange * T_flange_lds, pp.max_beam_range_m, pp.incidence_margin_rad))
+            return false;
+        return true;
+      });
+  const auto& poses = checked.poses;
+  if (checked.yaw_scale < 1.0 || !checked.all_usable) {
+    std::ostringstream m;
+    m << "HAL poses: yaw variation scaled to " << checked.yaw_scale
+      << (checked.all_usable ? " so that every beam is expected back" : ", some beams still not expected back");
+    steps_.push_back({"hal poses", [this, text = m.str()](double t) { Log(t, text); }, [](double) { return true; }});
+  }
   last_wall_ = Plane{task.point_m, task.wall_normal.normalized()};
   steps_.push_back({"hal begin", [this](double) { hal_beams_.clear(); }, [](double) { return true; }});
   for (std::size_t i = 0; i < poses.size(); ++i) {
@@ -374,8 +391,6 @@ void StationExecutor::QueueCalibration(const TaskGeometry& corner) {
   // Candidate orientations the arm reaches; of those, the set that determines
   // the calibration best (D-optimal, HeadCalibrator::SelectInformativePoses),
   // visited in nearest-neighbour order of joint travel.
-  std::array<common::Rigidd, 3> T_flange_lds;
-  for (int i = 0; i < 3; ++i) T_flange_lds[i] = model_.FixedTransform("flange", "lds_" + std::to_string(i));
   arm_motion::IkParams screen = params_.ik;
   screen.restarts = 1;
   const arm_motion::InverseKinematics ik_screen(chain_flange_, screen);
@@ -390,7 +405,7 @@ void StationExecutor::QueueCalibration(const TaskGeometry& corner) {
     reachable.push_back(pose);
     reachable_q.push_back(r.q);
   }
-  const auto chosen = calibrator_.SelectInformativePoses(T_building_base_, reachable, T_flange_lds, params_.calibration_poses);
+  const auto chosen = calibrator_.SelectInformativePoses(T_building_base_, reachable, T_flange_lds_, params_.calibration_poses);
   std::vector<std::size_t> order;
   std::vector<bool> used(chosen.size(), false);
   std::vector<double> at = seed;

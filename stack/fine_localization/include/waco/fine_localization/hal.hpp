@@ -105,6 +105,10 @@ class HighAccuracyLocalizer {
     return T(range_m) - (plane_point.cast<T>() - o).dot(plane_normal.cast<T>()) / T(d.dot(plane_normal));
   }
   const common::BuildingModel& model() const { return model_; }
+  // Whether a beam from T_building_lds (beam along +z) is expected to be used:
+  // it meets a modelled surface within max_range_m, at an incidence at least
+  // margin_rad below max_incidence_rad (a grazing beam may not return at all).
+  bool ExpectUsable(const common::Rigidd& T_building_lds, double max_range_m, double margin_rad) const;
 
  private:
   const common::BuildingModel& model_;

@@ -11,6 +11,7 @@
 // that every sensor's tilt and offset become observable.
 
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "waco/common/geometry.hpp"
@@ -40,6 +41,14 @@ struct HalPoseParams {
   // error of range * sin(incidence) * angle, growing with the distance. The
   // lateral beam is always turned away from the task wall.
   double yaw_offset_rad = 0.0;
+  // Visibility (HalFlangePosesChecked): a pose is kept only if each beam is
+  // predicted, from the as-planned model, to meet a surface within
+  // max_beam_range_m no more obliquely than HAL's max_incidence_rad less
+  // incidence_margin_rad; otherwise the yaw part of the variation is halved for
+  // all poses alike, up to max_yaw_halvings times.
+  double max_beam_range_m = 30.0;       // the sensor modules' range
+  double incidence_margin_rad = 0.1;
+  int max_yaw_halvings = 5;
   template <class V>
   void VisitFields(V& v) {
     v("num_poses", num_poses);
@@ -48,6 +57,9 @@ struct HalPoseParams {
     v("spread_m", spread_m);
     v("height_offset_m", height_offset_m);
     v("yaw_offset_rad", yaw_offset_rad);
+    v("max_beam_range_m", max_beam_range_m);
+    v("incidence_margin_rad", incidence_margin_rad);
+    v("max_yaw_halvings", max_yaw_halvings);
   }
   void Validate() const;
 };
@@ -61,6 +73,23 @@ Eigen::Matrix3d HeadOrientation(const TaskGeometry& task, const std::array<Eigen
 // Flange poses (building frame) for one HAL scan.
 std::vector<common::Rigidd> HalFlangePoses(const TaskGeometry& task, const HalPoseParams& params,
                                            const std::array<Eigen::Matrix3d, 3>& R_flange_lds);
+
+// HalFlangePoses whose every pose `usable` accepts (given the flange pose in the
+// building frame; in the station: all three beams predicted to return from the
+// model). The variation about the vertical is what loses beams: turned toward
+// the task wall by more than about (its distance from the wall) / (the lateral
+// reference's distance), the lateral beam grazes the task wall and does not
+// return; at B's 11.5 m that is 0.02 rad of the default 0.1. So that yaw is
+// scaled down for all poses alike (they stay symmetric about the nominal, which
+// cancels a side sensor's rotational calibration error to first order).
+struct CheckedHalPoses {
+  std::vector<common::Rigidd> poses;
+  double yaw_scale = 1.0;      // of params.tilt_rad, about the vertical
+  bool all_usable = false;     // false: even the smallest scale left some pose unusable
+};
+CheckedHalPoses HalFlangePosesChecked(const TaskGeometry& task, const HalPoseParams& params,
+                                      const std::array<Eigen::Matrix3d, 3>& R_flange_lds,
+                                      const std::function<bool(const common::Rigidd& T_building_flange)>& usable);
 
 // Flange poses for a calibration scan: `count` random orientations within
 // `max_tilt_rad` of the head orientation facing `task`, at positions within

@@ -201,6 +201,7 @@ class StationExecutor {
   // cannot switch branches (random restarts can: a 3 rad wrist flip in a tick).
   arm_motion::InverseKinematics track_ee_, track_flange_;
   common::Rigidd T_base_armbase_;
+  std::array<common::Rigidd, 3> T_flange_lds_;
   std::array<Eigen::Matrix3d, 3> R_flange_lds_;
   std::vector<double> vel_limit_;
   common::Rigidd T_building_base_;
