@@ -47,7 +47,7 @@ class OperatorLinkTest : public ::testing::Test {
         control::WholeBodyControllerParams{}, manager::ManagerParams{}, StandingAt43);
     OperatorLinkParams p;
     p.server.port = 0;
-    link_ = std::make_unique<OperatorLink>(p, *mgr_, tasks_, StandingAt43);
+    link_ = std::make_unique<OperatorLink>(p, *mgr_, tasks_, StandingAt43, test::HallSite().reference_points);
   }
 
   // Calls `service` and runs the link's steps (10 ms of simulated time each)
@@ -108,10 +108,22 @@ TEST_F(OperatorLinkTest, SubmittedTasksReachTheManagerOrAreRefusedWithTheReason)
   EXPECT_FALSE(r["values"].value("success", true));
   EXPECT_NE(r["values"].value("message", "").find("rejected"), std::string::npos) << r.dump();
 
+  // By location alone: the site's reference point gives component, point and
+  // lateral reference, as in a scenario's tasks.
+  r = Call(c, api::kSubmitTaskService, {{"task", {{"id", "op/A_by_location"}, {"type", "mark"}, {"location", "A"}}}});
+  EXPECT_TRUE(r["values"].value("success", false)) << r.dump();
+  ASSERT_EQ(mgr_->tasks().size(), 2u);
+  EXPECT_NEAR((mgr_->tasks()[1].dots.at(0).geometry.point_m - Eigen::Vector3d(1.7, 0.0, 1.0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(mgr_->tasks()[1].geometry.lateral_direction.dot(Eigen::Vector3d(-1, 0, 0)), 1.0, 1e-9)
+      << "toward wall_west, A's lateral reference";
+  r = Call(c, api::kSubmitTaskService, {{"task", {{"id", "op/Z"}, {"type", "mark"}, {"location", "Z"}}}});
+  EXPECT_FALSE(r["values"].value("success", true));
+  EXPECT_NE(r["values"].value("message", "").find("no reference point 'Z'"), std::string::npos) << r.dump();
+
   r = Call(c, api::kSubmitTaskService, {{"task", TaskAtA("op/A1")}});
   EXPECT_FALSE(r["values"].value("success", true));
   EXPECT_NE(r["values"].value("message", "").find("exists already"), std::string::npos) << r.dump();
-  EXPECT_EQ(mgr_->tasks().size(), 1u) << "refused tasks are not added";
+  EXPECT_EQ(mgr_->tasks().size(), 2u) << "refused tasks are not added";
 
   r = Call(c, api::kPauseService, json::object());
   EXPECT_TRUE(r["values"].value("success", false));
@@ -120,7 +132,7 @@ TEST_F(OperatorLinkTest, SubmittedTasksReachTheManagerOrAreRefusedWithTheReason)
 
   const auto status = c.WaitFor([](const json& j) {
     return j.value("op", "") == "publish" && j.value("topic", "") == rosbridge::operator_api::kTaskStatusTopic &&
-           j["msg"]["tasks"].size() == 1;
+           j["msg"]["tasks"].size() == 2;
   });
   ASSERT_TRUE(status.has_value());
   EXPECT_EQ((*status)["msg"]["tasks"][0].value("id", ""), "op/A1");
@@ -131,8 +143,8 @@ TEST_F(OperatorLinkTest, SubmittedTasksReachTheManagerOrAreRefusedWithTheReason)
   EXPECT_DOUBLE_EQ((*state)["msg"]["pose"].value("x", 0.0), 4.0);
 
   const json stats = link_->Stats();
-  EXPECT_EQ(stats.value("tasks_submitted", 0), 1);
-  EXPECT_EQ(stats.value("tasks_rejected", 0), 3);
+  EXPECT_EQ(stats.value("tasks_submitted", 0), 2);
+  EXPECT_EQ(stats.value("tasks_rejected", 0), 4);
   EXPECT_EQ(stats.value("commands", 0), 1);
 }
 

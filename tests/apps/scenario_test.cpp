@@ -78,5 +78,25 @@ TEST(Scenario, BrokenMeshInTheSiteIsNamed) {
   (void)mesh;
 }
 
+
+TEST(Scenario, TaskLocationsFillOnlyWhatATaskLeavesOut) {
+  // Inline and in a task file alike: a task's own position_m wins over its
+  // location's point; a task with only a location gets the point, component and
+  // lateral reference; an unknown location names the known ones.
+  const std::string tasks = "tasks:\n  - {id: own, type: mark, location: A, position_m: [1.9, 0.0, 1.1]}\n"
+                            "  - {id: bare, type: mark, location: A}\n";
+  const std::string file = Write("tasks_under_test.yaml", tasks);
+  for (const std::string& body : {"name: x\n" + kSite + tasks, "name: x\n" + kSite + "task_file: " + file + "\n"}) {
+    const Scenario s = LoadScenario(Write("scenario_under_test.yaml", body));
+    ASSERT_EQ(s.mission.tasks.size(), 2u) << body;
+    EXPECT_EQ(s.mission.tasks[0].position_m, Eigen::Vector3d(1.9, 0.0, 1.1)) << body;
+    EXPECT_EQ(s.mission.tasks[1].position_m, Eigen::Vector3d(1.7, 0.0, 1.0)) << body;
+    EXPECT_EQ(s.mission.tasks[1].component, "wall_A");
+    EXPECT_EQ(s.mission.tasks[1].lateral_reference, "wall_west");
+  }
+  ExpectMentions(ErrorOf("name: x\n" + kSite + "tasks: [{id: t, type: mark, location: Q}]\n"),
+                 {"tasks[0].location", "'Q'", "known: A B C"});
+}
+
 }  // namespace
 }  // namespace waco::runner

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "waco/common/random.hpp"
 #include "waco/hal_iface/multiplexer.hpp"
@@ -372,7 +373,7 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   // command acts at the next one.
   std::unique_ptr<OperatorLink> link;
   if (s.operator_link) {
-    link = std::make_unique<OperatorLink>(*s.operator_link, mgr, ti, source);
+    link = std::make_unique<OperatorLink>(*s.operator_link, mgr, ti, source, s.site.reference_points);
     spdlog::info("{}: operator endpoint (rosbridge v2) on ws://{}:{}", s.name, s.operator_link->server.host, link->port());
   }
   LockstepExecutor exec(sim);
@@ -389,6 +390,9 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   // Per-task ground truth taken when a task ends: the true tool error of a reach.
   std::vector<json> truth_at_end(mgr.tasks().size());
   std::vector<bool> seen(mgr.tasks().size(), false);
+  // The true base position when a task's HAL result appeared (the base stands
+  // still while HAL runs), to score that result; re-taken if HAL runs again.
+  std::vector<std::optional<Eigen::Vector3d>> hal_estimate(mgr.tasks().size()), hal_truth(mgr.tasks().size());
   std::string status = "ok";
   const auto wall0 = std::chrono::steady_clock::now();
   std::size_t done_reported = 0;
@@ -425,9 +429,15 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
     if (seen.size() < mgr.tasks().size()) {   // an operator submitted tasks
       seen.resize(mgr.tasks().size(), false);
       truth_at_end.resize(mgr.tasks().size());
+      hal_estimate.resize(mgr.tasks().size());
+      hal_truth.resize(mgr.tasks().size());
     }
     for (std::size_t i = 0; i < mgr.tasks().size(); ++i) {
       const auto& t = mgr.tasks()[i];
+      if (t.hal_result && (!hal_estimate[i] || *hal_estimate[i] != t.hal_result->T_building_base.p)) {
+        hal_estimate[i] = t.hal_result->T_building_base.p;
+        hal_truth[i] = sim.Truth().T_building_base.translation();
+      }
       const bool ended = t.status == manager::TaskStatus::kDone || t.status == manager::TaskStatus::kFailed ||
                          t.status == manager::TaskStatus::kSkipped;
       if (!ended || seen[i]) continue;
@@ -537,8 +547,8 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
     if (t.type == manager::TaskType::kReach && !truth_at_end[i].is_null() && truth_at_end[i].contains("ee_error_m"))
       reach_errors.push_back(truth_at_end[i]);
     if (t.status == manager::TaskStatus::kFailed) ++failed;
-    if (t.hal_result) tj["hal"] = HalJson(*t.hal_result, t.hal_result->T_building_base.p - t.hal_result->correction_m,
-                                          sim.Truth().T_building_base.translation());
+    if (t.hal_result && hal_truth[i])
+      tj["hal"] = HalJson(*t.hal_result, t.hal_result->T_building_base.p - t.hal_result->correction_m, *hal_truth[i]);
     const json meta = {{"task", t.id}, {"location", t.location}, {"group", t.group}};
     for (const auto& m : t.marks) dots_json.push_back(MarkResult(m, DotOfMark(dots, m), t.geometry, meta));
     task_list.push_back(tj);

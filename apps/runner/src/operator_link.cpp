@@ -8,6 +8,7 @@
 
 #include "waco/common/config.hpp"
 #include "waco/rosbridge/operator_api.hpp"
+#include "waco/runner/scenario.hpp"
 
 namespace waco::runner {
 
@@ -50,8 +51,13 @@ task_interface::TaskSpec TaskSpecFromJson(const json& task) {
 }
 
 OperatorLink::OperatorLink(const OperatorLinkParams& params, manager::Manager& manager,
-                           const task_interface::TaskInterface& tasks, manager::EstimateSource estimate)
-    : params_(params), manager_(manager), tasks_(tasks), estimate_(std::move(estimate)) {
+                           const task_interface::TaskInterface& tasks, manager::EstimateSource estimate,
+                           std::map<std::string, sim::ReferencePoint> locations)
+    : params_(params),
+      manager_(manager),
+      tasks_(tasks),
+      estimate_(std::move(estimate)),
+      locations_(std::move(locations)) {
   params_.Validate();
   server_ = std::make_unique<rosbridge::Server>(params_.server);
   api::Declare(*server_);
@@ -84,6 +90,10 @@ rosbridge::ServiceReply OperatorLink::Handle(const rosbridge::Request& r, double
     } catch (const std::exception& e) {
       ++rejected_;
       return api::TriggerReply(false, e.what());
+    }
+    if (const std::string error = ApplyLocationDefaults(locations_, spec, args->contains("position_m")); !error.empty()) {
+      ++rejected_;
+      return api::TriggerReply(false, "task '" + spec.id + "' rejected: location: " + error);
     }
     for (const auto& existing : manager_.tasks())
       if (existing.id == spec.id) {

@@ -50,6 +50,22 @@ void InitialPoseParams::Validate() const {
 }
 
 // The task interface on the as-planned model with the robot's sensor head.
+std::string ApplyLocationDefaults(const std::map<std::string, sim::ReferencePoint>& reference_points,
+                                  task_interface::TaskSpec& t, bool position_given) {
+  if (t.location.empty()) return "";
+  const auto it = reference_points.find(t.location);
+  if (it == reference_points.end()) {
+    std::string names;
+    for (const auto& kv : reference_points) names += " " + kv.first;
+    return "no reference point '" + t.location + "' in the site; known:" + names;
+  }
+  const sim::ReferencePoint& rp = it->second;
+  if (t.component.empty()) t.component = rp.component;
+  if (!position_given) t.position_m = rp.point_m;
+  if (t.lateral_reference.empty()) t.lateral_reference = rp.lateral_reference;
+  return "";
+}
+
 task_interface::TaskInterface MakeTaskInterface(const common::BuildingModel& model) {
   static const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
   std::array<Eigen::Matrix3d, 3> R_flange_lds;
@@ -229,22 +245,26 @@ Scenario LoadScenario(const std::string& path) {
   // Tasks at a site location take its component, point and lateral reference
   // unless they give their own; every task must resolve on the model.
   auto known_location = [&](const std::string& loc, const ConfigContext& cc, const YAML::Node& n) {
-    if (s.site.reference_points.count(loc)) return;
-    std::string names;
-    for (const auto& kv : s.site.reference_points) names += " " + kv.first;
-    common::ThrowConfigError(cc, n, "no reference point '" + loc + "' in " + s.site_file + "; known:" + names);
+    task_interface::TaskSpec probe;
+    probe.location = loc;
+    const std::string error = ApplyLocationDefaults(s.site.reference_points, probe, false);
+    if (!error.empty()) common::ThrowConfigError(cc, n, error + " (" + s.site_file + ")");
   };
-  const YAML::Node task_nodes = root["tasks"];
+  // The tasks' own nodes (inline or in the task file): whether a task gives its
+  // own position_m, and where to point an error.
+  // (A YAML::Node assigned to aliases, hence one construction.)
+  const common::YamlSection task_section =
+      root["task_file"] ? common::LoadYamlSection(common::ResolvePath(path, root["task_file"].as<std::string>()), "tasks")
+                        : common::YamlSection{root["tasks"], ctx.Child("tasks")};
+  const YAML::Node& task_nodes = task_section.node;
+  const ConfigContext& task_ctx = task_section.ctx;
   for (std::size_t i = 0; i < s.mission.tasks.size(); ++i) {
     auto& t = s.mission.tasks[i];
-    const ConfigContext c = ctx.Child("tasks").Index(i);
+    const ConfigContext c = task_ctx.Index(i);
     const YAML::Node n = task_nodes ? task_nodes[i] : YAML::Node();
     if (!t.location.empty()) {
       known_location(t.location, c.Child("location"), n ? n["location"] : n);
-      const auto& rp = s.site.reference_points.at(t.location);
-      if (t.component.empty()) t.component = rp.component;
-      if (!n || !n["position_m"]) t.position_m = rp.point_m;
-      if (t.lateral_reference.empty()) t.lateral_reference = rp.lateral_reference;
+      ApplyLocationDefaults(s.site.reference_points, t, n && n["position_m"]);
     }
     const task_interface::Resolution res = MakeTaskInterface(s.site.model).Resolve(t);
     if (!res.task) common::ThrowConfigError(c, n, res.reason);

@@ -25,6 +25,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,7 @@
 #include "waco/rosbridge/operator_api.hpp"
 #include "waco/rosbridge/server.hpp"
 #include "waco/runner/lockstep.hpp"
+#include "waco/sim/site.hpp"
 #include "waco/task_interface/tasks.hpp"
 
 namespace waco::runner {
@@ -65,9 +67,12 @@ class OperatorLink final : public Component {
  public:
   // Binds the endpoint (throws std::runtime_error when the port is taken). The
   // manager and the task interface must outlive the link; `estimate` gives the
-  // pose published as robot_state (the manager's own source).
+  // pose published as robot_state (the manager's own source). A submitted task
+  // that names a `location` gets that reference point's component, position and
+  // lateral reference where it names none, as a scenario's tasks do.
   OperatorLink(const OperatorLinkParams& params, manager::Manager& manager,
-               const task_interface::TaskInterface& tasks, manager::EstimateSource estimate);
+               const task_interface::TaskInterface& tasks, manager::EstimateSource estimate,
+               std::map<std::string, sim::ReferencePoint> locations);
   ~OperatorLink() override;
   void Tick(double t_s) override;
 
@@ -82,6 +87,7 @@ class OperatorLink final : public Component {
   manager::Manager& manager_;
   const task_interface::TaskInterface& tasks_;
   manager::EstimateSource estimate_;
+  std::map<std::string, sim::ReferencePoint> locations_;
   std::unique_ptr<rosbridge::Server> server_;
   double next_state_t_ = 0.0, next_status_t_ = 0.0;
   std::vector<rosbridge::operator_api::TaskStatus> last_status_;   // as last published

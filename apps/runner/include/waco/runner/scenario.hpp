@@ -312,6 +312,14 @@ struct Scenario {
 // naming a broken mesh.
 Scenario LoadScenario(const std::string& path);
 
+// A task at a site location (`location` names one of the site's reference
+// points) takes that point's component, position (unless position_given) and
+// lateral reference where it names none. Returns the error (the unknown name and
+// the known ones) when the site has no such point; empty when applied or when
+// the task names no location.
+std::string ApplyLocationDefaults(const std::map<std::string, sim::ReferencePoint>& reference_points,
+                                  task_interface::TaskSpec& task, bool position_given);
+
 // The task interface on `model` with the robot's sensor head (tool roll).
 task_interface::TaskInterface MakeTaskInterface(const common::BuildingModel& model);
 
