@@ -943,6 +943,17 @@ TEST(WholeBodyMotion, FirstStepAfterAGapStartsTheArmReferenceAtTheMeasurement) {
         << "joint " << j + 1;
 }
 
+TEST(WholeBodyMotion, AStepGapNotAboveTheMpcPeriodIsRefused) {
+  WholeBodyMotionParams p;
+  p.max_step_gap_s = p.mpc_period_s;   // every step would restart the controller
+  try {
+    p.Validate();
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(Contains(e.what(), "max_step_gap_s")) << e.what();
+  }
+}
+
 TEST(WholeBodyMotion, NonFiniteStateFailsAndCommandsTheWheelsToRest) {
   MotionRig r;
   r.motion->TrackBase({{0.0, 2.0, 1.0, 0.3}, {5.0, 3.0, 1.5, 0.3}});

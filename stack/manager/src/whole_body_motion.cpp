@@ -23,7 +23,9 @@ void WholeBodyMotionParams::Validate() const {
   common::RequirePositive(stall_improvement_m, "stall_improvement_m");
   if (stall_angle_weight_m < 0.0) throw std::invalid_argument("stall_angle_weight_m must be >= 0");
   if (max_solve_failures < 1) throw std::invalid_argument("max_solve_failures must be >= 1");
-  common::RequirePositive(max_step_gap_s, "max_step_gap_s");
+  if (!(max_step_gap_s > mpc_period_s))
+    throw std::invalid_argument("max_step_gap_s = " + std::to_string(max_step_gap_s) +
+                                " must exceed mpc_period_s (every step would restart the controller)");
 }
 
 const char* ToString(MotionStatus s) {
