@@ -49,7 +49,6 @@ void InitialPoseParams::Validate() const {
   if (position_error_m.norm() > 0.5) throw std::invalid_argument("position_error_m above 0.5 m: not a LiDAR-grade guess");
 }
 
-// The task interface on the as-planned model with the robot's sensor head.
 std::string ApplyLocationDefaults(const std::map<std::string, sim::ReferencePoint>& reference_points,
                                   task_interface::TaskSpec& t, bool position_given) {
   if (t.location.empty()) return "";
@@ -66,6 +65,7 @@ std::string ApplyLocationDefaults(const std::map<std::string, sim::ReferencePoin
   return "";
 }
 
+// The task interface on the as-planned model with the robot's sensor head.
 task_interface::TaskInterface MakeTaskInterface(const common::BuildingModel& model) {
   static const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
   std::array<Eigen::Matrix3d, 3> R_flange_lds;
