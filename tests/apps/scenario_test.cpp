@@ -31,9 +31,12 @@ std::string ErrorOf(const std::string& body) {
   return "";
 }
 
-void ExpectMentions(const std::string& error, std::initializer_list<const char*> parts) {
-  EXPECT_FALSE(error.empty()) << "no error raised";
-  for (const char* p : parts) EXPECT_NE(error.find(p), std::string::npos) << "'" << p << "' missing from: " << error;
+// Whether `error` was raised and names every part (use with EXPECT_TRUE).
+::testing::AssertionResult Mentions(const std::string& error, std::initializer_list<const char*> parts) {
+  if (error.empty()) return ::testing::AssertionFailure() << "no error raised";
+  for (const char* p : parts)
+    if (error.find(p) == std::string::npos) return ::testing::AssertionFailure() << "'" << p << "' missing from: " << error;
+  return ::testing::AssertionSuccess();
 }
 
 TEST(Scenario, ShippedScenariosLoad) {
@@ -47,37 +50,36 @@ TEST(Scenario, ShippedScenariosLoad) {
 }
 
 TEST(Scenario, MalformedScenariosNameFileFieldAndValue) {
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "durtion_s: 3\n"),
-                 {"scenario_under_test.yaml:3", "unknown key 'durtion_s'"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "duration_s: -3\n"), {"scenario_under_test.yaml", "duration_s", "-3"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "driver:\n  - {action: drive, v_mps: 1, duration_s: 1}\n  - {action: jump}\n"),
-                 {"scenario_under_test.yaml:5", "driver[1]", "'jump'", "one of"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "driver: [{action: arm, q_deg: [1, 2, 3], duration_s: 2}]\n"),
-                 {"driver[0]", "6 joint angles", "got 3"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "seed: lots\n"), {"seed", "'lots'"});
-  ExpectMentions(ErrorOf("name: x\nsite: nowhere/site.yaml\n"), {"scenario_under_test.yaml:2", "site", "nowhere/site.yaml"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "as_built:\n  components:\n    - {component: wall_Z, offset_m: [0, 0, 0.01]}\n"),
-                 {"as_built.components[0].component", "wall_Z", "wall_A"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "start: {x_m: 40, y_m: 3}\n"), {"start", "outside"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "sim: {sensors: {imu: {rate_hz: 300}}}\n"),
-                 {"sim", "sensors.imu.rate_hz", "300", "divide"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "sim: {sensors: {lidar: {rate_hz: 50}}}\n"),
-                 {"sim.sensors.lidar", "rate_hz", "50"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "as_built: {objects: [{name: box, shape: sphere}]}\n"),
-                 {"as_built.objects[0]", "'sphere'"});
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "as_built: {components: [{component: wall_A, material: cheese}]}\n"),
-                 {"material", "cheese", "brick"});
-  ExpectMentions(ErrorOf("name: [x\n"), {"scenario_under_test.yaml", "YAML syntax error"});
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "durtion_s: 3\n"),
+                 {"scenario_under_test.yaml:3", "unknown key 'durtion_s'"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "duration_s: -3\n"), {"scenario_under_test.yaml", "duration_s", "-3"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "driver:\n  - {action: drive, v_mps: 1, duration_s: 1}\n  - {action: jump}\n"),
+                 {"scenario_under_test.yaml:5", "driver[1]", "'jump'", "one of"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "driver: [{action: arm, q_deg: [1, 2, 3], duration_s: 2}]\n"),
+                 {"driver[0]", "6 joint angles", "got 3"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "seed: lots\n"), {"seed", "'lots'"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\nsite: nowhere/site.yaml\n"), {"scenario_under_test.yaml:2", "site", "nowhere/site.yaml"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "as_built:\n  components:\n    - {component: wall_Z, offset_m: [0, 0, 0.01]}\n"),
+                 {"as_built.components[0].component", "wall_Z", "wall_A"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "start: {x_m: 40, y_m: 3}\n"), {"start", "outside"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "sim: {sensors: {imu: {rate_hz: 300}}}\n"),
+                 {"sim", "sensors.imu.rate_hz", "300", "divide"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "sim: {sensors: {lidar: {rate_hz: 50}}}\n"),
+                 {"sim.sensors.lidar", "rate_hz", "50"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "as_built: {objects: [{name: box, shape: sphere}]}\n"),
+                 {"as_built.objects[0]", "'sphere'"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "as_built: {components: [{component: wall_A, material: cheese}]}\n"),
+                 {"material", "cheese", "brick"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: [x\n"), {"scenario_under_test.yaml", "YAML syntax error"}));
 }
 
 TEST(Scenario, BrokenMeshInTheSiteIsNamed) {
   const std::string mesh = Write("broken.obj", "o wall_a\nv 0 0 0\nv nan 1 0\nv 0 1 1\nf 1 2 3\n");
   const std::string site = Write("broken_site.yaml", "name: broken\nmesh: broken.obj\n");
   const std::string e = ErrorOf("name: x\nsite: " + site + "\n");
-  ExpectMentions(e, {"scenario_under_test.yaml:2", "site", "broken.obj", "triangles"});
+  EXPECT_TRUE(Mentions(e, {"scenario_under_test.yaml:2", "site", "broken.obj", "triangles"}));
   (void)mesh;
 }
-
 
 TEST(Scenario, TaskLocationsFillOnlyWhatATaskLeavesOut) {
   // Inline and in a task file alike: a task's own position_m wins over its
@@ -94,8 +96,8 @@ TEST(Scenario, TaskLocationsFillOnlyWhatATaskLeavesOut) {
     EXPECT_EQ(s.mission.tasks[1].component, "wall_A");
     EXPECT_EQ(s.mission.tasks[1].lateral_reference, "wall_west");
   }
-  ExpectMentions(ErrorOf("name: x\n" + kSite + "tasks: [{id: t, type: mark, location: Q}]\n"),
-                 {"tasks[0].location", "'Q'", "known: A B C"});
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "tasks: [{id: t, type: mark, location: Q}]\n"),
+                 {"tasks[0].location", "'Q'", "known: A B C"}));
 }
 
 }  // namespace

@@ -198,7 +198,6 @@ TEST(HalPoses, HeadOrientationPointsTheBeamsAtWallSideAndFloor) {
   }
 }
 
-
 // Beams of `poses` (building frame) along the task's lateral direction that
 // return in `world` (noiseless), and the mean turn of those beams toward the
 // task wall (rad).
@@ -233,9 +232,7 @@ TEST(HalPoses, AFarLateralReferenceKeepsEveryLateralBeamWithSymmetricPoses) {
   std::array<common::Rigidd, 3> T_flange_lds;
   for (int i = 0; i < 3; ++i) T_flange_lds[i] = s.robot.FixedTransform("flange", "lds_" + std::to_string(i));
   const auto usable = [&](const common::Rigidd& T_building_flange) {
-    for (const auto& T : T_flange_lds)
-      if (!hal.ExpectUsable(T_building_flange * T, pp.max_beam_range_m, pp.incidence_margin_rad)) return false;
-    return true;
+    return hal.ExpectHeadUsable(T_building_flange, T_flange_lds, pp.max_beam_range_m, pp.incidence_margin_rad);
   };
   const auto plain = LateralReturns(s, HalFlangePoses(s.task, pp, s.R_flange_lds), *world, lds);
   EXPECT_LE(plain.first, pp.num_poses - 2) << "the unchecked scan loses lateral beams at B";

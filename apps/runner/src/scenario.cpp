@@ -1,5 +1,6 @@
 #include "waco/runner/scenario.hpp"
 
+#include <optional>
 #include <set>
 
 #include "waco/common/config.hpp"
@@ -176,11 +177,14 @@ Scenario LoadScenario(const std::string& path) {
   if (root["tasks"] && root["task_file"])
     common::ThrowConfigError(ctx.Child("task_file"), root["task_file"], "give either 'tasks' or 'task_file', not both");
   if (root["tasks"]) s.mission.tasks = task_interface::LoadTaskList(root["tasks"], ctx.Child("tasks"));
+  // The task file's section is kept for the location defaults below.
+  std::optional<common::YamlSection> task_file;
   if (root["task_file"]) {
     std::string tf;
     common::FieldReader(root, ctx)("task_file", tf);
     try {
-      s.mission.tasks = task_interface::LoadTaskFile(common::ResolvePath(path, tf));
+      task_file.emplace(common::LoadYamlSection(common::ResolvePath(path, tf), "tasks"));
+      s.mission.tasks = task_interface::LoadTaskList(task_file->node, task_file->ctx);
     } catch (const common::ConfigError& e) {
       common::ThrowConfigError(ctx.Child("task_file"), root["task_file"], std::string("cannot load tasks: ") + e.what());
     }
@@ -252,12 +256,8 @@ Scenario LoadScenario(const std::string& path) {
   };
   // The tasks' own nodes (inline or in the task file): whether a task gives its
   // own position_m, and where to point an error.
-  // (A YAML::Node assigned to aliases, hence one construction.)
-  const common::YamlSection task_section =
-      root["task_file"] ? common::LoadYamlSection(common::ResolvePath(path, root["task_file"].as<std::string>()), "tasks")
-                        : common::YamlSection{root["tasks"], ctx.Child("tasks")};
-  const YAML::Node& task_nodes = task_section.node;
-  const ConfigContext& task_ctx = task_section.ctx;
+  const YAML::Node task_nodes = task_file ? task_file->node : root["tasks"];
+  const ConfigContext task_ctx = task_file ? task_file->ctx : ctx.Child("tasks");
   for (std::size_t i = 0; i < s.mission.tasks.size(); ++i) {
     auto& t = s.mission.tasks[i];
     const ConfigContext c = task_ctx.Index(i);

@@ -76,6 +76,14 @@ bool HighAccuracyLocalizer::ExpectUsable(const common::Rigidd& T_building_lds, d
   return hit && std::abs(hit->normal.dot(d)) >= std::cos(std::max(0.0, params_.max_incidence_rad - margin_rad));
 }
 
+bool HighAccuracyLocalizer::ExpectHeadUsable(const common::Rigidd& T_building_flange,
+                                             const std::array<common::Rigidd, 3>& T_flange_lds, double max_range_m,
+                                             double margin_rad) const {
+  return std::all_of(T_flange_lds.begin(), T_flange_lds.end(), [&](const common::Rigidd& T) {
+    return ExpectUsable(T_building_flange * T, max_range_m, margin_rad);
+  });
+}
+
 HalResult HighAccuracyLocalizer::Localize(const common::Rigidd& T0, const std::vector<LaserMeasurement>& beams) const {
   HalResult res;
   res.T_building_base = T0;

@@ -346,10 +346,7 @@ void StationExecutor::QueueHal(const TaskGeometry& task) {
   const fine_localization::HalPoseParams& pp = params_.hal_poses;
   const auto checked = fine_localization::HalFlangePosesChecked(
       task, pp, R_flange_lds_, [this, &pp](const common::Rigidd& T_building_flange) {
-        for (const auto& T_flange_lds : T_flange_lds_)
-          if (!hal_.ExpectUsable(T_building_flange * T_flange_lds, pp.max_beam_range_m, pp.incidence_margin_rad))
-            return false;
-        return true;
+        return hal_.ExpectHeadUsable(T_building_flange, T_flange_lds_, pp.max_beam_range_m, pp.incidence_margin_rad);
       });
   const auto& poses = checked.poses;
   if (checked.yaw_scale < 1.0 || !checked.all_usable) {

@@ -20,6 +20,7 @@
 // beam along +z. The relative sensor poses come from the joint encoders and the
 // URDF, via the caller.
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -109,6 +110,9 @@ class HighAccuracyLocalizer {
   // it meets a modelled surface within max_range_m, at an incidence at least
   // margin_rad below max_incidence_rad (a grazing beam may not return at all).
   bool ExpectUsable(const common::Rigidd& T_building_lds, double max_range_m, double margin_rad) const;
+  // The same for all three beams of the head at T_building_flange.
+  bool ExpectHeadUsable(const common::Rigidd& T_building_flange, const std::array<common::Rigidd, 3>& T_flange_lds,
+                        double max_range_m, double margin_rad) const;
 
  private:
   const common::BuildingModel& model_;
