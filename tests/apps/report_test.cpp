@@ -148,6 +148,40 @@ TEST(Report, EmbedsRendersAsDataUris) {
   EXPECT_NE(html.find("extra.png"), std::string::npos);  // unlisted pictures are shown too
 }
 
+// HAL's surface offsets (fused with the estimator) become a table per location
+// and surface; a mean beyond the tolerance is marked; HAL runs without a prior
+// add nothing.
+TEST(Report, ListsTheSurfaceOffsetsHalFound) {
+  const std::string dir = Dir("deviations");
+  json r = Results();
+  auto hal = [](bool prior, double floor_mm) {
+    return json{{"status", "converged"},
+                {"used_prior", prior},
+                {"surfaces", {{{"component", "floor_C"}, {"offset_mm", floor_mm}, {"tolerance_mm", 5.0}, {"beams", 6}},
+                              {{"component", "wall_C"}, {"offset_mm", 0.3}, {"tolerance_mm", 3.0}, {"beams", 6}}}}};
+  };
+  r["task_status"] = {{{"id", "run0/C"}, {"location", "C"}, {"status", "done"}, {"hal", hal(true, 6.0)}},
+                      {{"id", "run1/C"}, {"location", "C"}, {"status", "done"}, {"hal", hal(true, 5.0)}},
+                      {{"id", "run2/A"}, {"location", "A"}, {"status", "done"}, {"hal", hal(false, 0.0)}}};
+  Write(dir + "/results.json", r.dump());
+  WriteReport(dir);
+  const std::string html = Read(dir + "/report.html");
+  ASSERT_NE(html.find("As-built deviations found by HAL"), std::string::npos);
+  EXPECT_NE(html.find("<td>C</td><td>floor_C</td><td class=\"n\">2</td><td class=\"n badt\">5.5</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>C</td><td>wall_C</td><td class=\"n\">2</td><td class=\"n\">0.3</td>"), std::string::npos)
+      << "within its tolerance: not marked";
+  EXPECT_EQ(html.find("<td>A</td><td>floor_C</td>"), std::string::npos) << "no prior at A: nothing to report";
+
+  r["task_status"][0]["hal"]["surfaces"][0]["offset_mm"] = "six";
+  Write(dir + "/results.json", r.dump());
+  try {
+    WriteReport(dir);
+    FAIL() << "a malformed offset must be an error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("task_status[0].hal.surfaces[0].offset_mm"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Report, AbsentPartsAreNotInThisRun) {
   const std::string dir = Dir("empty");
   Write(dir + "/results.json", R"({"scenario": "bare", "status": "ok"})");

@@ -144,6 +144,89 @@ TEST(Hal, ABeamOnAnUnmodelledPipeDoesNotSpoilTheResult) {
   EXPECT_LT((r.T_building_base.p - s.T_building_base.p).norm(), 0.0015);
 }
 
+// With the estimator's position as a prior, a floor that sits 8 mm above the
+// model (a slab the model gets wrong, like the paper's inclined floor at C)
+// moves HAL's base by only the slab's share: sigma_slab^-2 / (sigma_slab^-2 +
+// sigma_prior^-2) of the 8 mm, the rest is reported as the floor's offset.
+TEST(Hal, APriorSplitsARaisedFloorBetweenTheEstimateAndTheSlab) {
+  HallStation s;
+  sim::AsBuiltSpec spec;
+  sim::ComponentDeviation raised;
+  raised.component = "floor_main";
+  raised.offset_m = {0.0, 0.0, 0.008};
+  spec.components.push_back(raised);
+  const sim::AsBuiltWorld world(s.site, spec, 1);
+  sim::LaserDistanceParams lp;
+  lp.noise_sigma_m = 0.0;
+  const sim::LaserDistanceModel lds(lp);
+  const auto beams = s.Measure(HalFlangePoses(s.task, HalPoseParams{}, s.R_flange_lds), world, lds, nullptr);
+  const HalParams params;
+  HighAccuracyLocalizer hal(s.site.model, params);
+  const common::Rigidd guess = Perturbed(s.T_building_base, {0.002, -0.002, 0.001});
+
+  const HalResult alone = hal.Localize(guess, beams);
+  ASSERT_EQ(alone.status, HalStatus::kConverged) << alone.message;
+  EXPECT_FALSE(alone.used_prior);
+  EXPECT_NEAR(alone.T_building_base.p.z() - s.T_building_base.p.z(), -0.008, 0.0005) << "HAL alone takes the floor as modelled";
+  ASSERT_EQ(alone.surfaces.size(), 3u);
+  for (const auto& sf : alone.surfaces) {
+    EXPECT_EQ(sf.beams, 6) << sf.component;
+    EXPECT_EQ(sf.offset_m, 0.0) << sf.component;
+  }
+
+  const double sp = 0.003;   // the prior's sigma (= the floor HAL applies)
+  const PositionPrior prior{s.T_building_base.p, sp * sp * Eigen::Matrix3d::Identity()};
+  const HalResult fused = hal.Localize(guess, beams, prior);
+  ASSERT_EQ(fused.status, HalStatus::kConverged) << fused.message;
+  EXPECT_TRUE(fused.used_prior);
+  EXPECT_FALSE(fused.prior_rejected);
+  const double ws = 1.0 / std::pow(params.slab_tolerance_m, 2), wp = 1.0 / (sp * sp);
+  const double expected_z = -0.008 * ws / (ws + wp);   // -2.1 mm
+  const Eigen::Vector3d err = fused.T_building_base.p - s.T_building_base.p;
+  EXPECT_NEAR(err.z(), expected_z, 0.0004);
+  EXPECT_LT(err.head<2>().norm(), 0.0007) << "the walls are as modelled and agree with the prior";
+  const auto floor = std::find_if(fused.surfaces.begin(), fused.surfaces.end(),
+                                  [](const SurfaceOffset& sf) { return sf.component == "floor_main"; });
+  ASSERT_NE(floor, fused.surfaces.end());
+  EXPECT_NEAR(floor->offset_m, 0.008 + expected_z, 0.0005);
+  EXPECT_DOUBLE_EQ(floor->tolerance_m, params.slab_tolerance_m);
+  EXPECT_LT(fused.covariance(2, 2), alone.covariance(2, 2) + sp * sp) << "posterior no wider than the inputs";
+}
+
+// An estimate within the surfaces' tolerances is fused (the walls are trusted
+// as much as their tolerance says, so an estimate 3 mm off moves HAL by half of
+// it); one beyond them is rejected and HAL keeps the beams alone.
+TEST(Hal, APriorBeyondTheTolerancesIsRejected) {
+  HallStation s;
+  const sim::AsBuiltWorld world(s.site, {}, 1);
+  const sim::LaserDistanceModel lds(sim::LaserDistanceParams{});
+  common::Rng rng(5);
+  const auto beams = s.Measure(HalFlangePoses(s.task, HalPoseParams{}, s.R_flange_lds), world, lds, &rng);
+  const HalParams params;
+  HighAccuracyLocalizer hal(s.site.model, params);
+  const common::Rigidd guess = Perturbed(s.T_building_base, {0.01, 0.01, 0.01});
+  const HalResult alone = hal.Localize(guess, beams);
+  ASSERT_EQ(alone.status, HalStatus::kConverged) << alone.message;
+  const Eigen::Matrix3d cov = 1e-8 * Eigen::Matrix3d::Identity();   // over-confident: floored to prior_min_sigma_m
+
+  const HalResult near = hal.Localize(guess, beams, PositionPrior{alone.T_building_base.p + Eigen::Vector3d(0.003, 0, 0), cov});
+  ASSERT_EQ(near.status, HalStatus::kConverged) << near.message;
+  EXPECT_TRUE(near.used_prior);
+  const double ww = 1.0 / std::pow(params.wall_tolerance_m, 2), wp = 1.0 / std::pow(params.prior_min_sigma_m, 2);
+  EXPECT_NEAR(near.T_building_base.p.x() - alone.T_building_base.p.x(), 0.003 * wp / (ww + wp), 0.0003);
+  EXPECT_NEAR(near.T_building_base.p.y(), alone.T_building_base.p.y(), 0.0003);
+  EXPECT_NEAR(near.T_building_base.p.z(), alone.T_building_base.p.z(), 0.0003);
+
+  const HalResult far = hal.Localize(guess, beams, PositionPrior{alone.T_building_base.p + Eigen::Vector3d(0.02, 0, 0), cov});
+  ASSERT_EQ(far.status, HalStatus::kConverged) << far.message;
+  EXPECT_TRUE(far.prior_rejected);
+  EXPECT_FALSE(far.used_prior);
+  EXPECT_NE(far.message.find("prior rejected"), std::string::npos) << far.message;
+  EXPECT_LT((far.T_building_base.p - alone.T_building_base.p).norm(), 1e-12);
+
+  EXPECT_THROW(hal.Localize(guess, beams, PositionPrior{Eigen::Vector3d(NAN, 0, 0), cov}), std::invalid_argument);
+}
+
 TEST(Calibration, RecoversAnInjectedTiltAndOffset) {
   HallStation s;
   const sim::AsBuiltWorld world(s.site, {}, 1);

@@ -1156,6 +1156,56 @@ void Tasks(std::ostringstream& h, const json& r) {
   }
 }
 
+// The surfaces HAL found off the model (with the estimator as its prior): per
+// location and component, how far and how consistently, beside the tolerance.
+void Deviations(std::ostringstream& h, const json& r) {
+  const json* ts = Arr(r, "task_status", "");
+  if (!ts) return;
+  struct Acc {
+    std::vector<double> mm;
+    double tol_mm = 0.0;
+  };
+  std::map<std::pair<std::string, std::string>, Acc> by;
+  for (std::size_t i = 0; i < ts->size(); ++i) {
+    const std::string p = Index("task_status", i);
+    const json* hj = Obj((*ts)[i], "hal", p);
+    if (!hj) continue;
+    const std::string hp = Join(p, "hal");
+    const json* used = Get(*hj, "used_prior");
+    if (!used || !used->is_boolean() || !used->get<bool>()) continue;
+    const json* sf = Arr(*hj, "surfaces", hp);
+    if (!sf) continue;
+    const std::string loc = Str((*ts)[i], "location", p).value_or("");
+    for (std::size_t k = 0; k < sf->size(); ++k) {
+      const std::string sp = Index(Join(hp, "surfaces"), k);
+      RequireObject((*sf)[k], sp);
+      const auto off = Num((*sf)[k], "offset_mm", sp);
+      if (!off) continue;
+      Acc& a = by[{loc, Str((*sf)[k], "component", sp).value_or("?")}];
+      a.mm.push_back(*off);
+      a.tol_mm = Num((*sf)[k], "tolerance_mm", sp).value_or(0.0);
+    }
+  }
+  if (by.empty()) return;
+  h << "<div class=\"card\"><h3>As-built deviations found by HAL</h3><p>HAL fuses the estimator's position with "
+       "the beams, each referenced surface allowed an offset along its normal within its as-built tolerance "
+       "(docs/hal.md). The offsets it settled on, per location:</p><table><thead><tr><th>Loc.</th><th>Surface</th>"
+       "<th class=\"n\">HAL runs</th><th class=\"n\">mean offset [mm]</th><th class=\"n\">min [mm]</th>"
+       "<th class=\"n\">max [mm]</th><th class=\"n\">tolerance (1&#963;) [mm]</th></tr></thead><tbody>";
+  for (const auto& [key, a] : by) {
+    double sum = 0;
+    for (double v : a.mm) sum += v;
+    const double mean = sum / a.mm.size();
+    const bool big = std::abs(mean) > a.tol_mm;
+    h << "<tr><td>" << Esc(key.first) << "</td><td>" << Esc(key.second) << "</td><td class=\"n\">" << a.mm.size()
+      << "</td><td class=\"n" << (big ? " badt" : "") << "\">" << Fmt(mean, 1) << "</td><td class=\"n\">"
+      << Fmt(*std::min_element(a.mm.begin(), a.mm.end()), 1) << "</td><td class=\"n\">"
+      << Fmt(*std::max_element(a.mm.begin(), a.mm.end()), 1) << "</td><td class=\"n\">" << Fmt(a.tol_mm, 1)
+      << "</td></tr>";
+  }
+  h << "</tbody></table></div>";
+}
+
 void Events(std::ostringstream& h, const json& r) {
   h << "<h2 id=\"events\">Events</h2>";
   const json* ev = Arr(r, "events", "");
@@ -1269,6 +1319,7 @@ std::string RenderReportHtml(const json& r, const std::string& dir, const std::s
     Plan(h, r, dots, groups, dir);
     Figures(h, r);
     Tasks(h, r);
+    Deviations(h, r);
     Events(h, r);
     Renders(h, r, dir);
     h << "<footer>Written by <code>waco report</code> from " << Esc(source)

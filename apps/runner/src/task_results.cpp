@@ -93,6 +93,12 @@ json HalJson(const fine_localization::HalResult& h, const Eigen::Vector3d& p_ini
     beams.push_back({{"sensor", b.sensor}, {"pose", b.pose_index}, {"used", b.used}, {"outlier", b.outlier},
                      {"component", b.component}, {"residual_mm", 1000 * b.residual_m}, {"weight", b.weight}});
   out["beam_results"] = beams;
+  out["used_prior"] = h.used_prior;
+  json surfaces = json::array();
+  for (const auto& s : h.surfaces)
+    surfaces.push_back({{"component", s.component}, {"normal", Vec(s.normal)}, {"offset_mm", 1000 * s.offset_m},
+                        {"tolerance_mm", 1000 * s.tolerance_m}, {"beams", s.beams}});
+  out["surfaces"] = surfaces;
   return out;
 }
 

@@ -586,7 +586,7 @@ void Manager::Tick(double t) {
         station.stow_rad.assign(q.data(), q.data() + q.size());
       }
       station_ = std::make_unique<StationExecutor>(station_robot_, model_, *as_planned_, station, head_calibration_);
-      station_->SetBasePose(est.T_building_base);
+      station_->SetBasePose(est.T_building_base, Eigen::Matrix3d(est.covariance.topLeftCorner<3, 3>()));
       if (task.hal) station_->QueueHal(task.geometry);
       for (const auto& d : task.dots) station_->QueueMark(d);
       station_->QueueStow();

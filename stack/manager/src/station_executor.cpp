@@ -340,6 +340,13 @@ void StationExecutor::AddCartesian(const std::string& name, std::function<common
                     [this, c, tool, name](double t) { return TrackCartesian(*c, t, tool, name); }});
 }
 
+void StationExecutor::SetBasePose(const common::Rigidd& T_building_base,
+                                  const std::optional<Eigen::Matrix3d>& position_covariance) {
+  T_building_base_ = T_building_base;
+  base_prior_.reset();
+  if (position_covariance) base_prior_ = fine_localization::PositionPrior{T_building_base.p, *position_covariance};
+}
+
 void StationExecutor::QueueHal(const TaskGeometry& task) {
   // Poses whose three beams the as-planned model expects back (the flange poses
   // are in the building frame: no base pose needed).
@@ -366,11 +373,17 @@ void StationExecutor::QueueHal(const TaskGeometry& task) {
   }
   steps_.push_back({"hal solve",
                     [this](double t) {
-                      const auto r = hal_.Localize(T_building_base_, hal_beams_);
+                      const auto r = hal_.Localize(T_building_base_, hal_beams_,
+                                                   params_.hal_uses_prior ? base_prior_ : std::nullopt);
                       hal_results_.push_back(r);
                       std::ostringstream m;
                       m << "HAL " << fine_localization::ToString(r.status) << ": correction "
                         << 1000 * r.correction_m.norm() << " mm, " << r.beams.size() << " beams";
+                      if (r.used_prior) {
+                        m << "; surfaces off the model:";
+                        for (const auto& s : r.surfaces)
+                          m << " " << s.component << " " << std::showpos << 1000 * s.offset_m << std::noshowpos << " mm";
+                      }
                       Log(t, m.str());
                       if (r.status != fine_localization::HalStatus::kConverged) {
                         Fail(t, "HAL refused: " + std::string(fine_localization::ToString(r.status)) + ": " + r.message);

@@ -16,6 +16,19 @@
 // constrain all three axes (no lateral reference in reach, say) it refuses with a
 // status instead of returning a guess.
 //
+// With a prior (the state estimator's position and covariance), HAL no longer
+// takes the model's surfaces as exact. Each surface the beams reference gets an
+// unknown offset along its normal, its as-built deviation, with a zero-mean
+// prior of the surface's tolerance (walls `wall_tolerance_m`, slabs - floors,
+// ceilings - the looser `slab_tolerance_m`). The beams then fix the base *plus*
+// the surface offsets, and the prior splits that sum: a floor that sits 8 mm
+// above the model (the paper's inclined floor at C) moves HAL's base estimate by
+// only part of it, weighted by how much the estimator is trusted versus the
+// slab. Without a prior the offsets are unobservable and the result is the plain
+// Algorithm 1. It is solved first; the prior is fused only if it agrees with
+// that solution within the tolerances (a chi^2 gate): an estimator that is off
+// by more than they explain is ignored, not averaged in.
+//
 // Frames: building (the mesh), base (the robot), sensor frames lds_i with the
 // beam along +z. The relative sensor poses come from the joint encoders and the
 // URDF, via the caller.
@@ -50,6 +63,22 @@ struct HalParams {
   double max_correction_m = 0.2;       // more than this from the initial guess: diverged
   double max_incidence_rad = 1.2;      // beams meeting their plane more obliquely are not used
   int max_solver_iterations = 50;      // Ceres iterations per plane assignment
+  // As-built tolerances (1 sigma, along the surface normal) used with a prior.
+  // Unfinished slabs are the least accurate surfaces of a shell: their flatness
+  // limits are about twice those of unfinished walls (DIN 18202), and they can
+  // be inclined, as the paper found at C; limits of ~10 / ~15 mm at 1 m taken
+  // as 3 sigma.
+  double wall_tolerance_m = 0.003;
+  double slab_tolerance_m = 0.005;
+  // The estimator's covariance is floored at this sigma before it is used as a
+  // prior: like ICP's own, it ignores the model's errors and shrinks while the
+  // base stands still (the twin's estimator RMSE is 2-3 mm).
+  double prior_min_sigma_m = 0.003;
+  // The prior is used only if it agrees with the beams-only solution within the
+  // surfaces' tolerances and its own sigma: chi^2 (3 dof) at most this (99.7 %).
+  // Otherwise the estimator is off (or over-confident) and HAL keeps the beams
+  // alone, as the paper does.
+  double prior_gate_chi2 = 14.16;
   template <class V>
   void VisitFields(V& v) {
     v("cauchy_scale_m", cauchy_scale_m);
@@ -61,6 +90,10 @@ struct HalParams {
     v("max_correction_m", max_correction_m);
     v("max_incidence_rad", max_incidence_rad);
     v("max_solver_iterations", max_solver_iterations);
+    v("wall_tolerance_m", wall_tolerance_m);
+    v("slab_tolerance_m", slab_tolerance_m);
+    v("prior_min_sigma_m", prior_min_sigma_m);
+    v("prior_gate_chi2", prior_gate_chi2);
   }
   void Validate() const;
 };
@@ -78,6 +111,24 @@ struct BeamResult {
   double weight = 0.0;       // Cauchy weight at the solution (1 = full)
 };
 
+// Where the base was believed to be before HAL, and how well (the estimator's
+// position and its 3x3 position covariance, m^2, building frame).
+struct PositionPrior {
+  Eigen::Vector3d p_building_base = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+};
+
+// A modelled surface the beams referenced, and how far the solution puts the
+// as-built surface from it along its normal (positive: toward the sensor side
+// the normal points to). Zero without a prior.
+struct SurfaceOffset {
+  std::string component;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double offset_m = 0.0;
+  double tolerance_m = 0.0;   // the prior's sigma for this surface
+  int beams = 0;
+};
+
 struct HalResult {
   HalStatus status = HalStatus::kTooFewBeams;
   common::Rigidd T_building_base;               // corrected (position only)
@@ -86,6 +137,9 @@ struct HalResult {
   double min_information = 0.0;                 // weakest direction, in beams facing it squarely
   Eigen::Vector3d weakest_direction = Eigen::Vector3d::Zero();
   std::vector<BeamResult> beams;
+  std::vector<SurfaceOffset> surfaces;          // the referenced surfaces (offsets only with a prior)
+  bool used_prior = false;       // the result fuses the prior
+  bool prior_rejected = false;   // a prior was given but disagreed with the beams (see HalParams)
   int plane_iterations = 0;
   std::string message;
 };
@@ -93,7 +147,10 @@ struct HalResult {
 class HighAccuracyLocalizer {
  public:
   HighAccuracyLocalizer(const common::BuildingModel& as_planned, const HalParams& params);
-  HalResult Localize(const common::Rigidd& T_building_base_initial, const std::vector<LaserMeasurement>& beams) const;
+  // T_building_base_initial: the starting guess (its orientation is kept).
+  // prior: see the header comment; nullopt gives the paper's Algorithm 1.
+  HalResult Localize(const common::Rigidd& T_building_base_initial, const std::vector<LaserMeasurement>& beams,
+                     const std::optional<PositionPrior>& prior = std::nullopt) const;
   // The residual of one beam for a base position (orientation R_building_base),
   // given the plane it hits; templated for the Jacobian tests.
   template <class T>
@@ -115,6 +172,8 @@ class HighAccuracyLocalizer {
                         double max_range_m, double margin_rad) const;
 
  private:
+  HalResult Solve(const common::Rigidd& T0, const std::vector<LaserMeasurement>& beams,
+                  const std::optional<PositionPrior>& prior) const;
   const common::BuildingModel& model_;
   common::RayCaster caster_;
   HalParams params_;

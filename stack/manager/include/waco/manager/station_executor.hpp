@@ -72,6 +72,10 @@ struct StationParams {
   // (a joint limit, a branch change on the way) is replaced by one of up to
   // this many other solutions (seeded random starts) that can.
   int pre_pose_candidates = 40;
+  // HAL fuses the base pose's prior (the estimator's covariance, given with
+  // SetBasePose) with the beams, surfaces allowed their as-built tolerance (see
+  // fine_localization/hal.hpp); false: the paper's HAL alone.
+  bool hal_uses_prior = true;
   template <class V>
   void VisitFields(V& v) {
     v("hal", hal);
@@ -95,6 +99,7 @@ struct StationParams {
     v("max_ik_step_rad", max_ik_step_rad);
     v("max_retreats", max_retreats);
     v("pre_pose_candidates", pre_pose_candidates);
+    v("hal_uses_prior", hal_uses_prior);
   }
   void Validate() const;
 };
@@ -124,8 +129,11 @@ class StationExecutor {
   StationExecutor(hal::RobotInterface& robot, const common::RobotModel& model, const common::BuildingModel& as_planned,
                   const StationParams& params, std::optional<fine_localization::HeadCalibration> calibration);
 
-  // The base pose the work starts from (the estimator's, or a stand-in).
-  void SetBasePose(const common::Rigidd& T_building_base) { T_building_base_ = T_building_base; }
+  // The base pose the work starts from (the estimator's, or a stand-in), and,
+  // if known, its position covariance (m^2): HAL's prior. Without one HAL
+  // trusts the model's surfaces alone.
+  void SetBasePose(const common::Rigidd& T_building_base,
+                   const std::optional<Eigen::Matrix3d>& position_covariance = std::nullopt);
   const common::Rigidd& base_pose() const { return T_building_base_; }
   void SetCalibration(std::optional<fine_localization::HeadCalibration> c) { calibration_ = std::move(c); }
 
@@ -205,6 +213,7 @@ class StationExecutor {
   std::array<Eigen::Matrix3d, 3> R_flange_lds_;
   std::vector<double> vel_limit_;
   common::Rigidd T_building_base_;
+  std::optional<fine_localization::PositionPrior> base_prior_;   // the estimator's, kept through HAL
 
   std::deque<Step> steps_;
   bool step_started_ = false;
