@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "support/fixtures.hpp"
 #include "waco/arm_motion/pose_interpolation.hpp"
 
@@ -35,6 +37,43 @@ TEST(Ik, ReachesRandomReachablePosesWithinLimits) {
     EXPECT_LT(common::RotationAngleBetween(reached.R, target.R), 0.01);
   }
   EXPECT_GE(solved, trials * 98 / 100) << "IK should find nearly all reachable poses";
+}
+
+// From a seed far from the target's solutions (the arm's posture before a HAL
+// pose), Solve takes the first start that converges; SolveNearest returns the
+// converged solution a joint move reaches soonest, never later than Solve's.
+TEST(Ik, SolveNearestReturnsTheSolutionClosestInMoveTime) {
+  const common::KinematicChain chain = test::Robot().Chain("arm_base", "ee");
+  InverseKinematics ik(chain, IkParams{});
+  common::Rng rng(7);
+  int both = 0, sooner = 0;
+  double sum_first = 0.0, sum_nearest = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    std::vector<double> q(6), seed(6);
+    for (int j = 0; j < 6; ++j) {
+      const double lo = std::isfinite(chain.lower()[j]) ? chain.lower()[j] : -M_PI;
+      const double hi = std::isfinite(chain.upper()[j]) ? chain.upper()[j] : M_PI;
+      q[j] = rng.Uniform(lo, hi);
+      seed[j] = rng.Uniform(lo, hi);
+    }
+    const common::Rigidd target = chain.Pose(q.data());
+    const IkResult first = ik.Solve(target, seed), nearest = ik.SolveNearest(target, seed);
+    if (first.status != IkStatus::kConverged) continue;
+    ASSERT_EQ(nearest.status, IkStatus::kConverged) << "trial " << k;
+    ASSERT_TRUE(ik.WithinLimits(nearest.q));
+    const common::Rigidd reached = chain.Pose(nearest.q.data());
+    EXPECT_LT((reached.p - target.p).norm(), 1e-4);
+    const double t_first = ik.MoveTime(seed, first.q), t_nearest = ik.MoveTime(seed, nearest.q);
+    EXPECT_LE(t_nearest, t_first + 1e-12) << "trial " << k;
+    ++both;
+    sooner += t_nearest < t_first - 0.1;
+    sum_first += t_first;
+    sum_nearest += t_nearest;
+  }
+  ASSERT_GE(both, 90);
+  EXPECT_GE(sooner, 10) << "the first converged start is often not the nearest solution";
+  std::printf("mean move time: first converged %.2f s, nearest %.2f s (%d of %d sooner by 0.1 s)\n", sum_first / both,
+              sum_nearest / both, sooner, both);
 }
 
 TEST(Ik, ReportsUnreachablePoses) {

@@ -943,6 +943,30 @@ TEST(WholeBodyMotion, FirstStepAfterAGapStartsTheArmReferenceAtTheMeasurement) {
         << "joint " << j + 1;
 }
 
+// A skid-steer base that ends a turn in place late must not find the plan's
+// drive already under way (it drives off at the wrong heading to catch up and
+// cuts the corner). Here the base does not turn at all: the turn runs on time
+// (the MPC lags turns by design), then the drive waits; a plan the base keeps
+// up with is not delayed.
+TEST(WholeBodyMotion, ThePlansDriveWaitsForABaseThatLagsInYaw) {
+  MotionRig r;
+  std::vector<mpc::BasePlanSample> plan;
+  for (int k = 0; k <= 30; ++k) plan.push_back({0.1 * k, 2.0, 1.0, 0.3 + 1.5 * k / 30.0});   // turn 1.5 rad in 3 s
+  for (int k = 1; k <= 30; ++k) plan.push_back({3.0 + 0.1 * k, 2.0 + std::cos(1.8) * k / 30.0, 1.0 + std::sin(1.8) * k / 30.0, 1.8});
+  r.motion->TrackBase(plan);
+  r.Run(0.0, 8.0, {});
+  EXPECT_GT(r.motion->plan_delay_s(), 4.5) << "the clock stopped at the start of the drive";
+  EXPECT_LT(r.motion->plan_delay_s(), 5.1);
+  const Eigen::Vector3d plan_at = mpc::InterpolateBasePlan(plan, 8.0 - kDt - r.motion->plan_delay_s());
+  EXPECT_NEAR(plan_at.x(), 2.0, 0.01) << "the drive has not got under way";
+  EXPECT_NEAR(plan_at.z(), 1.8, 0.02) << "the turn ran on time";
+
+  r.motion->TrackBase({{8.0, 2.0, 1.0, 0.3}, {9.0, 2.1, 1.0, 0.3}, {20.0, 3.0, 1.0, 0.3}});
+  EXPECT_EQ(r.motion->plan_delay_s(), 0.0) << "a new plan starts on time";
+  r.Run(8.0, 2.0, {});
+  EXPECT_EQ(r.motion->plan_delay_s(), 0.0) << "a drive along the base's heading is not held";
+}
+
 TEST(WholeBodyMotion, AStepGapNotAboveTheMpcPeriodIsRefused) {
   WholeBodyMotionParams p;
   p.max_step_gap_s = p.mpc_period_s;   // every step would restart the controller

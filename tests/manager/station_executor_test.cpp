@@ -61,19 +61,24 @@ double TipClearance(const std::vector<double>& q) {
   return 16.0 - (T_building_armbase() * test::Robot().Chain("arm_base", "ee").Pose(q.data())).p.y();
 }
 
-StationRun MarkAtBAndStow(const StationParams& params) {
-  hal::MockRobot mock;
+// The mock's arm follows its last position command: started, holding where it is.
+void StartWithArmAt(hal::MockRobot& mock, const hal::ArmVector& q0) {
   mock.Configure();
   mock.Activate();
-  hal::ArmVector q0;
-  for (int j = 0; j < 6; ++j) q0[j] = kPrePoseQ[j];
   mock.SetArmPosition(q0);
-  hal::Commands hold;   // the mock's arm follows its last position command: hold where it is
+  hal::Commands hold;
   hal::ArmCommand arm;
   arm.mode = hal::ArmMode::kJointPosition;
   arm.position_rad = q0;
   hold.arm = arm;
   mock.Write(hold);
+}
+
+StationRun MarkAtBAndStow(const StationParams& params) {
+  hal::MockRobot mock;
+  hal::ArmVector q0;
+  for (int j = 0; j < 6; ++j) q0[j] = kPrePoseQ[j];
+  StartWithArmAt(mock, q0);
   StationExecutor station(mock, test::Robot(), test::HallSite().model, params, std::nullopt);
   station.SetBasePose(BaseAtB());
   MarkJob job;
@@ -104,6 +109,23 @@ StationRun MarkAtBAndStow(const StationParams& params) {
   for (const auto& m : station.marks()) out.marks_ok += m.ok;
   out.q_end = q;
   return out;
+}
+
+// A Cartesian move whose tick asks more joint motion than max_ik_step_rad (near
+// a wrist singularity; here the limit is set tiny) slows down instead of
+// failing; without halvings the same move fails naming the jump.
+TEST(StationExecutor, ACartesianMoveSlowsDownRatherThanJumps) {
+  StationParams p;
+  p.stow_rad = NavigationPosture();
+  p.max_ik_step_rad = 0.002;
+  p.max_step_halvings = 0;
+  const StationRun strict = MarkAtBAndStow(p);
+  ASSERT_EQ(strict.state, StationState::kFailed);
+  EXPECT_NE(strict.failure.find("jumped"), std::string::npos) << strict.failure;
+  p.max_step_halvings = 6;
+  const StationRun slowed = MarkAtBAndStow(p);
+  ASSERT_EQ(slowed.state, StationState::kDone) << slowed.failure;
+  EXPECT_EQ(slowed.marks_ok, 1);
 }
 
 // The recorded case: the straight joint line from the pre-pose to the stowed
@@ -137,16 +159,8 @@ TEST(StationExecutor, AStowThroughTheWallRetreatsFirst) {
 // it jumped 3 rad). Another solution of the same pre-pose can; the dot is placed.
 TEST(StationExecutor, APrePoseWhoseApproachCannotBeTrackedIsSolvedAgain) {
   hal::MockRobot mock;
-  mock.Configure();
-  mock.Activate();
   const hal::ArmVector q0{-27.7620782, 3.31979478, 0.854338669, -9.32732373, -68.1369852, 30.9324565};
-  mock.SetArmPosition(q0);
-  hal::Commands hold;
-  hal::ArmCommand arm;
-  arm.mode = hal::ArmMode::kJointPosition;
-  arm.position_rad = q0;
-  hold.arm = arm;
-  mock.Write(hold);
+  StartWithArmAt(mock, q0);
   StationParams p;
   p.stow_rad = NavigationPosture();
   StationExecutor station(mock, test::Robot(), test::HallSite().model, p, std::nullopt);
@@ -170,6 +184,48 @@ TEST(StationExecutor, APrePoseWhoseApproachCannotBeTrackedIsSolvedAgain) {
   bool replaced = false;
   for (const auto& e : station.events()) replaced = replaced || e.what.find("another IK solution") != std::string::npos;
   EXPECT_TRUE(replaced) << "the nearest solution is the one that fails";
+}
+
+// Recorded in e2e_short (seed 5, with the plan-clock hold): after the third dot
+// at A the stow's joint line passes the wall, and the straight retreat along the
+// wall's normal runs out of the arm's workspace for the tool's orientation 12 cm
+// out (no IK solution further on the line). From there the joint path to the
+// stowed posture is clear: the station goes on with it instead of failing a task
+// whose dots are all placed.
+TEST(StationExecutor, ARetreatThatLeavesTheWorkspaceStowsFromWhereItGot) {
+  hal::MockRobot mock;
+  const hal::ArmVector q0{3.470211911, 4.456640360, 4.668128759, 3.565557333, -2.209008590, 6.991495023};
+  StartWithArmAt(mock, q0);
+  StationParams p;
+  p.stow_rad = NavigationPosture();
+  StationExecutor station(mock, test::Robot(), test::HallSite().model, p, std::nullopt);
+  common::Rigidd T;
+  T.R = Eigen::Quaterniond(0.699212969, 0.000059822, 0.000162527, -0.714913417).normalized().toRotationMatrix();
+  T.p = {1.707106848, 0.922370420, -0.001782782};
+  station.SetBasePose(T);
+  // The dot whose pre-pose the arm is at: the tip `approach_distance_m` in front of wall A.
+  const common::RobotModel& robot = test::Robot();
+  const std::vector<double> q(q0.begin(), q0.end());
+  const Eigen::Vector3d tip =
+      (T * robot.FixedTransform(robot.links()[robot.root_link()].name, "arm_base") * robot.Chain("arm_base", "ee").Pose(q.data())).p;
+  MarkJob job;
+  job.id = "A/02";
+  job.geometry.point_m = {tip.x(), 0.0, tip.z()};
+  job.geometry.wall_normal = {0.0, 1.0, 0.0};
+  job.geometry.lateral_direction = {-1.0, 0.0, 0.0};
+  ASSERT_NEAR(tip.y(), p.approach_distance_m, 2e-3) << "the recorded arm is at the dot's pre-pose";
+  station.QueueMark(job);
+  station.QueueStow();
+  for (int i = 0; i < 20000 && station.state() != StationState::kDone && station.state() != StationState::kFailed; ++i) {
+    station.Tick(i * kDt);
+    mock.Advance(kDt);
+  }
+  ASSERT_EQ(station.state(), StationState::kDone) << station.failure();
+  EXPECT_TRUE(station.marks().at(0).ok);
+  EXPECT_TRUE(Contains(station.events(), "stow: the joint path passes the wall, retreat"));
+  EXPECT_TRUE(Contains(station.events(), "the joint path is clear of the wall from here"));
+  const auto& cmd = mock.LastArmCommand();
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(std::remainder(cmd.position_rad[j] - p.stow_rad[j], 2.0 * M_PI), 0.0, 1e-9) << "joint " << j;
 }
 
 TEST(StationParams, WallParametersAreValidated) {

@@ -69,11 +69,31 @@ bool InverseKinematics::Descend(const common::Rigidd& target, std::vector<double
 }
 
 IkResult InverseKinematics::Solve(const common::Rigidd& target, const std::vector<double>& seed) const {
+  return Search(target, seed, /*nearest=*/false);
+}
+
+IkResult InverseKinematics::SolveNearest(const common::Rigidd& target, const std::vector<double>& seed) const {
+  return Search(target, seed, /*nearest=*/true);
+}
+
+double InverseKinematics::MoveTime(const std::vector<double>& q0, const std::vector<double>& q1) const {
+  double t = 0.0;
+  for (int j = 0; j < chain_.NumJoints(); ++j) {
+    const double v_lim = chain_.velocity_limit()[j];
+    const double v = std::isfinite(v_lim) && v_lim > 0.0 ? v_lim : 1.0;   // unlimited: 1 rad/s
+    t = std::max(t, std::abs(q1[j] - q0[j]) / v);
+  }
+  return t;
+}
+
+IkResult InverseKinematics::Search(const common::Rigidd& target, const std::vector<double>& seed, bool nearest) const {
   const int n = chain_.NumJoints();
   if (static_cast<int>(seed.size()) != n)
     throw std::invalid_argument("IK seed has " + std::to_string(seed.size()) + " joints, the chain " + std::to_string(n));
   IkResult best;
   best.position_error_m = best.rotation_error_rad = 1e300;
+  double best_time = 1e300;
+  int iterations = 0;
   common::Rng rng(params_.seed);
   for (int attempt = 0; attempt <= params_.restarts; ++attempt) {
     std::vector<double> q = seed;
@@ -86,19 +106,26 @@ IkResult InverseKinematics::Solve(const common::Rigidd& target, const std::vecto
     }
     for (int j = 0; j < n; ++j) q[j] = std::clamp(q[j], chain_.lower()[j], chain_.upper()[j]);
     double pe = 0, re = 0;
-    const bool ok = Descend(target, q, best.iterations, pe, re);
-    if (ok || pe + params_.rotation_weight_m * re < best.position_error_m + params_.rotation_weight_m * best.rotation_error_rad) {
+    const bool ok = Descend(target, q, iterations, pe, re);
+    // Continuous joints: the equivalent angle nearest to the seed.
+    for (int j = 0; j < n; ++j)
+      if (!std::isfinite(chain_.lower()[j]) && !std::isfinite(chain_.upper()[j]))
+        q[j] = seed[j] + std::remainder(q[j] - seed[j], 2.0 * M_PI);
+    const double time = MoveTime(seed, q);
+    const bool better =
+        ok ? (best.status != IkStatus::kConverged || time < best_time)
+           : best.status != IkStatus::kConverged &&
+                 pe + params_.rotation_weight_m * re < best.position_error_m + params_.rotation_weight_m * best.rotation_error_rad;
+    if (better) {
       best.q = q;
       best.position_error_m = pe;
       best.rotation_error_rad = re;
       best.status = ok ? IkStatus::kConverged : IkStatus::kNotConverged;
+      best_time = time;
     }
-    if (ok) break;
+    if (ok && !nearest) break;
   }
-  // Continuous joints: the equivalent angle nearest to the seed.
-  for (int j = 0; j < n; ++j)
-    if (!std::isfinite(chain_.lower()[j]) && !std::isfinite(chain_.upper()[j]))
-      best.q[j] = seed[j] + std::remainder(best.q[j] - seed[j], 2.0 * M_PI);
+  best.iterations = iterations;
   return best;
 }
 

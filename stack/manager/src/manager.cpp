@@ -515,7 +515,7 @@ void Manager::Tick(double t) {
       return;
     }
     const planning::Pose2 pose = ToPose2(est.T_building_base);
-    const double plan_end = navigator_->trajectory().end_time_s();
+    const double plan_end = navigator_->trajectory().end_time_s() + motion_->plan_delay_s();
     if (task.type == TaskType::kNavigate) {
       const planning::GoalRegion goal = GoalFor(task);
       const double speed = est.v_building_mps.norm();

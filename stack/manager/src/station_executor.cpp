@@ -39,6 +39,9 @@ void StationParams::Validate() const {
   common::RequireInRange(cartesian_speed_mps, 0.001, 0.5, "cartesian_speed_mps");
   common::RequirePositive(max_ik_step_rad, "max_ik_step_rad");
   if (max_retreats < 0 || max_retreats > 10) throw std::invalid_argument("max_retreats must be in [0, 10]");
+  common::RequireInRange(cartesian_joint_speed_fraction, 0.05, 1.0, "cartesian_joint_speed_fraction");
+  if (max_step_halvings < 0 || max_step_halvings > 10)
+    throw std::invalid_argument("max_step_halvings must be in [0, 10]");
   if (pre_pose_candidates < 0 || pre_pose_candidates > 200)
     throw std::invalid_argument("pre_pose_candidates must be in [0, 200]");
 }
@@ -99,7 +102,10 @@ std::optional<std::vector<double>> StationExecutor::SolveIk(const common::Rigidd
                                                             const std::vector<double>& seed, bool track) const {
   const common::Rigidd T_armbase_tool = (T_building_base_ * T_base_armbase_).Inverse() * T_building_tool;
   const auto& ik = tool == "flange" ? (track ? track_flange_ : ik_flange_) : (track ? track_ee_ : ik_ee_);
-  const auto r = ik.Solve(T_armbase_tool, seed);
+  // Tracking stays on the seed's branch; a joint-move target is the solution the
+  // move reaches soonest (the first restart that converges is often another
+  // branch: the arm swung 3 rad through the elbow between HAL poses).
+  const auto r = track ? ik.Solve(T_armbase_tool, seed) : ik.SolveNearest(T_armbase_tool, seed);
   if (r.status != arm_motion::IkStatus::kConverged) return std::nullopt;
   return r.q;
 }
@@ -149,27 +155,40 @@ double StationExecutor::WallClearance(const Plane& wall, const std::vector<doubl
   return clearance;
 }
 
-bool StationExecutor::TrackCartesian(CartesianTrack& c, double t, const std::string& tool, const std::string& name) {
-  const double tau = t - c.t0;
-  const auto q = SolveIk(c.path->At(tau), tool, q_cmd_, /*track=*/true);
-  if (!q) {
-    Fail(t, name + ": no inverse-kinematics solution on the straight path (from the last command)");
-    return false;
+StationExecutor::Track StationExecutor::TrackCartesian(CartesianTrack& c, double t, const std::string& tool,
+                                                       const std::string& name) {
+  const double duration = c.path->duration_s();
+  const double dt = std::max(1e-3, t - c.t_prev);
+  double advance = std::max(0.0, t - c.t_prev), jump = 0.0;
+  std::optional<std::vector<double>> q;
+  for (int k = 0; k <= params_.max_step_halvings; ++k, advance *= 0.5) {
+    q = SolveIk(c.path->At(std::min(duration, c.s + advance)), tool, q_cmd_, /*track=*/true);
+    if (!q) {
+      c.lost = name + ": no inverse-kinematics solution on the straight path (from the last command)";
+      return Track::kLost;
+    }
+    jump = 0.0;
+    double speed_ratio = 0.0;   // of the fastest joint to its allowed speed
+    for (int j = 0; j < 6; ++j) {
+      const double step = std::abs((*q)[j] - q_cmd_[j]);
+      jump = std::max(jump, step);
+      speed_ratio = std::max(speed_ratio, step / (dt * params_.cartesian_joint_speed_fraction * vel_limit_[j]));
+    }
+    if (jump <= params_.max_ik_step_rad && speed_ratio <= 1.0) break;
   }
-  double jump = 0.0;
-  for (int j = 0; j < 6; ++j) jump = std::max(jump, std::abs((*q)[j] - q_cmd_[j]));
   if (jump > params_.max_ik_step_rad) {
     std::ostringstream m;
-    m << name << ": the inverse kinematics jumped " << jump << " rad in one tick (another branch)";
-    Fail(t, m.str());
-    return false;
+    m << name << ": the inverse kinematics jumped " << jump << " rad in one tick at 1/"
+      << (1 << params_.max_step_halvings) << " of the path's pace (another branch)";
+    c.lost = m.str();
+    return Track::kLost;
   }
-  const double dt = std::max(1e-3, t - c.t_prev);
+  c.s = std::min(duration, c.s + advance);
   std::vector<double> dq(6);
   for (int j = 0; j < 6; ++j) dq[j] = ((*q)[j] - q_cmd_[j]) / dt;
   c.t_prev = t;
   CommandJoints(*q, dq);
-  return tau >= c.path->duration_s();
+  return c.s >= duration ? Track::kArrived : Track::kMoving;
 }
 
 void StationExecutor::AddJointMove(const std::string& name, std::function<std::optional<std::vector<double>>()> target,
@@ -197,6 +216,7 @@ void StationExecutor::AddJointMove(const std::string& name, std::function<std::o
     const double T = std::max(0.2, (to.p - from.p).norm() / params_.cartesian_speed_mps * 15.0 / 8.0);
     s->cartesian.path = std::make_unique<arm_motion::PoseInterpolation>(from, to, T);
     s->cartesian.t0 = s->cartesian.t_prev = t;
+    s->cartesian.s = 0.0;
     s->cartesian_active = true;
   };
   steps_.push_back({name,
@@ -242,10 +262,26 @@ void StationExecutor::AddJointMove(const std::string& name, std::function<std::o
                     },
                     [this, s, name, wall, start_joint, start_cartesian](double t) {
                       if (s->cartesian_active) {
-                        if (!TrackCartesian(s->cartesian, t, "ee", name)) return false;
+                        const Track tr = TrackCartesian(s->cartesian, t, "ee", name);
+                        if (tr == Track::kMoving) return false;
+                        const bool clear = s->joint_after && WallClearance(*wall, q_cmd_, s->q1) >= params_.wall_clearance_m;
+                        if (tr == Track::kLost) {
+                          // A retreat can reach the edge of the arm's workspace for the
+                          // tool's orientation before it is out; from where it got the
+                          // joint path may already be clear of the wall.
+                          if (!clear) {
+                            Fail(t, s->cartesian.lost);
+                            return false;
+                          }
+                          const double out_m = wall->normal.dot(ToolPoseAt(q_cmd_).p - wall->point_m);
+                          std::ostringstream m;
+                          m << s->cartesian.lost << "; the joint path is clear of the wall from here (tool "
+                            << out_m << " m out)";
+                          Log(t, m.str());
+                        }
                         s->cartesian_active = false;
                         if (!s->joint_after) return true;
-                        if (WallClearance(*wall, q_cmd_, s->q1) >= params_.wall_clearance_m) {
+                        if (clear) {
                           start_joint(t);
                           return false;
                         }
@@ -336,8 +372,13 @@ void StationExecutor::AddCartesian(const std::string& name, std::function<common
                       const double T = std::max(0.2, (b.p - a.p).norm() / speed * 15.0 / 8.0);
                       c->path = std::make_unique<arm_motion::PoseInterpolation>(a, b, T);
                       c->t0 = c->t_prev = t;
+                      c->s = 0.0;
                     },
-                    [this, c, tool, name](double t) { return TrackCartesian(*c, t, tool, name); }});
+                    [this, c, tool, name](double t) {
+                      const Track tr = TrackCartesian(*c, t, tool, name);
+                      if (tr == Track::kLost) Fail(t, c->lost);
+                      return tr == Track::kArrived;
+                    }});
 }
 
 void StationExecutor::SetBasePose(const common::Rigidd& T_building_base,

@@ -1,5 +1,6 @@
 #include "waco/manager/whole_body_motion.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -7,6 +8,10 @@
 #include "waco/common/config.hpp"
 
 namespace waco::manager {
+
+namespace {
+constexpr double kDrivingEpsilon_m = 1e-5;   // plan displacement per step that counts as driving
+}  // namespace
 
 void WholeBodyMotionParams::Validate() const {
   if (shape_arm_before_end_s < 0.0) throw std::invalid_argument("shape_arm_before_end_s must be >= 0");
@@ -23,6 +28,9 @@ void WholeBodyMotionParams::Validate() const {
   common::RequirePositive(stall_improvement_m, "stall_improvement_m");
   if (stall_angle_weight_m < 0.0) throw std::invalid_argument("stall_angle_weight_m must be >= 0");
   if (max_solve_failures < 1) throw std::invalid_argument("max_solve_failures must be >= 1");
+  common::RequirePositive(plan_slow_yaw_rad, "plan_slow_yaw_rad");
+  if (!(plan_stop_yaw_rad > plan_slow_yaw_rad))
+    throw std::invalid_argument("plan_stop_yaw_rad must exceed plan_slow_yaw_rad");
   if (!(max_step_gap_s > mpc_period_s))
     throw std::invalid_argument("max_step_gap_s = " + std::to_string(max_step_gap_s) +
                                 " must exceed mpc_period_s (every step would restart the controller)");
@@ -62,6 +70,7 @@ void WholeBodyMotion::TrackBase(std::vector<mpc::BasePlanSample> plan) {
 
 void WholeBodyMotion::Reach(const mpc::Pose& ee_goal, std::vector<mpc::BasePlanSample> plan, double t_s) {
   const double alpha_now = reference_.alpha.At(t_s);
+  if (plan.empty()) reference_.base_plan_delay_s = 0.0;
   reference_.base_plan = std::move(plan);
   reference_.ee_goal = ee_goal;
   reference_.alpha = mpc::AlphaSchedule::Constant(alpha_now);
@@ -101,9 +110,23 @@ hal::Commands WholeBodyMotion::Step(double t_s, const BaseState& base, const hal
     return hold;
   }
 
+  // The plan's clock: held back while the plan drives but the base's yaw still
+  // lags it (a turn in place that ends late).
+  if (!reference_.base_plan.empty()) {
+    const double t_plan = t_s - reference_.base_plan_delay_s;
+    const Eigen::Vector3d now = mpc::InterpolateBasePlan(reference_.base_plan, t_plan);
+    const Eigen::Vector3d next = mpc::InterpolateBasePlan(reference_.base_plan, t_plan + dt);
+    const bool driving = (next.head<2>() - now.head<2>()).norm() > kDrivingEpsilon_m;
+    const double lag = std::abs(common::WrapAngle(x[mpc::kItheta] - now.z()));
+    const double rate =
+        std::clamp((params_.plan_stop_yaw_rad - lag) / (params_.plan_stop_yaw_rad - params_.plan_slow_yaw_rad), 0.0, 1.0);
+    if (driving) reference_.base_plan_delay_s += dt * (1.0 - rate);
+  }
+
   // The schedule of a reach: shape the arm, then switch to end-effector tracking.
   if (status_ == MotionStatus::kReaching || status_ == MotionStatus::kReached || status_ == MotionStatus::kStalled) {
-    const double t_end = reference_.base_plan.empty() ? t_s : reference_.base_plan.back().t_s;
+    const double t_end =
+        reference_.base_plan.empty() ? t_s : reference_.base_plan.back().t_s + reference_.base_plan_delay_s;
     if (!shaped_ && t_s >= t_end - params_.shape_arm_before_end_s) {
       reference_.plan_joints = mpc_params_.posture_joints_rad;
       shaped_ = true;

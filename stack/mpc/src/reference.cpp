@@ -71,7 +71,7 @@ void ResolveReference(const Reference& ref, const Pose& ee_now, const StateVecto
     s.alpha = has_goal ? std::clamp(ref.alpha.At(s.t_s), 0.0, 1.0) : 0.0;
     Eigen::Vector3d base = x0.head<3>();
     if (!ref.base_plan.empty()) {
-      base = InterpolateBasePlan(ref.base_plan, s.t_s);
+      base = InterpolateBasePlan(ref.base_plan, s.t_s - ref.base_plan_delay_s);
       // Same turn as the state, so that the residual needs no wrapping far from the plan.
       base.z() = x0[kItheta] + common::WrapAngle(base.z() - x0[kItheta]);
     }

@@ -53,10 +53,18 @@ class InverseKinematics {
   // Joint angles putting the chain's tip at T_root_tip, from `seed`. Continuous
   // joints are returned within pi of their seed value.
   IkResult Solve(const common::Rigidd& T_root_tip, const std::vector<double>& seed) const;
+  // As Solve, but tries the seed and every restart and returns the converged
+  // solution a joint move from `seed` reaches soonest (largest joint change
+  // over its velocity limit): a seed whose descent fails would otherwise take
+  // the first restart that converges, often another arm branch far away.
+  IkResult SolveNearest(const common::Rigidd& T_root_tip, const std::vector<double>& seed) const;
+  // Time (s) a joint move q0 -> q1 takes at the joints' velocity limits.
+  double MoveTime(const std::vector<double>& q0, const std::vector<double>& q1) const;
   const common::KinematicChain& chain() const { return chain_; }
   bool WithinLimits(const std::vector<double>& q) const;
 
  private:
+  IkResult Search(const common::Rigidd& target, const std::vector<double>& seed, bool nearest) const;
   bool Descend(const common::Rigidd& target, std::vector<double>& q, int& iterations, double& pos_err,
                double& rot_err) const;
   common::KinematicChain chain_;

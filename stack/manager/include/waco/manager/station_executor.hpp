@@ -27,7 +27,8 @@
 // approach can be tracked and the joint move is wall-safe (up to
 // `pre_pose_candidates` other solutions are tried). Cartesian moves track with
 // a seed-only IK (no random restarts: a local descent stays on its branch) and
-// fail rather than jump more than `max_ik_step_rad` from the last command.
+// fail rather than jump more than `max_ik_step_rad` from the last command (a
+// tick that would first slows the path down, `max_step_halvings`).
 
 #include <deque>
 #include <functional>
@@ -68,6 +69,13 @@ struct StationParams {
   double cartesian_speed_mps = 0.1;    // of the tool on those replacement moves
   double max_ik_step_rad = 0.1;        // per tick on Cartesian moves; more is a jump to another IK branch
   int max_retreats = 2;                // further standoffs out when the joint path still passes the wall
+  // A Cartesian tick whose IK step exceeds max_ik_step_rad, or asks a joint
+  // faster than cartesian_joint_speed_fraction of its limit, advances the path
+  // by half as much, up to this many times (near a singularity the joints must
+  // move faster for the same tool motion); a jump that remains at the smallest
+  // advance is another IK branch and fails the move.
+  int max_step_halvings = 4;
+  double cartesian_joint_speed_fraction = 0.9;   // margin for the position loop's overshoot (limit checks at 1.05)
   // A pre-pose IK solution from which the straight approach cannot be tracked
   // (a joint limit, a branch change on the way) is replaced by one of up to
   // this many other solutions (seeded random starts) that can.
@@ -98,6 +106,8 @@ struct StationParams {
     v("cartesian_speed_mps", cartesian_speed_mps);
     v("max_ik_step_rad", max_ik_step_rad);
     v("max_retreats", max_retreats);
+    v("max_step_halvings", max_step_halvings);
+    v("cartesian_joint_speed_fraction", cartesian_joint_speed_fraction);
     v("pre_pose_candidates", pre_pose_candidates);
     v("hal_uses_prior", hal_uses_prior);
   }
@@ -165,7 +175,7 @@ class StationExecutor {
   void Fail(double t, const std::string& why);
   void Log(double t, const std::string& what) { events_.push_back({t, what}); }
   std::optional<std::vector<double>> SolveIk(const common::Rigidd& T_building_tool, const std::string& tool,
-                                             const std::vector<double>& seed, bool track = false) const;
+                                             const std::vector<double>& seed, bool track = false) const;   // track: the seed's branch only; else the nearest solution (IK SolveNearest)
   common::Rigidd ToolPose(const fine_localization::TaskGeometry& g, const Eigen::Vector3d& tip_point) const;
   // The wall plane a move must stay in front of: a point on it and its outward normal.
   struct Plane {
@@ -177,13 +187,17 @@ class StationExecutor {
   // the joint-space line q0 -> q1.
   double WallClearance(const Plane& wall, const std::vector<double>& q0, const std::vector<double>& q1) const;
   common::Rigidd ToolPoseAt(const std::vector<double>& q) const;   // T_building_ee
-  // Pose interpolation + IK at every tick; false while running. Fails the
-  // station (and returns false) on no IK or a jump.
+  // Pose interpolation + IK at every tick. kLost (no IK, or a jump: `lost`
+  // says which) leaves the arm commanded at the last tracked point; the caller
+  // decides whether that fails the station.
   struct CartesianTrack {
     std::unique_ptr<arm_motion::PoseInterpolation> path;
     double t0 = 0, t_prev = 0;
+    double s = 0;   // progress along the path (its time, s): slowed near a singularity
+    std::string lost;
   };
-  bool TrackCartesian(CartesianTrack& c, double t, const std::string& tool, const std::string& name);
+  enum class Track { kMoving, kArrived, kLost };
+  Track TrackCartesian(CartesianTrack& c, double t, const std::string& tool, const std::string& name);
   // The joint angles of a dot's pre-pose from which its straight approach is trackable.
   std::optional<std::vector<double>> PrePose(const fine_localization::TaskGeometry& g, const Eigen::Vector3d& p,
                                              const Eigen::Vector3d& n, double approach, double depth);

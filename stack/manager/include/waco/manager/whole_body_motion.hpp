@@ -59,6 +59,15 @@ struct WholeBodyMotionParams {
   // steps it by mpc_period_s: integrating the MPC's rates over the whole gap
   // would throw the torque loop's position reference 0.2 rad ahead.
   double max_step_gap_s = 0.1;
+  // While the base plan drives, its clock slows when the base's yaw lags the
+  // plan by more than plan_slow_yaw_rad and stops at plan_stop_yaw_rad. A
+  // skid-steer base cannot move sideways: when a turn in place ends late and
+  // the plan's drive has already started, the MPC drives off at the wrong
+  // heading to catch up (the twin saw 0.3 rad at the start of a drive, 8 cm of
+  // corner cut and a wheel on a partition's end that the plan cleared by 5 cm).
+  // Turns themselves are not held: the MPC lags them by design.
+  double plan_slow_yaw_rad = 0.05;
+  double plan_stop_yaw_rad = 0.15;
   template <class V>
   void VisitFields(V& v) {
     v("mpc_period_s", mpc_period_s);
@@ -76,6 +85,8 @@ struct WholeBodyMotionParams {
     v("stall_angle_weight_m", stall_angle_weight_m);
     v("max_solve_failures", max_solve_failures);
     v("max_step_gap_s", max_step_gap_s);
+    v("plan_slow_yaw_rad", plan_slow_yaw_rad);
+    v("plan_stop_yaw_rad", plan_stop_yaw_rad);
   }
   void Validate() const;
 };
@@ -96,9 +107,11 @@ class WholeBodyMotion {
                   const control::WholeBodyControllerParams& control, const WholeBodyMotionParams& params);
 
   // Follows a base plan (times on the robot clock) with the default posture.
+  // A new plan starts with its clock on time (plan_delay_s() = 0).
   void TrackBase(std::vector<mpc::BasePlanSample> plan);
   // Brings the end effector to `ee_goal` (building frame), along `plan` when
-  // given (its end should be the MPC's rest state for the goal), from now.
+  // given (its end should be the MPC's rest state for the goal), from now. The
+  // plan is the one being tracked (extended): its clock keeps its delay.
   void Reach(const mpc::Pose& ee_goal, std::vector<mpc::BasePlanSample> plan, double t_s);
   void Idle();
 
@@ -117,6 +130,9 @@ class WholeBodyMotion {
   const mpc::WholeBodyMpc& mpc() const { return *mpc_; }
   const mpc::MpcParams& mpc_params() const { return mpc_params_; }
   double alpha(double t_s) const { return reference_.alpha.At(t_s); }
+  // How far the base plan's clock is behind the robot clock (s): the plan is
+  // read at t - plan_delay_s(). Add it to the plan's times (its end).
+  double plan_delay_s() const { return reference_.base_plan_delay_s; }
 
  private:
   mpc::MpcParams mpc_params_;

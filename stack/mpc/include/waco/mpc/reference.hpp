@@ -51,6 +51,10 @@ struct Reference {
   // the base still drives, so that the switch to end-effector tracking starts
   // from the right joint-space branch.
   std::optional<JointVector> plan_joints;
+  // The plan is read at (t - base_plan_delay_s): its clock is held back while
+  // the robot lags it (WholeBodyMotion), so that the reference waits instead of
+  // running ahead and the MPC does not cut corners to catch up.
+  double base_plan_delay_s = 0.0;
 };
 
 // What one node of a roll-out tracks.
