@@ -92,6 +92,39 @@ TEST(Icp, ClutterAndAPersonDoNotPullTheEstimate) {
 
 // A long featureless corridor leaves the translation along it unconstrained:
 // ICP must say so instead of returning a pose.
+// At the task stations the robot stands next to a wall. With the nearest
+// sample's plane alone, wall points near the floor were matched to floor
+// samples (always above them: a one-sided residual) and the height came out
+// 1.4-2.2 mm low; with the junction planes (ModelMap, junction_radius_m)
+// 0.3-0.6 mm (a voxel filter keeping measured points instead of centroids did
+// not change that). Mean over ten noisy sweeps from the true pose, next to walls
+// A, B and C.
+TEST(Icp, NoHeightBiasNextToAWall) {
+  const auto world = test::HallWorld();
+  ModelMapParams nearest_only;
+  nearest_only.junction_radius_m = 0.0;
+  const ModelMap plain(test::HallSite().model, nearest_only);
+  EXPECT_EQ(plain.junction_samples(), 0u);
+  EXPECT_GT(HallMap().junction_samples(), 0u);
+  EXPECT_LT(HallMap().junction_samples(), HallMap().size() / 2) << "only samples near a junction carry other planes";
+  auto mean_error = [&](const ModelMap& map, const common::Rigidd& truth) {
+    Icp icp(map, IcpParams{});
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int s = 0; s < 10; ++s) {
+      const IcpResult r = icp.Align(icp.Filter(Scan(*world, truth, 100 + s)), truth);
+      EXPECT_TRUE(Usable(r.status)) << ToString(r.status);
+      mean += (r.T_building_lidar.p - truth.p) / 10.0;
+    }
+    return mean;
+  };
+  for (const auto& truth : {Pose(1.7, 0.9, 1.1, -M_PI / 2), Pose(12.5, 15.2, 1.1, M_PI / 2), Pose(20.0, 7.1, 1.1, M_PI / 2)}) {
+    const Eigen::Vector3d e = mean_error(HallMap(), truth);
+    EXPECT_LT(std::abs(e.z()), 0.0008) << "at " << truth.p.transpose() << ": " << 1000 * e.transpose() << " mm";
+    EXPECT_LT(e.head<2>().norm(), 0.0008) << "at " << truth.p.transpose() << ": " << 1000 * e.transpose() << " mm";
+    EXPECT_LT(mean_error(plain, truth).z(), -0.001) << "the bias this guards against (nearest sample's plane only)";
+  }
+}
+
 TEST(Icp, ReportsDegenerateCorridor) {
   const sim::Site corridor = test::BoxRoomSite(200.0, 3.0, 3.0);
   const ModelMap map(corridor.model, ModelMapParams{});

@@ -208,9 +208,10 @@ IcpResult Icp::Align(const std::vector<Eigen::Vector3f>& pts, const common::Rigi
       const std::uint32_t idx = m.index;
       const float d2 = (q - map_.points()[idx]).squaredNorm();
       if (d2 > search2) continue;
-      const Eigen::Vector3d n = map_.normals()[idx].cast<double>();
+      const ModelMap::Plane plane = map_.BestPlane(idx, q);   // near a junction: the surface q lies on
+      const Eigen::Vector3d n = plane.normal.cast<double>();
       const Eigen::Vector3d qd = q.cast<double>();
-      const double r = n.dot(qd - map_.points()[idx].cast<double>());
+      const double r = n.dot(qd - plane.point.cast<double>());
       if (std::abs(r) > gate || d2 > gate * gate * 4.0) continue;
       double w = 1.0;
       if (params_.minimizer.robust_loss == "huber") w = std::abs(r) <= k ? 1.0 : k / std::abs(r);

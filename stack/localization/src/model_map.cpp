@@ -10,7 +10,10 @@
 
 namespace waco::localization {
 
-void ModelMapParams::Validate() const { common::RequireInRange(density_per_m2, 1.0, 1e5, "density_per_m2"); }
+void ModelMapParams::Validate() const {
+  common::RequireInRange(density_per_m2, 1.0, 1e5, "density_per_m2");
+  common::RequireInRange(junction_radius_m, 0.0, 1.0, "junction_radius_m");
+}
 
 struct ModelMap::Tree {
   struct Adaptor {
@@ -57,6 +60,48 @@ ModelMap::ModelMap(const common::BuildingModel& model, const ModelMapParams& par
     }
   }
   tree_ = std::make_unique<Tree>(&points_);
+  // Planes of other surfaces near each sample. Parallel planes count as other
+  // when offset by more than a step (a slab edge); the same plane with its
+  // normal flipped (the hidden underside of a wall on the floor) does not.
+  constexpr float kSameNormal = 0.9848f;   // cos 10 deg
+  constexpr float kSameOffset_m = 0.005f;
+  plane_begin_.assign(points_.size() + 1, 0);
+  if (params.junction_radius_m > 0.0) {
+    const float r2 = static_cast<float>(params.junction_radius_m * params.junction_radius_m);
+    std::vector<std::pair<std::uint32_t, float>> found;
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      plane_begin_[i] = static_cast<std::uint32_t>(planes_.size());
+      found.clear();
+      tree_->index.radiusSearch(points_[i].data(), r2, found, nanoflann::SearchParams(10, 0.f, false));
+      const Eigen::Vector3f& ni = normals_[i];
+      for (const auto& [j, d2] : found) {
+        const Eigen::Vector3f& nj = normals_[j];
+        auto same_plane = [&](const Eigen::Vector3f& n, const Eigen::Vector3f& p) {
+          return std::abs(n.dot(nj)) > kSameNormal && std::abs(n.dot(points_[j] - p)) < kSameOffset_m;
+        };
+        if (same_plane(ni, points_[i])) continue;
+        bool known = false;
+        for (std::size_t k = plane_begin_[i]; k < planes_.size() && !known; ++k)
+          known = same_plane(planes_[k].normal, planes_[k].point);
+        if (!known) planes_.push_back({points_[j], nj});
+      }
+      junction_samples_ += planes_.size() > plane_begin_[i];
+    }
+  }
+  plane_begin_[points_.size()] = static_cast<std::uint32_t>(planes_.size());
+}
+
+ModelMap::Plane ModelMap::BestPlane(std::uint32_t i, const Eigen::Vector3f& q) const {
+  Plane best{points_[i], normals_[i]};
+  float best_r = std::abs(best.normal.dot(q - best.point));
+  for (std::uint32_t k = plane_begin_[i]; k < plane_begin_[i + 1]; ++k) {
+    const float r = std::abs(planes_[k].normal.dot(q - planes_[k].point));
+    if (r < best_r) {
+      best_r = r;
+      best = planes_[k];
+    }
+  }
+  return best;
 }
 
 ModelMap::~ModelMap() = default;

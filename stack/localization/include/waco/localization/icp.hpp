@@ -3,7 +3,8 @@
 // (paper Sec. III-A.1), configured as a pipeline of stages like libpointmatcher:
 //
 //   filters            ordered list: range, box (self mask), voxel
-//   matcher            nearest map point (k-d tree) within a search radius
+//   matcher            nearest map point (k-d tree) within a search radius; near
+//                      a junction the plane of the surface the point fits best
 //   outlier_rejection  distance gate that shrinks over the iterations, so clutter,
 //                      pipes and people that the model lacks do not pull
 //   minimizer          Gauss-Newton on SE(3) with a Huber or Cauchy weight

@@ -3,6 +3,15 @@
 // the as-planned building mesh, each point carrying its triangle's unit normal,
 // with a k-d tree (nanoflann) for nearest-neighbour queries. Paper Sec. III-A.1.
 //
+// Junctions. Where two surfaces meet (floor and wall), a scan point's nearest
+// sample is often on the other surface: a wall point 3 cm above the floor is
+// matched to a floor sample and its residual is one-sided, since wall points
+// always lie above the floor. In the hall that biased ICP's height by -1.4 to
+// -2.2 mm next to a wall (the stations). So every sample within
+// `junction_radius_m` of a sample of another plane also carries that plane, and
+// the matcher takes the plane the point fits best (`BestPlane`): a 1-NN query
+// plus a few dot products, where k nearest candidates cost 3-4x the ICP time.
+//
 // Frame: building. Sampling is seeded, so a map is reproducible.
 
 #include <Eigen/Core>
@@ -18,11 +27,13 @@ struct ModelMapParams {
   double density_per_m2 = 100.0;   // ~10 cm spacing, finer than the scan after voxel downsampling
   std::uint64_t seed = 1;
   std::vector<std::string> exclude_components;   // e.g. glazing the LiDAR sees through
+  double junction_radius_m = 0.2;   // ~2 sample spacings (see the header); 0: nearest sample's plane only
   template <class V>
   void VisitFields(V& v) {
     v("density_per_m2", density_per_m2);
     v("seed", seed);
     v("exclude_components", exclude_components);
+    v("junction_radius_m", junction_radius_m);
   }
   void Validate() const;
 };
@@ -40,11 +51,23 @@ class ModelMap {
 
   // Nearest map point to q; false if the map is empty. dist2 in m^2.
   bool Nearest(const Eigen::Vector3f& q, std::uint32_t& index, float& dist2) const;
+  // Of sample i's own plane and the planes of other surfaces near it, the one q
+  // is closest to: its point and unit normal, and q's signed distance from it.
+  struct Plane {
+    Eigen::Vector3f point, normal;
+  };
+  Plane BestPlane(std::uint32_t i, const Eigen::Vector3f& q) const;
+  // Samples that carry other planes (near a junction), for tests.
+  std::size_t junction_samples() const { return junction_samples_; }
 
  private:
   struct Tree;
   std::vector<Eigen::Vector3f> points_, normals_;
   std::unique_ptr<Tree> tree_;
+  // Other planes near sample i: planes_[plane_begin_[i] .. plane_begin_[i + 1]).
+  std::vector<std::uint32_t> plane_begin_;
+  std::vector<Plane> planes_;
+  std::size_t junction_samples_ = 0;
 };
 
 }  // namespace waco::localization
