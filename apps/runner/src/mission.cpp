@@ -403,6 +403,9 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   planning::FootprintParams footprint = s.stack.manager.navigation.planner.footprint;
   footprint.margin_m = 0.0;
   double base_clearance_m = 1e9;
+  json base_clearance_at = nullptr;
+  json plans = json::array();
+  std::uint64_t plan_id = 0;
   std::string path_label;
   double next_path_t = 0.0;
   Renders renders(s, sim, opt.out_dir, opt.render);
@@ -413,10 +416,23 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   exec.RunUntil(s.duration_s, [&]() {
     if (sim.Now() >= next_path_t) {
       next_path_t += kPathPeriodS;
-      base_clearance_m = std::min(base_clearance_m, BaseClearance(*world, sim.Truth(), sim.Now(), footprint));
+      const double clearance_m = BaseClearance(*world, sim.Truth(), sim.Now(), footprint);
       std::string label;
       for (const auto& t : mgr.tasks())
         if (t.status == manager::TaskStatus::kActive) label = t.id;
+      if (clearance_m < base_clearance_m) {   // where the closest call was, to find it in the paths
+        base_clearance_m = clearance_m;
+        const Eigen::Vector3d p = sim.Truth().T_building_base.translation();
+        base_clearance_at = {{"t_s", sim.Now()}, {"task", label}, {"base_xy_m", {p.x(), p.y()}}};
+      }
+      const planning::Navigator& nav = mgr.navigator();
+      if (nav.trajectory_id() != plan_id && !nav.trajectory().empty()) {   // each new base plan, by its waypoints
+        plan_id = nav.trajectory_id();
+        json waypoints = json::array();
+        for (const auto& w : nav.trajectory().waypoints()) waypoints.push_back({w.x_m, w.y_m, w.yaw_rad});
+        plans.push_back({{"label", label}, {"t_s", sim.Now()}, {"start_s", nav.trajectory().start_time_s()},
+                         {"end_s", nav.trajectory().end_time_s()}, {"waypoints_xy_yaw", waypoints}});
+      }
       if (!label.empty()) {
         if (label != path_label || paths.empty()) {
           paths.push_back({{"label", label}, {"xy_m", json::array()}});
@@ -515,6 +531,7 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
       images.push_back({{"file", file + ".png"}, {"caption", "The dots at " + name + " on the as-built wall (ground truth)"}});
   }
   r["paths"] = paths;
+  r["plans"] = plans;
   r["site"] = SiteOutline(s.site.model);
   r["images"] = images;
   r["render_wall_time_s"] = renders.seconds();
@@ -580,6 +597,7 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
                      {"collisions", sim.contacts().size()},
                      {"min_clearance_m", min_clear},
                      {"min_clearance_source", "base: rays at 0.12/0.35/0.6 m every 0.25 s against the as-built world"},
+                     {"base_min_clearance_at", base_clearance_at},
                      {"replans", st.replans},
                      {"planning_time_ms", Stats(st.planning_ms)},
                      {"map_updates", st.map_updates},
