@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "planning/planning_fixtures.hpp"
 #include "waco/planning/occupancy_map.hpp"
 #include "waco/planning/trajectory.hpp"
@@ -82,6 +84,7 @@ TEST(Planner, ReportsNoPathWhenTheGoalIsWalledIn) {
     // path (never an approximate one that ends at the ring).
     PlannerParams p;
     p.reachability_check = false;
+    p.first_solution_iterations = 0;   // the time limit alone
     p.time_limit_s = 0.3;
     Planner planner(p);
     const PlanResult r = planner.Plan(map.Grid(), start, goal);
@@ -90,6 +93,19 @@ TEST(Planner, ReportsNoPathWhenTheGoalIsWalledIn) {
     EXPECT_TRUE(r.path.empty());
     EXPECT_LT(r.first_solution_s, 0.0);
     EXPECT_GE(r.planning_s, 0.3);
+  }
+  {
+    // With an iteration budget RRT* gives up after its iterations, the same on
+    // any machine, well inside the time limit (its safety net).
+    PlannerParams p;
+    p.reachability_check = false;
+    p.first_solution_iterations = 5000;
+    Planner planner(p);
+    const PlanResult r = planner.Plan(map.Grid(), start, goal);
+    EXPECT_EQ(r.status, PlanStatus::kNoPath);
+    EXPECT_LT(r.first_solution_s, 0.0);
+    EXPECT_LT(r.planning_s, p.time_limit_s);
+    std::printf("%d iterations without a solution: %.2f s\n", p.first_solution_iterations, r.planning_s);
   }
   // A 1.5 m gap in the ring (wider than the 1.04 m footprint with margin): reachable.
   map.SetBox(Eigen::AlignedBox3d(Eigen::Vector3d(c.x() - 0.75, c.y() - 1.6, 0.0), Eigen::Vector3d(c.x() + 0.75, c.y() - 1.2, 2.0)),

@@ -34,7 +34,7 @@ nlohmann::json BenchPlanning(const common::BuildingModel& model, const std::vect
     }
   };
   Planner planner(opt.planner);
-  std::vector<double> first_ms, total_ms;
+  std::vector<double> first_ms, total_ms, first_iterations;
   int solved = 0;
   for (int q = 0; q < opt.queries; ++q) {
     const Pose2 s = random_free();
@@ -47,12 +47,17 @@ nlohmann::json BenchPlanning(const common::BuildingModel& model, const std::vect
     solved += ok;
     first_ms.push_back(1000.0 * (ok ? r.first_solution_s : opt.planner.time_limit_s));
     total_ms.push_back(1000.0 * r.planning_s);
+    if (ok && r.first_solution_iterations >= 0) first_iterations.push_back(r.first_solution_iterations);
   }
   out["queries"] = opt.queries;
   out["solved"] = solved;
   out["rrtstar_first_solution_ms_median"] = Median(first_ms);
   out["rrtstar_first_solution_ms_max"] = first_ms.empty() ? 0.0 : *std::max_element(first_ms.begin(), first_ms.end());
   out["rrtstar_total_ms_median"] = Median(total_ms);
+  out["rrtstar_first_solution_iterations_median"] = Median(first_iterations);
+  out["rrtstar_first_solution_iterations_max"] =
+      first_iterations.empty() ? 0.0 : *std::max_element(first_iterations.begin(), first_iterations.end());
+  out["planner_first_solution_iterations"] = opt.planner.first_solution_iterations;
   out["planner_time_limit_s"] = opt.planner.time_limit_s;
   out["planner_optimize_after_first_s"] = opt.planner.optimize_after_first_s;
   out["query_min_distance_m"] = opt.min_distance_m;

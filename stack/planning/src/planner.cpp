@@ -54,6 +54,7 @@ void PlannerParams::Validate() const {
   common::RequireNonNegative(max_escape_turn_rad, "max_escape_turn_rad");
   common::RequirePositive(escape_turn_step_rad, "escape_turn_step_rad");
   common::RequireInRange(max_escape_overlap_m, 0.0, 0.1, "max_escape_overlap_m");
+  if (first_solution_iterations < 0) throw std::invalid_argument("first_solution_iterations must be >= 0");
   if (optimize_after_first_iterations < 0)
     throw std::invalid_argument("optimize_after_first_iterations must be >= 0");
 }
@@ -381,6 +382,7 @@ PlanResult Planner::PlanFrom(std::shared_ptr<const ObstacleGrid> grid, const Pos
   if (goal.Contains(start)) {   // already there: a path of one pose
     out.path = {start};
     out.first_solution_s = elapsed();
+    out.first_solution_iterations = 0;
     return finish(PlanStatus::kSolved);
   }
 
@@ -447,10 +449,12 @@ PlanResult Planner::PlanFrom(std::shared_ptr<const ObstacleGrid> grid, const Pos
   const double remaining = std::max(1e-3, params_.time_limit_s - elapsed());
   const double after = params_.optimize_after_first_s;
   const int after_iterations = params_.optimize_after_first_iterations;
-  int iterations_after = 0;   // RRT* evaluates the condition once per iteration
+  const int first_iterations = params_.first_solution_iterations;
+  int iterations_before = 0, iterations_after = 0;   // RRT* evaluates the condition once per iteration
   const ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
       ob::timedPlannerTerminationCondition(remaining), ob::PlannerTerminationCondition([&] {
-        if (t_first < 0) return false;
+        if (t_first < 0) return first_iterations > 0 && ++iterations_before > first_iterations;
+        if (out.first_solution_iterations < 0) out.first_solution_iterations = iterations_before;
         if (after_iterations > 0) return ++iterations_after > after_iterations;
         return elapsed() - t_first >= after;
       }));

@@ -72,7 +72,14 @@ struct GoalRegion {
 struct PlannerParams {
   FootprintParams footprint;
   BaseLimits limits;
-  double time_limit_s = 1.0;            // overall, including the improvement phase
+  // The first exact solution gets this many RRT* iterations (0: the time limit
+  // alone), and time_limit_s is only a safety net: a lockstep run then plans
+  // the same on a loaded machine (with a 1 s limit, a first solution that an
+  // idle machine finds in 0.5 s could time out beside a compile). An iteration
+  // costs from ~1 us (samples that reach nothing: a start just out of a wall
+  // took 133k) to ~0.2 ms (hall queries: at most 326, median 60).
+  int first_solution_iterations = 1000000;
+  double time_limit_s = 10.0;           // overall, including the improvement phase: a safety net
   double optimize_after_first_s = 0.1;  // improvement after the first exact solution (when iterations = 0)
   // > 0: improve for this many RRT* iterations instead. The default: a lockstep
   // run must not depend on this machine's speed (the time limit still applies,
@@ -107,6 +114,7 @@ struct PlannerParams {
   void VisitFields(V& v) {
     v("footprint", footprint);
     v("limits", limits);
+    v("first_solution_iterations", first_solution_iterations);
     v("time_limit_s", time_limit_s);
     v("optimize_after_first_s", optimize_after_first_s);
     v("optimize_after_first_iterations", optimize_after_first_iterations);
@@ -134,6 +142,7 @@ struct PlanResult {
   PlanStatus status = PlanStatus::kNoPath;
   std::vector<Pose2> path;           // start ... goal (in the region); empty unless kSolved
   double first_solution_s = -1.0;    // from the call to the first exact solution; -1: none
+  int first_solution_iterations = -1; // RRT* iterations to it; -1: none
   double planning_s = 0.0;           // whole call, simplification included
   double cost_s = 0.0;               // travel time at the limits (objective), after simplification
   bool proven_unreachable = false;   // kNoPath from the reachability check, OMPL not run
