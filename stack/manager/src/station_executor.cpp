@@ -155,6 +155,15 @@ double StationExecutor::WallClearance(const Plane& wall, const std::vector<doubl
   return clearance;
 }
 
+void StationExecutor::CartesianTrack::Start(const common::Rigidd& a, const common::Rigidd& b, double speed_mps,
+                                            double t) {
+  const double T = std::max(0.2, (b.p - a.p).norm() / speed_mps * 15.0 / 8.0);   // 15/8: the quintic's peak rate
+  path = std::make_unique<arm_motion::PoseInterpolation>(a, b, T);
+  t_prev = t;
+  s = 0.0;
+  lost.clear();
+}
+
 StationExecutor::Track StationExecutor::TrackCartesian(CartesianTrack& c, double t, const std::string& tool,
                                                        const std::string& name) {
   const double duration = c.path->duration_s();
@@ -212,11 +221,7 @@ void StationExecutor::AddJointMove(const std::string& name, std::function<std::o
     s->T = T;
   };
   auto start_cartesian = [this, s](double t, const common::Rigidd& to) {
-    const common::Rigidd from = ToolPoseAt(q_cmd_);
-    const double T = std::max(0.2, (to.p - from.p).norm() / params_.cartesian_speed_mps * 15.0 / 8.0);
-    s->cartesian.path = std::make_unique<arm_motion::PoseInterpolation>(from, to, T);
-    s->cartesian.t0 = s->cartesian.t_prev = t;
-    s->cartesian.s = 0.0;
+    s->cartesian.Start(ToolPoseAt(q_cmd_), to, params_.cartesian_speed_mps, t);
     s->cartesian_active = true;
   };
   steps_.push_back({name,
@@ -367,13 +372,7 @@ void StationExecutor::AddCartesian(const std::string& name, std::function<common
                                    std::function<common::Rigidd()> to, double speed, const std::string& tool) {
   auto c = std::make_shared<CartesianTrack>();
   steps_.push_back({name,
-                    [c, from, to, speed](double t) {
-                      const common::Rigidd a = from(), b = to();
-                      const double T = std::max(0.2, (b.p - a.p).norm() / speed * 15.0 / 8.0);
-                      c->path = std::make_unique<arm_motion::PoseInterpolation>(a, b, T);
-                      c->t0 = c->t_prev = t;
-                      c->s = 0.0;
-                    },
+                    [c, from, to, speed](double t) { c->Start(from(), to(), speed, t); },
                     [this, c, tool, name](double t) {
                       const Track tr = TrackCartesian(*c, t, tool, name);
                       if (tr == Track::kLost) Fail(t, c->lost);

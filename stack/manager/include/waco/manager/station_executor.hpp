@@ -192,9 +192,11 @@ class StationExecutor {
   // decides whether that fails the station.
   struct CartesianTrack {
     std::unique_ptr<arm_motion::PoseInterpolation> path;
-    double t0 = 0, t_prev = 0;
+    double t_prev = 0;
     double s = 0;   // progress along the path (its time, s): slowed near a singularity
     std::string lost;
+    // A straight tool path a -> b at `speed_mps` (quintic timing), from time t.
+    void Start(const common::Rigidd& a, const common::Rigidd& b, double speed_mps, double t);
   };
   enum class Track { kMoving, kArrived, kLost };
   Track TrackCartesian(CartesianTrack& c, double t, const std::string& tool, const std::string& name);
