@@ -4,7 +4,7 @@ add_library(waco_test_support INTERFACE)
 target_include_directories(waco_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
 waco_test(test_sim
-  SOURCES sim/sim_robot_test.cpp sim/vlp16_test.cpp sim/laser_distance_test.cpp sim/sensor_models_test.cpp
+  SOURCES sim/as_built_test.cpp sim/sim_robot_test.cpp sim/vlp16_test.cpp sim/laser_distance_test.cpp sim/sensor_models_test.cpp
   DEPS waco_sim waco_test_support)
 
 waco_test(test_robot_models

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -19,6 +20,14 @@ void ComponentDeviation::Validate() const {
   if (!pivot_m.empty() && pivot_m.size() != 3) throw std::invalid_argument("pivot_m must have 3 numbers");
   if (rotation_rad.cwiseAbs().maxCoeff() > 0.5)
     throw std::invalid_argument("rotation_rad larger than 0.5 rad (28 deg): as-built deviations are small");
+  common::RequireNonNegative(feather_m, "feather_m");
+  common::RequirePositive(feather_tolerance_m, "feather_tolerance_m");
+  if (feather_m > 0.0) {
+    if (offset_m.x() != 0.0 || offset_m.y() != 0.0 || rotation_rad.z() != 0.0)
+      throw std::invalid_argument("feather_m > 0 fades the vertical displacement only: offset_m x/y and the yaw "
+                                  "of rotation must be 0");
+    if (removed) throw std::invalid_argument("feather_m > 0 on a removed component");
+  }
 }
 
 void StaticObject::Validate() const {
@@ -150,6 +159,121 @@ bool FitBox(const BuildingModel& m, const std::vector<int>& tris, CollisionPiece
   return true;
 }
 
+// A tile of a feathered surface: the plane z = z_m + slope_x (x - xc) + slope_y
+// (y - yc) over [x0, x1] x [y0, y1], xc and yc its centre.
+struct SurfaceTile {
+  double x0, y0, x1, y1;
+  double z_m, slope_x, slope_y;
+  double residual_m;   // largest distance of the surface from the plane on the tile
+};
+
+// Least-squares plane of h on a regular sample grid of the tile (closed form: the
+// grid is symmetric about the centre).
+SurfaceTile FitTile(const std::function<double(double, double)>& h, double x0, double y0, double x1, double y1) {
+  constexpr int kSamples = 7;   // per axis, corners and edges included
+  const double xc = 0.5 * (x0 + x1), yc = 0.5 * (y0 + y1);
+  double z[kSamples][kSamples], sum = 0, sxz = 0, syz = 0, sxx = 0, syy = 0;
+  for (int i = 0; i < kSamples; ++i)
+    for (int j = 0; j < kSamples; ++j) {
+      const double dx = (x1 - x0) * (static_cast<double>(i) / (kSamples - 1) - 0.5);
+      const double dy = (y1 - y0) * (static_cast<double>(j) / (kSamples - 1) - 0.5);
+      z[i][j] = h(xc + dx, yc + dy);
+      sum += z[i][j];
+      sxz += dx * z[i][j];
+      syz += dy * z[i][j];
+      sxx += dx * dx;
+      syy += dy * dy;
+    }
+  SurfaceTile t{x0, y0, x1, y1, sum / (kSamples * kSamples), sxz / sxx, syz / syy, 0.0};
+  for (int i = 0; i < kSamples; ++i)
+    for (int j = 0; j < kSamples; ++j) {
+      const double dx = (x1 - x0) * (static_cast<double>(i) / (kSamples - 1) - 0.5);
+      const double dy = (y1 - y0) * (static_cast<double>(j) / (kSamples - 1) - 0.5);
+      t.residual_m = std::max(t.residual_m, std::abs(z[i][j] - (t.z_m + t.slope_x * dx + t.slope_y * dy)));
+    }
+  return t;
+}
+
+// Splits the rectangle until every tile fits h within tol (or reaches min_size),
+// each split along the axis whose halves fit better, so that tiles stay long
+// along an edge the surface only bends across. No tile is longer than max_size.
+void TileSurface(const std::function<double(double, double)>& h, const SurfaceTile& t, double tol, double min_size,
+                 double max_size, std::vector<SurfaceTile>& out) {
+  const double wx = t.x1 - t.x0, wy = t.y1 - t.y0;
+  const bool too_long = std::max(wx, wy) > max_size;
+  const bool split_x_ok = wx >= 2.0 * min_size, split_y_ok = wy >= 2.0 * min_size;
+  if (!too_long && (t.residual_m <= tol || (!split_x_ok && !split_y_ok))) {
+    out.push_back(t);
+    return;
+  }
+  const double xm = 0.5 * (t.x0 + t.x1), ym = 0.5 * (t.y0 + t.y1);
+  const SurfaceTile l = FitTile(h, t.x0, t.y0, xm, t.y1), r = FitTile(h, xm, t.y0, t.x1, t.y1);
+  const SurfaceTile b = FitTile(h, t.x0, t.y0, t.x1, ym), u = FitTile(h, t.x0, ym, t.x1, t.y1);
+  bool split_x;
+  if (too_long) split_x = wx >= wy;
+  else if (!split_y_ok) split_x = true;
+  else if (!split_x_ok) split_x = false;
+  else split_x = std::max(l.residual_m, r.residual_m) <= std::max(b.residual_m, u.residual_m);
+  TileSurface(h, split_x ? l : b, tol, min_size, max_size, out);
+  TileSurface(h, split_x ? r : u, tol, min_size, max_size, out);
+}
+
+// The feathered surface of a deviation of an axis-aligned box component as closed
+// tilted boxes (vertices, faces per tile), each as thick as the slab.
+std::vector<std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3i>>> FeatheredTiles(
+    const Eigen::AlignedBox3d& box, const Eigen::Isometry3d& T, const ComponentDeviation& d) {
+  // Tiles overlap by this much so that no ray passes between two of them; the
+  // overlap is far below the tolerance.
+  constexpr double kOverlapM = 5e-4;
+  // Smaller tiles would only follow the fade more closely than a wheel can feel.
+  const double min_size = std::max(0.02, 4.0 * kOverlapM);
+  constexpr double kMaxTileM = 4.0;   // the physics tiles long boxes at this length anyway
+  const double z_top = box.max().z();
+  const double thickness = box.sizes().z();
+  const Eigen::Vector2d lo = box.min().head<2>(), hi = box.max().head<2>();
+  // The fade is a product of one fade per axis: smooth everywhere (a fade by the
+  // distance to the nearest edge creases along the corners' diagonals, and a
+  // crease needs the smallest tiles all along it).
+  auto fade = [&](double edge_m) {
+    const double s = std::clamp(edge_m / d.feather_m, 0.0, 1.0);
+    return s * s * (3.0 - 2.0 * s);
+  };
+  auto h = [&](double x, double y) {
+    const double w = fade(std::min(x - lo.x(), hi.x() - x)) * fade(std::min(y - lo.y(), hi.y() - y));
+    return z_top + w * ((T * Eigen::Vector3d(x, y, z_top)).z() - z_top);
+  };
+  // Cut first where the fades end: the middle is then the rigid plane (one tile
+  // per 4 m), and within a fade band bisection finds the axis the surface bends along.
+  auto cuts = [&](double a, double b) {
+    std::vector<double> c{a};
+    if (b - a > 2.0 * d.feather_m) c.insert(c.end(), {a + d.feather_m, b - d.feather_m});
+    c.push_back(b);
+    return c;
+  };
+  const std::vector<double> xs = cuts(lo.x(), hi.x()), ys = cuts(lo.y(), hi.y());
+  std::vector<SurfaceTile> tiles;
+  for (std::size_t i = 0; i + 1 < xs.size(); ++i)
+    for (std::size_t j = 0; j + 1 < ys.size(); ++j)
+      TileSurface(h, FitTile(h, xs[i], ys[j], xs[i + 1], ys[j + 1]), d.feather_tolerance_m, min_size, kMaxTileM,
+                  tiles);
+  std::vector<std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3i>>> out;
+  for (const SurfaceTile& t : tiles) {
+    const Eigen::Vector3d ex = Eigen::Vector3d(1.0, 0.0, t.slope_x).normalized();
+    const Eigen::Vector3d n = Eigen::Vector3d(-t.slope_x, -t.slope_y, 1.0).normalized();
+    Eigen::Isometry3d P = Eigen::Isometry3d::Identity();
+    P.linear().col(0) = ex;
+    P.linear().col(1) = n.cross(ex).normalized();
+    P.linear().col(2) = n;
+    const Eigen::Vector3d half(0.5 * (t.x1 - t.x0) * std::sqrt(1.0 + t.slope_x * t.slope_x) + kOverlapM,
+                               0.5 * (t.y1 - t.y0) * std::sqrt(1.0 + t.slope_y * t.slope_y) + kOverlapM,
+                               0.5 * thickness);
+    P.translation() = Eigen::Vector3d(0.5 * (t.x0 + t.x1), 0.5 * (t.y0 + t.y1), t.z_m) - half.z() * n;
+    out.emplace_back();
+    AppendBox(P, half, out.back().first, out.back().second);
+  }
+  return out;
+}
+
 }  // namespace
 
 AsBuiltWorld::AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint64_t surface_seed)
@@ -173,6 +297,13 @@ AsBuiltWorld::AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint6
     component_material_.push_back(material_id(site.MaterialOf(c.name), site.yaml_path));
 
   std::set<int> removed;
+  struct Feathered {
+    std::string name;
+    ComponentKind kind;
+    int material;
+    std::vector<std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3i>>> tiles;
+  };
+  std::vector<Feathered> feathered;   // replace their components once the others are in place
   for (std::size_t i = 0; i < spec.components.size(); ++i) {
     const ComponentDeviation& d = spec.components[i];
     const std::string where = "as_built.components[" + std::to_string(i) + "]";
@@ -191,6 +322,19 @@ AsBuiltWorld::AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint6
     T.translate(pivot + d.offset_m);
     T.rotate(common::RotationFromRpy(d.rotation_rad.x(), d.rotation_rad.y(), d.rotation_rad.z()));
     T.translate(-pivot);
+    if (d.feather_m > 0.0) {
+      const auto pieces = mesh_.ConnectedPieces(ci);
+      CollisionPiece box;
+      const bool axis_aligned = pieces.size() == 1 && FitBox(mesh_, pieces[0], box) &&
+                                (box.T_world_piece.linear().cwiseAbs().colwise().maxCoeff().array() > 1.0 - 1e-9).all();
+      if (!axis_aligned)
+        throw common::ConfigError(where + ".feather_m: component '" + d.component +
+                                  "' is not one axis-aligned box (feathering builds the surface of such a slab)");
+      feathered.push_back({d.component, mesh_.components()[ci].kind, component_material_[ci],
+                           FeatheredTiles(mesh_.ComponentBounds(ci), T, d)});
+      removed.insert(ci);
+      continue;
+    }
     if (!T.isApprox(Eigen::Isometry3d::Identity())) mesh_.TransformComponent(ci, T);
   }
   if (!removed.empty()) {
@@ -202,6 +346,10 @@ AsBuiltWorld::AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint6
     }
     mesh_ = mesh_.Subset(keep);
     component_material_ = kept_material;
+  }
+  for (const Feathered& f : feathered) {
+    for (const auto& [v, tri] : f.tiles) mesh_.AddComponent(f.name, f.kind, v, tri);
+    component_material_.push_back(f.material);
   }
   for (std::size_t i = 0; i < spec.objects.size(); ++i) {
     const StaticObject& o = spec.objects[i];

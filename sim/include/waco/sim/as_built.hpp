@@ -17,6 +17,17 @@ namespace waco::sim {
 
 // A per-component deviation: rigid offset and rotation (roll, pitch, yaw about
 // `pivot_m`, default the component's centroid), a different material, or removal.
+//
+// Feathering (`feather_m` > 0) is for a slab that was poured inclined or sagging
+// but meets the floor around it: of the rigid deviation only the vertical
+// displacement of the top face is kept, faded out (smoothstep) from full at
+// `feather_m` inside the footprint's edges to zero at the edges, so there is no
+// step where the robot drives on or off. A rigidly tilted slab has one: 0.6 deg
+// about the centre of an 8 x 3.9 m floor is +-2 cm at its edges, enough to stall
+// a wheel. The surface is built from tilted boxes (physics collides boxes, and
+// rays see the same boxes), split until each fits the faded surface within
+// `feather_tolerance_m`. Only for a component that is one axis-aligned box;
+// offset_m x/y and yaw are rejected (a fade of a horizontal shift means nothing).
 struct ComponentDeviation {
   std::string component;
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
@@ -24,6 +35,8 @@ struct ComponentDeviation {
   std::vector<double> pivot_m;       // empty: centroid of the component
   std::string material;              // empty: as planned
   bool removed = false;
+  double feather_m = 0.0;            // 0: rigid (steps at the edges)
+  double feather_tolerance_m = 1e-3; // largest gap between a tile and the faded surface
   template <class V>
   void VisitFields(V& v) {
     v("component", component);
@@ -32,6 +45,8 @@ struct ComponentDeviation {
     v("pivot_m", pivot_m);
     v("material", material);
     v("removed", removed);
+    v("feather_m", feather_m);
+    v("feather_tolerance_m", feather_tolerance_m);
   }
   void Validate() const;
 };
