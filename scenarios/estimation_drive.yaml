@@ -12,7 +12,7 @@ start: {x_m: 14.5, y_m: 3.0, yaw_deg: 0.0}
 as_built:
   components:
     - {component: wall_east, offset_m: [0.01, 0.0, 0.0], material: brick}
-    - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0], feather_m: 1.0}
+    - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0], pivot_m: [20.125, 7.9, 0.0], feather_m: 1.0, feather_edges: [x_min, y_min]}
   objects:
     - {name: crates_1, shape: box, size_m: [1.2, 0.8, 1.0], position_m: [22.8, 1.0, 0.5], material: wood}
     - {name: crates_2, shape: box, size_m: [0.6, 0.6, 1.6], position_m: [13.0, 1.0, 0.8], material: cardboard}

@@ -16,7 +16,7 @@ as_built:
   components:
     - {component: wall_east, material: brick}
     - {component: wall_west, material: brick}
-    - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0], feather_m: 1.0}
+    - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0], pivot_m: [20.125, 7.9, 0.0], feather_m: 1.0, feather_edges: [x_min, y_min]}
   objects:
     - {name: pipe_A, shape: cylinder, radius_m: 0.06, length_m: 5.0, position_m: [3.0, 0.25, 2.6], rotation_deg: [0, 90, 0], material: metal}
     - {name: pipe_B, shape: cylinder, radius_m: 0.05, length_m: 6.0, position_m: [12.5, 15.7, 2.8], rotation_deg: [0, 90, 0], material: metal}

@@ -9,7 +9,7 @@ duration_s: 38.0
 start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
 as_built:
   components:
-    - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0], feather_m: 1.0}          # inclined floor the model lacks
+    - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0], pivot_m: [20.125, 7.9, 0.0], feather_m: 1.0, feather_edges: [x_min, y_min]}          # inclined floor the model lacks
     - {component: wall_east, material: brick, offset_m: [0.02, 0.0, 0.0]}
   objects:
     - {name: pipe_A, shape: cylinder, radius_m: 0.06, length_m: 5.0, position_m: [3.0, 0.25, 2.6], rotation_deg: [0, 90, 0], material: metal}

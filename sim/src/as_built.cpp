@@ -28,6 +28,9 @@ void ComponentDeviation::Validate() const {
                                   "of rotation must be 0");
     if (removed) throw std::invalid_argument("feather_m > 0 on a removed component");
   }
+  for (const std::string& e : feather_edges)
+    if (e != "x_min" && e != "x_max" && e != "y_min" && e != "y_max")
+      throw std::invalid_argument("feather_edges: '" + e + "' is not one of x_min, x_max, y_min, y_max");
 }
 
 void StaticObject::Validate() const {
@@ -234,23 +237,29 @@ std::vector<std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3i>
   // The fade is a product of one fade per axis: smooth everywhere (a fade by the
   // distance to the nearest edge creases along the corners' diagonals, and a
   // crease needs the smallest tiles all along it).
+  auto fades = [&](const char* edge) {
+    return std::find(d.feather_edges.begin(), d.feather_edges.end(), edge) != d.feather_edges.end();
+  };
+  const bool fade_x0 = fades("x_min"), fade_x1 = fades("x_max"), fade_y0 = fades("y_min"), fade_y1 = fades("y_max");
   auto fade = [&](double edge_m) {
     const double s = std::clamp(edge_m / d.feather_m, 0.0, 1.0);
     return s * s * (3.0 - 2.0 * s);
   };
   auto h = [&](double x, double y) {
-    const double w = fade(std::min(x - lo.x(), hi.x() - x)) * fade(std::min(y - lo.y(), hi.y() - y));
-    return z_top + w * ((T * Eigen::Vector3d(x, y, z_top)).z() - z_top);
+    const double wx = (fade_x0 ? fade(x - lo.x()) : 1.0) * (fade_x1 ? fade(hi.x() - x) : 1.0);
+    const double wy = (fade_y0 ? fade(y - lo.y()) : 1.0) * (fade_y1 ? fade(hi.y() - y) : 1.0);
+    return z_top + wx * wy * ((T * Eigen::Vector3d(x, y, z_top)).z() - z_top);
   };
   // Cut first where the fades end: the middle is then the rigid plane (one tile
   // per 4 m), and within a fade band bisection finds the axis the surface bends along.
-  auto cuts = [&](double a, double b) {
+  auto cuts = [&](double a, double b, bool fade_a, bool fade_b) {
     std::vector<double> c{a};
-    if (b - a > 2.0 * d.feather_m) c.insert(c.end(), {a + d.feather_m, b - d.feather_m});
+    if (fade_a && a + d.feather_m < b) c.push_back(a + d.feather_m);
+    if (fade_b && b - d.feather_m > c.back()) c.push_back(b - d.feather_m);
     c.push_back(b);
     return c;
   };
-  const std::vector<double> xs = cuts(lo.x(), hi.x()), ys = cuts(lo.y(), hi.y());
+  const std::vector<double> xs = cuts(lo.x(), hi.x(), fade_x0, fade_x1), ys = cuts(lo.y(), hi.y(), fade_y0, fade_y1);
   std::vector<SurfaceTile> tiles;
   for (std::size_t i = 0; i + 1 < xs.size(); ++i)
     for (std::size_t j = 0; j + 1 < ys.size(); ++j)

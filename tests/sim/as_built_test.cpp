@@ -68,6 +68,24 @@ TEST(AsBuilt, AFeatheredSlabMeetsTheFloorAroundItWithoutAStep) {
   EXPECT_NEAR(*w->FloorHeight(20.0, 7.0) - *w->FloorHeight(20.0, 5.0), 2.0 * std::sin(0.6 * kDeg), 1e-3);
 }
 
+// floor_C as the scenarios incline it: tilted about its north edge (where it
+// meets the floor in the gap east of wall_C), faded at its west and south edges
+// only: the task area in front of wall_C keeps the full tilt.
+TEST(AsBuilt, ASlabTiltedAboutAnEdgeFadesOnlyWhereAsked) {
+  AsBuiltSpec spec = InclinedFloorC(1.0);
+  spec.components[0].pivot_m = {20.125, 7.9, 0.0};
+  spec.components[0].feather_edges = {"x_min", "y_min"};
+  const auto w = test::HallWorld(spec);
+  for (const auto& [a, b] : std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>{
+           {{23.0, 7.3}, {23.0, 8.3}}, {{15.5, 6.0}, {17.5, 6.0}}, {{20.0, 3.5}, {20.0, 5.5}}})
+    EXPECT_LT(LargestStep(*w, a, b), 0.0025) << a.transpose() << " -> " << b.transpose();
+  const double slope = (*w->FloorHeight(20.0, 7.4) - *w->FloorHeight(20.0, 6.6)) / 0.8;
+  EXPECT_NEAR(slope, std::sin(0.6 * kDeg), 2.5e-3 / 0.8) << "the full tilt in front of wall_C";
+  EXPECT_NEAR(*w->FloorHeight(20.0, 7.0), -0.9 * std::sin(0.6 * kDeg), 1e-3);
+  spec.components[0].feather_edges = {"x_min", "north"};
+  EXPECT_THROW(spec.components[0].Validate(), std::invalid_argument);
+}
+
 // The physics collides every wheel with every floor box: the fade must not cost
 // thousands of them. Cutting at the fade bands first gives 102 for 0.6 deg (a
 // bisection of the whole slab gave 1412), the rigid middle being one box per 4 m.

@@ -26,8 +26,12 @@ namespace waco::sim {
 // about the centre of an 8 x 3.9 m floor is +-2 cm at its edges, enough to stall
 // a wheel. The surface is built from tilted boxes (physics collides boxes, and
 // rays see the same boxes), split until each fits the faded surface within
-// `feather_tolerance_m`. Only for a component that is one axis-aligned box;
-// offset_m x/y and yaw are rejected (a fade of a horizontal shift means nothing).
+// `feather_tolerance_m`. `feather_edges` names the edges that fade (x_min,
+// x_max, y_min, y_max; default all): an edge under a wall need not, and one
+// through the pivot has nothing to fade, so a slab tilted about the edge it
+// meets the floor along keeps its full tilt there. Only for a component that is
+// one axis-aligned box; offset_m x/y and yaw are rejected (a fade of a
+// horizontal shift means nothing).
 struct ComponentDeviation {
   std::string component;
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
@@ -37,6 +41,7 @@ struct ComponentDeviation {
   bool removed = false;
   double feather_m = 0.0;            // 0: rigid (steps at the edges)
   double feather_tolerance_m = 1e-3; // largest gap between a tile and the faded surface
+  std::vector<std::string> feather_edges{"x_min", "x_max", "y_min", "y_max"};
   template <class V>
   void VisitFields(V& v) {
     v("component", component);
@@ -47,6 +52,7 @@ struct ComponentDeviation {
     v("removed", removed);
     v("feather_m", feather_m);
     v("feather_tolerance_m", feather_tolerance_m);
+    v("feather_edges", feather_edges);
   }
   void Validate() const;
 };
