@@ -240,5 +240,29 @@ TEST(StationParams, WallParametersAreValidated) {
   EXPECT_THROW(p.Validate(), std::invalid_argument);
 }
 
+// The press follows the task wall where HAL put it: the offset of the surface
+// facing the wall's normal (of two, the one with more beams), and none without a
+// converged solution with a prior or without a surface facing the wall.
+TEST(StationExecutor, ThePressFollowsTheWallHalSaw) {
+  fine_localization::HalResult hal;
+  hal.status = fine_localization::HalStatus::kConverged;
+  hal.used_prior = true;
+  const Eigen::Vector3d n_B(0.0, -1.0, 0.0);
+  hal.surfaces = {{"wall_east", Eigen::Vector3d(-1.0, 0.0, 0.0), -0.0028, 0.01, 6},
+                  {"wall_B", Eigen::Vector3d(0.0, -1.0, 0.0), -0.0074, 0.01, 6},
+                  {"pipe", Eigen::Vector3d(0.0, -0.999, 0.045).normalized(), 0.02, 0.01, 2},
+                  {"floor_main", Eigen::Vector3d(0.0, 0.0, 1.0), -0.0015, 0.01, 6}};
+  ASSERT_TRUE(PressSurfaceOffset(hal, n_B, 0.1));
+  EXPECT_DOUBLE_EQ(*PressSurfaceOffset(hal, n_B, 0.1), -0.0074);
+  EXPECT_DOUBLE_EQ(*PressSurfaceOffset(hal, Eigen::Vector3d(-2.0, 0.0, 0.0), 0.1), -0.0028) << "normal not unit";
+  EXPECT_FALSE(PressSurfaceOffset(hal, Eigen::Vector3d(1.0, 0.0, 0.0), 0.1)) << "nothing faces +x";
+  fine_localization::HalResult no_prior = hal;
+  no_prior.used_prior = false;
+  EXPECT_FALSE(PressSurfaceOffset(no_prior, n_B, 0.1));
+  fine_localization::HalResult refused = hal;
+  refused.status = fine_localization::HalStatus::kTooFewBeams;
+  EXPECT_FALSE(PressSurfaceOffset(refused, n_B, 0.1));
+}
+
 }  // namespace
 }  // namespace waco::manager

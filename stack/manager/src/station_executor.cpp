@@ -28,6 +28,7 @@ void StationParams::Validate() const {
   common::RequirePositive(measure_timeout_s, "measure_timeout_s");
   common::RequireInRange(approach_distance_m, 0.01, 0.3, "approach_distance_m");
   common::RequireInRange(press_depth_m, 0.0, 0.014, "press_depth_m");   // inside the spring's 15 mm
+  common::RequireInRange(press_surface_max_angle_rad, 0.0, 0.5, "press_surface_max_angle_rad");
   common::RequireNonNegative(press_dwell_s, "press_dwell_s");
   common::RequireInRange(approach_speed_mps, 0.001, 0.2, "approach_speed_mps");
   common::RequireInRange(joint_speed_fraction, 0.05, 1.0, "joint_speed_fraction");
@@ -554,28 +555,52 @@ std::optional<std::vector<double>> StationExecutor::PrePose(const TaskGeometry& 
   return trackable ? trackable : first;   // else the approach fails with its reason
 }
 
+std::optional<double> PressSurfaceOffset(const fine_localization::HalResult& hal, const Eigen::Vector3d& n,
+                                         double max_angle_rad) {
+  if (hal.status != fine_localization::HalStatus::kConverged || !hal.used_prior) return std::nullopt;
+  const fine_localization::SurfaceOffset* best = nullptr;
+  for (const auto& s : hal.surfaces)
+    if (s.normal.dot(n.normalized()) >= std::cos(max_angle_rad) && (!best || s.beams > best->beams)) best = &s;
+  if (!best) return std::nullopt;
+  return best->offset_m;
+}
+
 void StationExecutor::QueueMark(const MarkJob& job) {
   const Eigen::Vector3d n = job.geometry.wall_normal.normalized();
-  const Eigen::Vector3d p = job.geometry.point_m;
-  last_wall_ = Plane{p, n};
+  last_wall_ = Plane{job.geometry.point_m, n};
   auto index = std::make_shared<std::size_t>(0);
+  // The point pressed: the planned one, moved onto the wall HAL saw when the
+  // mark begins (HAL runs before it).
+  auto point = std::make_shared<Eigen::Vector3d>(job.geometry.point_m);
   steps_.push_back({"mark " + job.id,
-                    [this, job, index](double t) {
+                    [this, job, index, point, n](double t) {
                       MarkRecord m;
                       m.id = job.id;
                       m.t_start_s = t;
                       m.commanded_m = job.geometry.point_m;
                       *index = marks_.size();
                       marks_.push_back(m);
+                      *point = job.geometry.point_m;
+                      if (!params_.press_follows_hal_surface || hal_results_.empty()) return;
+                      if (const auto off =
+                              PressSurfaceOffset(hal_results_.back(), n, params_.press_surface_max_angle_rad)) {
+                        *point += *off * n;
+                        std::ostringstream msg;
+                        msg << "press " << job.id << ": the wall is " << std::showpos << 1000 * *off << std::noshowpos
+                            << " mm off the model along its normal (HAL); the press follows it";
+                        Log(t, msg.str());
+                      }
                     },
                     [](double) { return true; }});
   const TaskGeometry g = job.geometry;
   const double approach = params_.approach_distance_m, depth = params_.press_depth_m;
-  AddJointMove("pre-pose " + job.id, [this, g, p, n, approach, depth]() { return PrePose(g, p, n, approach, depth); },
-               Plane{p, n});
+  const Plane wall{job.geometry.point_m, n};
+  AddJointMove("pre-pose " + job.id,
+               [this, g, point, n, approach, depth]() { return PrePose(g, *point, n, approach, depth); }, wall);
   AddWait(0.3);
-  AddCartesian("approach " + job.id, [this, g, p, n, approach]() { return ToolPose(g, p + approach * n); },
-               [this, g, p, n, depth]() { return ToolPose(g, p - depth * n); }, params_.approach_speed_mps, "ee");
+  AddCartesian("approach " + job.id, [this, g, point, n, approach]() { return ToolPose(g, *point + approach * n); },
+               [this, g, point, n, depth]() { return ToolPose(g, *point - depth * n); }, params_.approach_speed_mps,
+               "ee");
   auto t0 = std::make_shared<double>(0.0);
   steps_.push_back({"press " + job.id,
                     [this, t0, index](double t) {
@@ -589,8 +614,9 @@ void StationExecutor::QueueMark(const MarkJob& job) {
                       marks_[*index].ok = true;
                       return true;
                     }});
-  AddCartesian("retract " + job.id, [this, g, p, n, depth]() { return ToolPose(g, p - depth * n); },
-               [this, g, p, n, approach]() { return ToolPose(g, p + approach * n); }, 2.0 * params_.approach_speed_mps, "ee");
+  AddCartesian("retract " + job.id, [this, g, point, n, depth]() { return ToolPose(g, *point - depth * n); },
+               [this, g, point, n, approach]() { return ToolPose(g, *point + approach * n); },
+               2.0 * params_.approach_speed_mps, "ee");
 }
 
 void StationExecutor::QueueStow() {

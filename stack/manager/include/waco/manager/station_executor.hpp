@@ -84,6 +84,14 @@ struct StationParams {
   // SetBasePose) with the beams, surfaces allowed their as-built tolerance (see
   // fine_localization/hal.hpp); false: the paper's HAL alone.
   bool hal_uses_prior = true;
+  // The press follows the task wall where HAL put it: the planned point moves
+  // along the wall's normal by HAL's offset of the surface its beams saw facing
+  // that normal (within press_surface_max_angle_rad). Laterally and vertically
+  // the dot stays where the model has it. Without this a wall 18 mm behind its
+  // model took the 6 mm press depth and the marker's play to reach, and one dot
+  // in 30 missed it (the simplified-model variant).
+  bool press_follows_hal_surface = true;
+  double press_surface_max_angle_rad = 0.1;
   template <class V>
   void VisitFields(V& v) {
     v("hal", hal);
@@ -110,6 +118,8 @@ struct StationParams {
     v("cartesian_joint_speed_fraction", cartesian_joint_speed_fraction);
     v("pre_pose_candidates", pre_pose_candidates);
     v("hal_uses_prior", hal_uses_prior);
+    v("press_follows_hal_surface", press_follows_hal_surface);
+    v("press_surface_max_angle_rad", press_surface_max_angle_rad);
   }
   void Validate() const;
 };
@@ -117,6 +127,13 @@ struct StationParams {
 // A dot to place: the point on the wall's face (building frame), the wall's
 // outward normal, and the direction toward the lateral reference (sets the tool's
 // roll so the sensor head keeps its HAL orientation).
+// HAL's offset (m, along its normal) of the surface HAL saw facing `n` (within
+// max_angle_rad; of several, the one with most beams), which the press follows
+// (StationParams::press_follows_hal_surface); nullopt when HAL did not converge,
+// solved without a prior (no offsets then), or saw no surface facing `n`.
+std::optional<double> PressSurfaceOffset(const fine_localization::HalResult& hal, const Eigen::Vector3d& n,
+                                         double max_angle_rad);
+
 struct MarkJob {
   std::string id;
   fine_localization::TaskGeometry geometry;
