@@ -175,25 +175,25 @@ struct SurfaceTile {
 SurfaceTile FitTile(const std::function<double(double, double)>& h, double x0, double y0, double x1, double y1) {
   constexpr int kSamples = 7;   // per axis, corners and edges included
   const double xc = 0.5 * (x0 + x1), yc = 0.5 * (y0 + y1);
+  double dx[kSamples], dy[kSamples];   // sample offsets from the centre
+  for (int i = 0; i < kSamples; ++i) {
+    dx[i] = (x1 - x0) * (static_cast<double>(i) / (kSamples - 1) - 0.5);
+    dy[i] = (y1 - y0) * (static_cast<double>(i) / (kSamples - 1) - 0.5);
+  }
   double z[kSamples][kSamples], sum = 0, sxz = 0, syz = 0, sxx = 0, syy = 0;
   for (int i = 0; i < kSamples; ++i)
     for (int j = 0; j < kSamples; ++j) {
-      const double dx = (x1 - x0) * (static_cast<double>(i) / (kSamples - 1) - 0.5);
-      const double dy = (y1 - y0) * (static_cast<double>(j) / (kSamples - 1) - 0.5);
-      z[i][j] = h(xc + dx, yc + dy);
+      z[i][j] = h(xc + dx[i], yc + dy[j]);
       sum += z[i][j];
-      sxz += dx * z[i][j];
-      syz += dy * z[i][j];
-      sxx += dx * dx;
-      syy += dy * dy;
+      sxz += dx[i] * z[i][j];
+      syz += dy[j] * z[i][j];
+      sxx += dx[i] * dx[i];
+      syy += dy[j] * dy[j];
     }
   SurfaceTile t{x0, y0, x1, y1, sum / (kSamples * kSamples), sxz / sxx, syz / syy, 0.0};
   for (int i = 0; i < kSamples; ++i)
-    for (int j = 0; j < kSamples; ++j) {
-      const double dx = (x1 - x0) * (static_cast<double>(i) / (kSamples - 1) - 0.5);
-      const double dy = (y1 - y0) * (static_cast<double>(j) / (kSamples - 1) - 0.5);
-      t.residual_m = std::max(t.residual_m, std::abs(z[i][j] - (t.z_m + t.slope_x * dx + t.slope_y * dy)));
-    }
+    for (int j = 0; j < kSamples; ++j)
+      t.residual_m = std::max(t.residual_m, std::abs(z[i][j] - (t.z_m + t.slope_x * dx[i] + t.slope_y * dy[j])));
   return t;
 }
 
@@ -221,15 +221,18 @@ void TileSurface(const std::function<double(double, double)>& h, const SurfaceTi
   TileSurface(h, split_x ? r : u, tol, min_size, max_size, out);
 }
 
+// A closed triangle mesh: vertices and faces.
+using TriangleMesh = std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3i>>;
+
 // The feathered surface of a deviation of an axis-aligned box component as closed
-// tilted boxes (vertices, faces per tile), each as thick as the slab.
-std::vector<std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3i>>> FeatheredTiles(
+// tilted boxes (one mesh per tile), each as thick as the slab.
+std::vector<TriangleMesh> FeatheredTiles(
     const Eigen::AlignedBox3d& box, const Eigen::Isometry3d& T, const ComponentDeviation& d) {
   // Tiles overlap by this much so that no ray passes between two of them; the
   // overlap is far below the tolerance.
   constexpr double kOverlapM = 5e-4;
   // Smaller tiles would only follow the fade more closely than a wheel can feel.
-  const double min_size = std::max(0.02, 4.0 * kOverlapM);
+  constexpr double kMinTileM = 0.02;
   constexpr double kMaxTileM = 4.0;   // the physics tiles long boxes at this length anyway
   const double z_top = box.max().z();
   const double thickness = box.sizes().z();
@@ -263,9 +266,9 @@ std::vector<std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3i>
   std::vector<SurfaceTile> tiles;
   for (std::size_t i = 0; i + 1 < xs.size(); ++i)
     for (std::size_t j = 0; j + 1 < ys.size(); ++j)
-      TileSurface(h, FitTile(h, xs[i], ys[j], xs[i + 1], ys[j + 1]), d.feather_tolerance_m, min_size, kMaxTileM,
+      TileSurface(h, FitTile(h, xs[i], ys[j], xs[i + 1], ys[j + 1]), d.feather_tolerance_m, kMinTileM, kMaxTileM,
                   tiles);
-  std::vector<std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3i>>> out;
+  std::vector<TriangleMesh> out;
   for (const SurfaceTile& t : tiles) {
     const Eigen::Vector3d ex = Eigen::Vector3d(1.0, 0.0, t.slope_x).normalized();
     const Eigen::Vector3d n = Eigen::Vector3d(-t.slope_x, -t.slope_y, 1.0).normalized();
@@ -310,7 +313,7 @@ AsBuiltWorld::AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint6
     std::string name;
     ComponentKind kind;
     int material;
-    std::vector<std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3i>>> tiles;
+    std::vector<TriangleMesh> tiles;
   };
   std::vector<Feathered> feathered;   // replace their components once the others are in place
   for (std::size_t i = 0; i < spec.components.size(); ++i) {
