@@ -760,6 +760,50 @@ TEST(ManagerFailure, ApproachTimeout) {
   rig.ExpectSafeStop("after the failure");
 }
 
+// The tool within approach_distance_m of its target while the base has far to
+// drive (in a building: a re-plan round a wall, the straight line through it):
+// the approach's time limit starts at the end of the base plan it follows, not
+// at the switch (paper_simplified_model run26/C timed out 1.3 m short).
+TEST(ManagerFailure, AnEarlyApproachIsTimedFromTheEndOfItsBasePlan) {
+  RigOptions o;                            // 3 m from the task's rest pose, driving
+  o.params.approach_distance_m = 50.0;     // the tool counts as close from the start
+  o.params.approach_max_plan_left_s = 1e3;
+  o.params.approach_timeout_s = 3.0;
+  Rig rig(o);
+  rig.Add(ReachTask("reach", WallPoint()));
+  ASSERT_TRUE(rig.RunUntilMode(Mode::kApproaching, 20.0)) << rig.Events();
+  const double t_switch = rig.Now();
+  const double plan_end_s = rig.mgr->navigator().trajectory().end_time_s() + rig.mgr->motion().plan_delay_s();
+  ASSERT_GT(plan_end_s - t_switch, 2.0 * o.params.approach_timeout_s) << "the approach starts long before the base arrives";
+  // The frozen arm keeps the tool short of its pre-pose, and the base creeps
+  // on, improving it faster than the stall test: the approach times out, but
+  // not before the base plan's end plus the limit (the navigator's trajectory
+  // ends before the final straight to the rest pose: a lower bound).
+  ASSERT_TRUE(rig.RunUntilDone(60.0)) << rig.Events();
+  rig.ExpectFailed("approach timed out");
+  EXPECT_GE(rig.task(0).t_end_s, plan_end_s + o.params.approach_timeout_s - 1e-9) << rig.Events();
+  rig.ExpectSafeStop("after the failure");
+}
+
+// The tool-distance switch waits until no more than approach_max_plan_left_s
+// of the base plan is left; the plan's end switches in any case.
+TEST(ManagerNominal, TheToolDistanceSwitchWaitsForTheEndOfTheBasePlan) {
+  RigOptions o;
+  o.params.approach_distance_m = 50.0;
+  o.params.approach_max_plan_left_s = 5.0;   // above shape_arm_before_end_s (3 s)
+  Rig rig(o);
+  rig.Add(ReachTask("reach", WallPoint()));
+  ASSERT_TRUE(rig.RunUntilMode(Mode::kNavigating, 10.0)) << rig.Events();
+  const double t_navigating = rig.Now();
+  ASSERT_TRUE(rig.RunUntilMode(Mode::kApproaching, 30.0)) << rig.Events();
+  const double plan_left_s = rig.mgr->navigator().trajectory().end_time_s() + rig.mgr->motion().plan_delay_s() - rig.Now();
+  EXPECT_GT(rig.Now() - t_navigating, 1.0) << "not at once, though the tool is within approach_distance_m";
+  EXPECT_LE(plan_left_s, o.params.approach_max_plan_left_s + kDt + 1e-9);
+  EXPECT_GT(plan_left_s, o.params.approach_max_plan_left_s - 2 * kDt) << "switched by the tool's distance, not the plan's end";
+  ASSERT_TRUE(rig.RunUntilDone(60.0)) << rig.Events();
+  EXPECT_EQ(rig.task(0).status, TaskStatus::kDone) << rig.task(0).reason;
+}
+
 // A mark approach that creeps (the frozen arm holds the tool about 1 cm from its
 // pre-pose, the stall test set too slow to fire) times out close to the goal:
 // handed over to the station's IK, which finishes the mark; farther than

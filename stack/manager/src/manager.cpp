@@ -32,6 +32,7 @@ void ManagerParams::Validate() const {
   common::RequireInRange(rest_pose_margin_m, 0.0, 0.5, "rest_pose_margin_m");
   common::RequireInRange(approach_timeout_handover_m, 0.0, 0.1, "approach_timeout_handover_m");
   common::RequirePositive(approach_distance_m, "approach_distance_m");
+  if (!(approach_max_plan_left_s >= 0.0)) throw std::invalid_argument("approach_max_plan_left_s must be >= 0");
   common::RequirePositive(goal_position_tolerance_m, "goal_position_tolerance_m");
   common::RequirePositive(goal_yaw_tolerance_rad, "goal_yaw_tolerance_rad");
   common::RequirePositive(no_path_timeout_s, "no_path_timeout_s");
@@ -381,6 +382,7 @@ void Manager::Resume(double t) {
     // Back to the approach: the tool is near its pre-pose, the station restarts.
     mode_ = Mode::kApproaching;
     t_mode_ = t;
+    approach_plan_end_s_ = -1e300;   // no base plan: the time limit counts from now
     motion_->Reach(ee_goal_, {}, t);
     return;
   }
@@ -536,8 +538,12 @@ void Manager::Tick(double t) {
         const common::Rigidd T_tool = est.T_building_base * T_base_armbase_ * chain_ee_.Pose<double>(q.data());
         tool_distance = (T_tool.p - ee_goal_.p).norm();
       }
-      if (tool_distance < params_.approach_distance_m || t >= plan_end - params_.motion.shape_arm_before_end_s) {
-        motion_->Reach(ee_goal_, PlanFromTrajectory(), t);
+      const bool tool_close =
+          tool_distance < params_.approach_distance_m && plan_end - t <= params_.approach_max_plan_left_s;
+      if (tool_close || t >= plan_end - params_.motion.shape_arm_before_end_s) {
+        std::vector<mpc::BasePlanSample> plan = PlanFromTrajectory();
+        approach_plan_end_s_ = plan.empty() ? t : plan.back().t_s;
+        motion_->Reach(ee_goal_, std::move(plan), t);
         mode_ = Mode::kApproaching;
         t_mode_ = t;
         Log(t, "approach: end-effector tracking, tool " + Mm(tool_distance) + " from its pre-pose");
@@ -556,7 +562,11 @@ void Manager::Tick(double t) {
       FinishTask(t, TaskStatus::kFailed, "whole-body motion failed: " + motion_->failure());
       return;
     }
-    const bool timed_out = mode_ == Mode::kApproaching && t - t_mode_ > params_.approach_timeout_s;
+    // The base plan's part of an approach is driving: bounded like navigation,
+    // so a plan clock held back for good (the yaw hold) cannot stop the limit.
+    const double t_clock = std::min(std::max(t_mode_, approach_plan_end_s_ + motion_->plan_delay_s()),
+                                    t_mode_ + params_.navigate_timeout_s);
+    const bool timed_out = mode_ == Mode::kApproaching && t - t_clock > params_.approach_timeout_s;
     // A mark approach that creeps on (slower than the stall test) but is close:
     // the station's IK finishes it, as after a stall.
     const bool hand_over = timed_out && task.type == TaskType::kMark &&

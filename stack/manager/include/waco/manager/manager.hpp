@@ -74,10 +74,18 @@ struct ManagerParams {
   // from wall B at the corner).
   double rest_pose_margin_m = 0.05;
   double approach_distance_m = 1.5;        // tool this close to its target: end-effector tracking
+  // ... and no more than this much of the base plan left: the tool's distance
+  // is a straight line, and a re-plan round a wall can pass within 1.5 m of the
+  // target a minute before it arrives (paper_simplified_model, run26/C).
+  double approach_max_plan_left_s = 10.0;
   double goal_position_tolerance_m = 0.05; // navigator goal region around the approach pose
   double goal_yaw_tolerance_rad = 0.05;
   double no_path_timeout_s = 10.0;
   double navigate_timeout_s = 180.0;
+  // The approach's time limit counts from the later of the switch and the end
+  // of the base plan it follows (an approach that starts early is not cut short
+  // while the base is still on its way), that end at most `navigate_timeout_s`
+  // after the switch.
   double approach_timeout_s = 40.0;
   // A mark approach that times out with the tool this close to its pre-pose
   // goes on to the station (whose IK finishes it, as after a stall).
@@ -105,6 +113,7 @@ struct ManagerParams {
     v("final_straight_m", final_straight_m);
     v("rest_pose_margin_m", rest_pose_margin_m);
     v("approach_distance_m", approach_distance_m);
+    v("approach_max_plan_left_s", approach_max_plan_left_s);
     v("goal_position_tolerance_m", goal_position_tolerance_m);
     v("goal_yaw_tolerance_rad", goal_yaw_tolerance_rad);
     v("no_path_timeout_s", no_path_timeout_s);
@@ -235,6 +244,7 @@ class Manager {
   Mode mode_ = Mode::kIdle;
   Mode paused_from_ = Mode::kIdle;
   double t_mode_ = 0.0;
+  double approach_plan_end_s_ = -1e300;   // the approach's base plan ends here (plan clock; + plan_delay_s())
   double t_no_path_ = -1.0;
   double t_estimate_bad_ = -1.0;
   bool had_good_estimate_ = false;
