@@ -448,7 +448,7 @@ SensedHit AsBuiltWorld::Finish(const Eigen::Vector3d& o, const Eigen::Vector3d& 
   for (std::size_t i = 0; i < dynamic_.size(); ++i) {
     double r;
     Eigen::Vector3d n;
-    if (!HitDynamic(i, o, d, t_s, have ? best.planar_range_m : t_max, r, n)) continue;
+    if (!HitDynamic(i, PlacementAt(i, t_s), o, d, have ? best.planar_range_m : t_max, r, n)) continue;
     best.planar_range_m = r;
     best.normal = n;
     best.component = -1;
@@ -476,13 +476,17 @@ std::optional<SensedHit> AsBuiltWorld::Cast(const Eigen::Vector3d& o, const Eige
   return h;
 }
 
-bool AsBuiltWorld::HitDynamic(std::size_t i, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_s,
-                              double t_max, double& range_m, Eigen::Vector3d& normal) const {
-  // Slab test in the box's frame at time t_s.
+AsBuiltWorld::Placement AsBuiltWorld::PlacementAt(std::size_t i, double t_s) const {
   const Eigen::Vector3d pose = dynamic_[i].PoseAt(t_s);
+  return {Eigen::Vector3d(pose.x(), pose.y(), 0.5 * dynamic_[i].size_m.z()), std::cos(pose.z()), std::sin(pose.z())};
+}
+
+bool AsBuiltWorld::HitDynamic(std::size_t i, const Placement& at, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                              double t_max, double& range_m, Eigen::Vector3d& normal) const {
+  // Slab test in the box's frame.
   const Eigen::Vector3d half = 0.5 * dynamic_[i].size_m;
-  const double c = std::cos(pose.z()), s = std::sin(pose.z());
-  const Eigen::Vector3d rel = o - Eigen::Vector3d(pose.x(), pose.y(), half.z());
+  const double c = at.c, s = at.s;
+  const Eigen::Vector3d rel = o - at.centre_m;
   const Eigen::Vector3d lo(c * rel.x() + s * rel.y(), -s * rel.x() + c * rel.y(), rel.z());
   const Eigen::Vector3d ld(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
   double t0 = 0.0, t1 = t_max;
@@ -521,6 +525,18 @@ void AsBuiltWorld::CastScan16(const std::array<Eigen::Vector3d, 16>& origins,
   std::array<float, 16> range;
   std::array<int, 16> tri;
   caster_->Cast16Fast(origins, dirs, count, t_min, t_max, range, tri);
+  // The obstacles placed once per packet, at its middle: 16 firings of a VLP-16
+  // span 0.9 ms, in which a person walking at 1.5 m/s moves 1.3 mm, against the
+  // scanner's 3 cm of range noise. Placing them per ray cost more than the rays.
+  std::array<Placement, 8> placed_small;
+  std::vector<Placement> placed_large;
+  Placement* placed = placed_small.data();
+  if (dynamic_.size() > placed_small.size()) {
+    placed_large.resize(dynamic_.size());
+    placed = placed_large.data();
+  }
+  if (count > 0)
+    for (std::size_t k = 0; k < dynamic_.size(); ++k) placed[k] = PlacementAt(k, 0.5 * (t_s[0] + t_s[count - 1]));
   for (int i = 0; i < count; ++i) {
     ScanHit& h = out[i];
     h.material = -1;
@@ -532,7 +548,7 @@ void AsBuiltWorld::CastScan16(const std::array<Eigen::Vector3d, 16>& origins,
     for (std::size_t k = 0; k < dynamic_.size(); ++k) {
       double r;
       Eigen::Vector3d n;
-      if (!HitDynamic(k, origins[i], dirs[i], t_s[i], h.material >= 0 ? h.range_m : t_max, r, n)) continue;
+      if (!HitDynamic(k, placed[k], origins[i], dirs[i], h.material >= 0 ? h.range_m : t_max, r, n)) continue;
       h.range_m = static_cast<float>(r);
       h.cos_incidence = static_cast<float>(std::abs(n.dot(dirs[i])));
       h.material = dynamic_material_[k];

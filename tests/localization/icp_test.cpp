@@ -175,6 +175,44 @@ TEST(Deskew, UndoesRotationDuringTheSweep) {
   EXPECT_LT(fixed.rms_residual_m, raw.rms_residual_m);
 }
 
+// Deskew interpolates the trajectory between knots; against the exact per-point
+// transform (the trajectory evaluated at every firing time) it is within a
+// micrometre at 30 m, also turning at 2 rad/s while driving at 1.5 m/s and
+// rolling, and across a quaternion sign flip between knots.
+TEST(Deskew, MatchesThePerPointTransform) {
+  auto pose_at = [](double t) {
+    common::Rigidd T;
+    T.R = common::RotZ(3.0 + 2.0 * t) * Eigen::AngleAxisd(0.3 * t, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    T.p << 1.0 + 1.5 * t, 2.0 - 0.4 * t, 1.1;
+    return T;
+  };
+  hal::LidarScan scan;
+  scan.t_start_s = 0.05;
+  scan.t_end_s = 0.15;
+  common::Rng rng(5);
+  for (int i = 0; i < 3000; ++i) {
+    hal::LidarPoint p;
+    const double az = rng.Uniform(-M_PI, M_PI), el = rng.Uniform(-0.26, 0.26);
+    p.x_m = static_cast<float>(30.0 * std::cos(el) * std::cos(az));
+    p.y_m = static_cast<float>(30.0 * std::cos(el) * std::sin(az));
+    p.z_m = static_cast<float>(30.0 * std::sin(el));
+    p.t_offset_s = static_cast<float>(0.1 * i / 2999.0);
+    scan.points.push_back(p);
+  }
+  const double t_ref = 0.1;
+  const auto out = Deskew(scan, t_ref, pose_at);
+  ASSERT_EQ(out.size(), scan.points.size());
+  const common::Rigidd T_ref_inv = pose_at(t_ref).Inverse();
+  double worst_m = 0.0;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const auto& p = scan.points[i];
+    const common::Rigidd T = T_ref_inv * pose_at(scan.t_start_s + p.t_offset_s);
+    const Eigen::Vector3d exact = T.R * Eigen::Vector3d(p.x_m, p.y_m, p.z_m) + T.p;
+    worst_m = std::max(worst_m, (out[i].cast<double>() - exact).norm());
+  }
+  EXPECT_LT(worst_m, 1e-4) << "float output: ~2e-6 m of rounding at 30 m";
+}
+
 TEST(IcpParams, LoadsPipelineAndRejectsUnknownKeys) {
   const YAML::Node ok = YAML::Load(R"(
 filters:

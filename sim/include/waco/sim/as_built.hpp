@@ -193,9 +193,15 @@ class AsBuiltWorld {
                    double t_max, bool with_roughness) const;
   void BuildPieces();
   common::BuildingModel mesh_;
-  // Intersects one dynamic obstacle's box at time t_s; range and unit normal.
-  bool HitDynamic(std::size_t i, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_s, double t_max,
-                  double& range_m, Eigen::Vector3d& normal) const;
+  // Where a dynamic obstacle's box stands at one instant: centre and yaw's cos/sin.
+  struct Placement {
+    Eigen::Vector3d centre_m;
+    double c = 1.0, s = 0.0;
+  };
+  Placement PlacementAt(std::size_t i, double t_s) const;
+  // Intersects one dynamic obstacle's box, placed; range and unit normal.
+  bool HitDynamic(std::size_t i, const Placement& at, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                  double t_max, double& range_m, Eigen::Vector3d& normal) const;
   std::vector<int> component_material_;
   std::vector<int> triangle_material_;
   std::vector<std::string> material_names_;

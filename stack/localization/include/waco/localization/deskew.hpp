@@ -16,9 +16,25 @@ namespace waco::localization {
 // Pose of the lidar at time t in some fixed frame.
 using LidarTrajectory = std::function<common::Rigidd(double t_s)>;
 
-// Points of `scan` in the lidar frame at `t_ref_s`. The trajectory is sampled at
-// `knots` instants over the sweep and interpolated in between (a 0.1 s sweep
-// turns at most a few degrees; 32 knots leave sub-millimetre interpolation error).
+// The lidar's motion over one sweep, sampled: T_ref_lidar(t), the pose at t in
+// the lidar frame at the reference time, at `knots` instants evenly spaced from
+// the sweep's first firing (t0_s) to its last (t1_s).
+struct SweepMotion {
+  double t0_s = 0.0, t1_s = 0.0;
+  std::vector<Eigen::Quaterniond> q_ref_lidar;   // consecutive ones on the same hemisphere
+  std::vector<Eigen::Vector3d> p_ref_lidar_m;
+};
+// A 0.1 s sweep turns at most a few degrees; 32 knots leave sub-millimetre
+// interpolation error.
+SweepMotion SampleSweepMotion(const hal::LidarScan& scan, double t_ref_s, const LidarTrajectory& T_fixed_lidar,
+                              int knots = 32);
+
+// Points of `scan` in the lidar frame at the motion's reference time, the
+// motion interpolated between its knots. Pure: the sampling above needs the
+// trajectory's owner, this part does not (it may run on another thread).
+std::vector<Eigen::Vector3f> Deskew(const hal::LidarScan& scan, const SweepMotion& motion);
+
+// Points of `scan` in the lidar frame at `t_ref_s`: the two steps above.
 std::vector<Eigen::Vector3f> Deskew(const hal::LidarScan& scan, double t_ref_s, const LidarTrajectory& T_fixed_lidar,
                                     int knots = 32);
 
