@@ -154,6 +154,35 @@ TEST(Icp, ReportsTooFewPointsAndDivergence) {
   EXPECT_FALSE(Usable(r.status)) << ToString(r.status) << ": a wrong local minimum reported as a pose";
 }
 
+// The lookup grid finds the k-d tree's nearest sample: near surfaces (where
+// the grid answers) and far from them (where it hands over to the tree).
+TEST(ModelMap, GridLookupFindsTheTreesNearestSample) {
+  const ModelMap& map = HallMap();
+  ASSERT_GT(map.lookup_cell_m(), 0.0);
+  common::Rng rng(17);
+  int near = 0;
+  for (int i = 0; i < 20000; ++i) {
+    Eigen::Vector3f q;
+    if (i % 2) {
+      // Within 0.3 m of a random sample.
+      const auto& p = map.points()[static_cast<std::size_t>(rng.Uniform() * (map.size() - 1))];
+      q = p + Eigen::Vector3f(rng.Normal(0, 0.1), rng.Normal(0, 0.1), rng.Normal(0, 0.1));
+    } else {
+      q = Eigen::Vector3f(rng.Uniform(-2, 28), rng.Uniform(-2, 20), rng.Uniform(-1, 5));
+    }
+    std::uint32_t ig = 0, it = 0;
+    float dg = 0.f, dt = 0.f;
+    ASSERT_TRUE(map.Nearest(q, ig, dg));
+    ASSERT_TRUE(map.NearestByTree(q, it, dt));
+    ASSERT_NEAR(dg, dt, 1e-6f * std::max(1.f, dt)) << "query " << q.transpose();
+    if (ig != it) {
+      EXPECT_NEAR((map.points()[ig] - q).squaredNorm(), dt, 1e-6f) << "a tie, or a wrong sample";
+    }
+    near += dt < map.lookup_cell_m() * map.lookup_cell_m();
+  }
+  EXPECT_GT(near, 5000) << "the grid's own case is exercised";
+}
+
 TEST(Deskew, UndoesRotationDuringTheSweep) {
   const auto world = test::HallWorld();
   sim::Vlp16Model lidar(sim::Vlp16Params{});

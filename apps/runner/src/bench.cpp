@@ -156,6 +156,26 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
     ours_err.push_back((res.T_building_lidar.p - truth.p).norm());
     cases.push_back({pts, truth, guess});
   }
+  // Nearest-neighbour queries as ICP makes them (the filtered sweeps at their
+  // guesses): the lookup grid against the k-d tree alone.
+  std::vector<Eigen::Vector3f> queries;
+  for (const auto& c : cases) {
+    const Eigen::Matrix3f R = c.guess.R.cast<float>();
+    const Eigen::Vector3f t = c.guess.p.cast<float>();
+    for (const auto& p : c.points) queries.push_back(R * p + t);
+  }
+  auto time_ns = [&](bool tree) {
+    std::uint32_t idx = 0;
+    float d2 = 0.f;
+    double sink = 0.0;
+    const auto t0 = Clock::now();
+    for (const auto& q : queries) {
+      if (tree ? map.NearestByTree(q, idx, d2) : map.Nearest(q, idx, d2)) sink += d2;
+    }
+    const double ns = std::chrono::duration<double, std::nano>(Clock::now() - t0).count() / queries.size();
+    return sink >= 0.0 ? ns : -1.0;   // keeps the loop
+  };
+  const double nn_grid_ns = time_ns(false), nn_tree_ns = time_ns(true);
   auto peer = MakePeerIcp(map.points(), map.normals());
   if (peer) {
     for (const auto& c : cases) {
@@ -183,6 +203,9 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
                         {"icp_ms_max", *std::max_element(ours_ms.begin(), ours_ms.end())},
                         {"icp_error_mm_median", 1000 * Median(ours_err)},
                         {"icp_sweeps", ours_ms.size()},
+                        {"nn_query_ns_grid", nn_grid_ns},
+                        {"nn_query_ns_tree", nn_tree_ns},
+                        {"nn_queries", queries.size()},
                         {"icp_in_loop_ms_median", e["icp"]["ms_median"]},
                         {"mhe_update_ms_median", e["update_ms_median"]},
                         {"mhe_update_ms_p95", e["update_ms_p95"]},

@@ -186,6 +186,7 @@ IcpResult Icp::Align(const std::vector<Eigen::Vector3f>& pts, const common::Rigi
   const float reuse2 = static_cast<float>(params_.matcher.reuse_radius_m * params_.matcher.reuse_radius_m);
   const double search2 = params_.matcher.max_search_distance_m * params_.matcher.max_search_distance_m;
   const double k = params_.minimizer.robust_scale_m;
+  const bool huber = params_.minimizer.robust_loss == "huber", cauchy = params_.minimizer.robust_loss == "cauchy";
   Mat6 H = Mat6::Zero();
   double sum_w_r2 = 0.0;
   bool converged = false;
@@ -214,8 +215,8 @@ IcpResult Icp::Align(const std::vector<Eigen::Vector3f>& pts, const common::Rigi
       const double r = n.dot(qd - plane.point.cast<double>());
       if (std::abs(r) > gate || d2 > gate * gate * 4.0) continue;
       double w = 1.0;
-      if (params_.minimizer.robust_loss == "huber") w = std::abs(r) <= k ? 1.0 : k / std::abs(r);
-      else if (params_.minimizer.robust_loss == "cauchy") w = 1.0 / (1.0 + (r / k) * (r / k));
+      if (huber) w = std::abs(r) <= k ? 1.0 : k / std::abs(r);
+      else if (cauchy) w = 1.0 / (1.0 + (r / k) * (r / k));
       Vec6 J;
       J.head<3>() = qd.cross(n);   // d r / d theta (left perturbation about the building origin)
       J.tail<3>() = n;

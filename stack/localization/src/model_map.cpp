@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "waco/common/config.hpp"
 #include "waco/common/random.hpp"
@@ -13,6 +14,8 @@ namespace waco::localization {
 void ModelMapParams::Validate() const {
   common::RequireInRange(density_per_m2, 1.0, 1e5, "density_per_m2");
   common::RequireInRange(junction_radius_m, 0.0, 1.0, "junction_radius_m");
+  common::RequireInRange(lookup_cell_m, 0.0, 5.0, "lookup_cell_m");
+  common::RequireInRange(lookup_max_cells, 1.0, 1e9, "lookup_max_cells");
 }
 
 struct ModelMap::Tree {
@@ -89,6 +92,42 @@ ModelMap::ModelMap(const common::BuildingModel& model, const ModelMapParams& par
     }
   }
   plane_begin_[points_.size()] = static_cast<std::uint32_t>(planes_.size());
+  BuildGrid(params);
+}
+
+void ModelMap::BuildGrid(const ModelMapParams& params) {
+  if (params.lookup_cell_m <= 0.0 || points_.empty()) return;
+  Eigen::Vector3f lo = points_.front(), hi = points_.front();
+  for (const auto& p : points_) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  double cell = params.lookup_cell_m;
+  auto cells = [&](double c) {
+    const Eigen::Vector3d n = ((hi - lo).cast<double>() / c).array().floor() + 1.0;
+    return n.prod();
+  };
+  while (cells(cell) > params.lookup_max_cells) cell *= 1.25;
+  cell_m_ = static_cast<float>(cell);
+  inv_cell_ = static_cast<float>(1.0 / cell);
+  grid_min_ = lo;
+  nx_ = static_cast<int>(std::floor((hi.x() - lo.x()) * inv_cell_)) + 1;
+  ny_ = static_cast<int>(std::floor((hi.y() - lo.y()) * inv_cell_)) + 1;
+  nz_ = static_cast<int>(std::floor((hi.z() - lo.z()) * inv_cell_)) + 1;
+  const std::size_t n_cells = static_cast<std::size_t>(nx_) * ny_ * nz_;
+  auto cell_of = [&](const Eigen::Vector3f& p) {
+    const int ix = std::min(nx_ - 1, static_cast<int>((p.x() - lo.x()) * inv_cell_));
+    const int iy = std::min(ny_ - 1, static_cast<int>((p.y() - lo.y()) * inv_cell_));
+    const int iz = std::min(nz_ - 1, static_cast<int>((p.z() - lo.z()) * inv_cell_));
+    return (static_cast<std::size_t>(iz) * ny_ + iy) * nx_ + ix;
+  };
+  // Counting sort of the samples by cell.
+  cell_begin_.assign(n_cells + 1, 0);
+  for (const auto& p : points_) ++cell_begin_[cell_of(p) + 1];
+  for (std::size_t c = 0; c < n_cells; ++c) cell_begin_[c + 1] += cell_begin_[c];
+  cell_points_.resize(points_.size());
+  std::vector<std::uint32_t> fill(cell_begin_.begin(), cell_begin_.end() - 1);
+  for (std::uint32_t i = 0; i < points_.size(); ++i) cell_points_[fill[cell_of(points_[i])]++] = i;
 }
 
 ModelMap::Plane ModelMap::BestPlane(std::uint32_t i, const Eigen::Vector3f& q) const {
@@ -107,6 +146,42 @@ ModelMap::Plane ModelMap::BestPlane(std::uint32_t i, const Eigen::Vector3f& q) c
 ModelMap::~ModelMap() = default;
 
 bool ModelMap::Nearest(const Eigen::Vector3f& q, std::uint32_t& index, float& dist2) const {
+  if (points_.empty()) return false;
+  if (cell_m_ > 0.f) {
+    const Eigen::Vector3f u = (q - grid_min_) * inv_cell_;
+    // Inside the grid, one cell of margin kept on each side.
+    if (u.x() >= 0.f && u.y() >= 0.f && u.z() >= 0.f && u.x() < nx_ && u.y() < ny_ && u.z() < nz_) {
+      const int ix = static_cast<int>(u.x()), iy = static_cast<int>(u.y()), iz = static_cast<int>(u.z());
+      float best = std::numeric_limits<float>::infinity();
+      std::uint32_t best_i = 0;
+      for (int z = std::max(0, iz - 1); z <= std::min(nz_ - 1, iz + 1); ++z)
+        for (int y = std::max(0, iy - 1); y <= std::min(ny_ - 1, iy + 1); ++y) {
+          const std::size_t row = (static_cast<std::size_t>(z) * ny_ + y) * nx_;
+          const std::uint32_t b = cell_begin_[row + std::max(0, ix - 1)];
+          const std::uint32_t e = cell_begin_[row + std::min(nx_ - 1, ix + 1) + 1];
+          for (std::uint32_t k = b; k < e; ++k) {   // three cells of a row are contiguous
+            const std::uint32_t i = cell_points_[k];
+            const float d2 = (points_[i] - q).squaredNorm();
+            if (d2 < best) {
+              best = d2;
+              best_i = i;
+            }
+          }
+        }
+      // Exact when nearer than a cell: any closer sample would be in the block
+      // (a hair less than a cell, for the rounding of the cell indices).
+      const float exact_m = 0.999f * cell_m_;
+      if (best < exact_m * exact_m) {
+        index = best_i;
+        dist2 = best;
+        return true;
+      }
+    }
+  }
+  return NearestByTree(q, index, dist2);
+}
+
+bool ModelMap::NearestByTree(const Eigen::Vector3f& q, std::uint32_t& index, float& dist2) const {
   if (points_.empty()) return false;
   nanoflann::KNNResultSet<float, std::uint32_t> result(1);
   result.init(&index, &dist2);

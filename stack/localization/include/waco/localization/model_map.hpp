@@ -12,6 +12,13 @@
 // the matcher takes the plane the point fits best (`BestPlane`): a 1-NN query
 // plus a few dot products, where k nearest candidates cost 3-4x the ICP time.
 //
+// Nearest-neighbour queries go first to a uniform grid of `lookup_cell_m`
+// cells over the samples: a sample closer than one cell to the query lies in
+// the query's cell or a neighbouring one, so searching those 27 cells is exact
+// for it; farther queries (rare in ICP's final iterations) fall back to the
+// k-d tree. In the hall a query takes 270 ns against the tree's 810 ns (waco
+// bench localization: nn_query_ns_grid, nn_query_ns_tree).
+//
 // Frame: building. Sampling is seeded, so a map is reproducible.
 
 #include <Eigen/Core>
@@ -28,12 +35,19 @@ struct ModelMapParams {
   std::uint64_t seed = 1;
   std::vector<std::string> exclude_components;   // e.g. glazing the LiDAR sees through
   double junction_radius_m = 0.2;   // ~2 sample spacings (see the header); 0: nearest sample's plane only
+  // Cell of the lookup grid (see the header); 0: the k-d tree only. Larger than
+  // the sample spacing, so most cells next to a surface hold a sample. The grid
+  // is coarsened until it has at most `lookup_max_cells` cells.
+  double lookup_cell_m = 0.15;
+  double lookup_max_cells = 3.2e7;
   template <class V>
   void VisitFields(V& v) {
     v("density_per_m2", density_per_m2);
     v("seed", seed);
     v("exclude_components", exclude_components);
     v("junction_radius_m", junction_radius_m);
+    v("lookup_cell_m", lookup_cell_m);
+    v("lookup_max_cells", lookup_max_cells);
   }
   void Validate() const;
 };
@@ -51,6 +65,9 @@ class ModelMap {
 
   // Nearest map point to q; false if the map is empty. dist2 in m^2.
   bool Nearest(const Eigen::Vector3f& q, std::uint32_t& index, float& dist2) const;
+  // The same from the k-d tree alone (the reference the grid is tested against).
+  bool NearestByTree(const Eigen::Vector3f& q, std::uint32_t& index, float& dist2) const;
+  double lookup_cell_m() const { return cell_m_; }   // 0: no grid
   // Of sample i's own plane and the planes of other surfaces near it, the one q
   // is closest to: its point and unit normal, and q's signed distance from it.
   struct Plane {
@@ -68,6 +85,12 @@ class ModelMap {
   std::vector<std::uint32_t> plane_begin_;
   std::vector<Plane> planes_;
   std::size_t junction_samples_ = 0;
+  // The lookup grid: samples of cell c are cell_points_[cell_begin_[c] .. cell_begin_[c + 1]).
+  void BuildGrid(const ModelMapParams& params);
+  float cell_m_ = 0.f, inv_cell_ = 0.f;
+  Eigen::Vector3f grid_min_ = Eigen::Vector3f::Zero();
+  int nx_ = 0, ny_ = 0, nz_ = 0;
+  std::vector<std::uint32_t> cell_begin_, cell_points_;
 };
 
 }  // namespace waco::localization
