@@ -13,6 +13,7 @@ waco_test(test_robot_models
 
 waco_test(test_common
   SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp
+          common/background_worker_test.cpp
   DEPS waco_sim waco_test_support)
 
 waco_test(test_hal_iface

@@ -81,5 +81,29 @@ TEST(Determinism, AMissionWithPipelinedMapUpdatesIsBitIdentical) {
     EXPECT_EQ(Slurp(a + "/log/" + f), Slurp(b + "/log/" + f)) << f;
 }
 
+// ICP on the estimator's worker thread, joined when its modelled latency ends,
+// gives the results of ICP run inline, bit for bit.
+TEST(Determinism, PipelinedIcpIsBitIdenticalToInlineIcp) {
+  auto mission = [](bool pipelined) {
+    Scenario s = LoadScenario(test::SourcePath("scenarios/navigation_dynamic_obstacle.yaml"));
+    s.duration_s = 8.0;
+    s.render.enabled = false;
+    EXPECT_TRUE(s.stack.estimator);
+    s.stack.estimator_params.pipeline_icp = pipelined;
+    return s;
+  };
+  const std::string a = testing::TempDir() + "/det_icp_a", b = testing::TempDir() + "/det_icp_b";
+  RunOptions opt;
+  opt.progress = false;
+  opt.out_dir = a;
+  const auto ra = RunScenario(mission(true), opt);
+  opt.out_dir = b;
+  const auto rb = RunScenario(mission(false), opt);
+  ASSERT_GT(ra["estimator"].value("keyframes", 0), 50);
+  EXPECT_EQ(ra["events"].dump(), rb["events"].dump());
+  for (const char* f : {"ground_truth.csv", "estimate.csv", "commands.csv"})
+    EXPECT_EQ(Slurp(a + "/log/" + f), Slurp(b + "/log/" + f)) << f;
+}
+
 }  // namespace
 }  // namespace waco::runner

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "waco/common/background_worker.hpp"
 #include "waco/common/base_geometry.hpp"
 #include "waco/localization/deskew.hpp"
 
@@ -40,6 +41,7 @@ EstimatorNodeParams LoadEstimatorNodeParams(const YAML::Node& node, const common
   r("map", p.map);
   r("icp_compute_time_s", p.icp_compute_time_s);
   r("icp_extra_delay_s", p.icp_extra_delay_s);
+  r("pipeline_icp", p.pipeline_icp);
   r("guess_sigma_floor_m", p.guess_sigma_floor_m);
   r.Known("icp");
   r.RejectUnknownKeys();
@@ -65,26 +67,40 @@ void EstimatorNode::Ingest(const hal::Readings& r) {
   for (const auto& s : r.lidar_scans) scans_.emplace_back(r.t_s, s);
 }
 
-void EstimatorNode::ProcessScan(const hal::LidarScan& scan, double now) {
+void EstimatorNode::ProcessScan(hal::LidarScan scan, double now) {
   ++stats_.scans;
-  const auto t0 = Clock::now();
   const double t_ref = scan.t_start_s;
   const auto guess = mhe_.StateAt(t_ref);
   if (!guess) return;
-  auto trajectory = [&](double t) { return mhe_.LidarPose(*mhe_.StateAt(t)); };
-  const auto points = icp_.Filter(localization::Deskew(scan, t_ref, trajectory));
+  // Everything that reads the estimator is taken here, on the caller's thread;
+  // the job reads only its own copies and the (immutable) map.
+  const localization::SweepMotion motion =
+      localization::SampleSweepMotion(scan, t_ref, [&](double t) { return mhe_.LidarPose(*mhe_.StateAt(t)); });
+  const common::Rigidd T_guess = mhe_.LidarPose(*guess);
   const Mat6 cov = mhe_.NewestPoseCovariance();
   const double sigma = std::max(params_.guess_sigma_floor_m, std::sqrt(cov.topLeftCorner<3, 3>().eigenvalues().real().maxCoeff()));
-  const localization::IcpResult res = icp_.Align(points, mhe_.LidarPose(*guess), sigma);
-  stats_.icp_ms.push_back(MsSince(t0));
-  ++stats_.icp_status[localization::ToString(res.status)];
-  if (!localization::Usable(res.status)) {
-    ++stats_.icp_failed;
-    return;
+  auto job = [this, scan = std::move(scan), motion, T_guess, sigma] {
+    const auto t0 = Clock::now();
+    IcpOutcome o;
+    o.result = icp_.Align(icp_.Filter(localization::Deskew(scan, motion)), T_guess, sigma);
+    o.wall_ms = MsSince(t0);
+    return o;
+  };
+  const double due = now + params_.icp_compute_time_s + params_.icp_extra_delay_s;
+  std::future<IcpOutcome> outcome;
+  if (params_.pipeline_icp) {
+    outcome = common::BackgroundWorker::Shared().Submit(std::move(job));
+  } else {
+    std::promise<IcpOutcome> done;
+    done.set_value(job());
+    outcome = done.get_future();
   }
-  ++stats_.icp_ok;
-  pending_.push_back({now + params_.icp_compute_time_s + params_.icp_extra_delay_s, t_ref, res.T_building_lidar,
-                      res.covariance});
+  pending_.push_back({due, t_ref, std::move(outcome)});
+}
+
+EstimatorNode::~EstimatorNode() {
+  for (auto& p : pending_)   // a job still running reads this node's matcher
+    if (p.outcome.valid()) p.outcome.wait();
 }
 
 void EstimatorNode::Tick(double t) {
@@ -98,13 +114,22 @@ void EstimatorNode::Tick(double t) {
       continue;
     }
     if (mhe_.newest_keyframe_time() < s.t_start_s - 1e-6) break;
-    ProcessScan(s, scans_.front().first);
+    const double arrived = scans_.front().first;
+    ProcessScan(std::move(scans_.front().second), arrived);
     scans_.pop_front();
   }
   while (!pending_.empty() && pending_.front().due_s <= t + 1e-9) {
-    const PendingPose p = pending_.front();
+    PendingPose p = std::move(pending_.front());
     pending_.pop_front();
-    const PoseUpdate u = mhe_.AddLidarPose(p.t_scan, p.T_building_lidar, p.covariance);
+    const IcpOutcome o = p.outcome.get();   // waits for the worker if it is behind
+    stats_.icp_ms.push_back(o.wall_ms);
+    ++stats_.icp_status[localization::ToString(o.result.status)];
+    if (!localization::Usable(o.result.status)) {
+      ++stats_.icp_failed;
+      continue;
+    }
+    ++stats_.icp_ok;
+    const PoseUpdate u = mhe_.AddLidarPose(p.t_scan, o.result.T_building_lidar, o.result.covariance);
     if (u == PoseUpdate::kApplied) changed = true;
     else ++stats_.icp_rejected;
   }

@@ -130,18 +130,27 @@ void Manager::ReadRobot(double t) {
     arm_ = *readings_.arm;
   }
   if (readings_.lidar_scans.empty() || !estimate_) return;
-  for (const hal::LidarScan& scan : readings_.lidar_scans) {
+  for (hal::LidarScan& scan : readings_.lidar_scans) {
     const auto at_start = estimate_(scan.t_start_s);
     if (!at_start) continue;
+    // What reads the estimate and the arm is taken here; the de-skewing and the
+    // self filter run with the map insertion (on the navigator's worker when
+    // pipelined) from these copies.
     const localization::LidarTrajectory traj = [&](double ts) -> common::Rigidd {
       const auto e = estimate_(ts);
       return (e ? e->T_building_base : at_start->T_building_base) * T_base_lidar_;
     };
-    std::vector<Eigen::Vector3f> pts = localization::Deskew(scan, scan.t_start_s, traj);
-    RemoveSelfHits(&pts);
+    localization::SweepMotion motion = localization::SampleSweepMotion(scan, scan.t_start_s, traj);
+    planning::Navigator::PointSource points = [scan = std::move(scan), motion = std::move(motion),
+                                               arm = ArmSkeletonInLidar()] {
+      std::vector<Eigen::Vector3f> pts = localization::Deskew(scan, motion);
+      arm.RemoveHits(&pts);
+      return pts;
+    };
     const auto now = estimate_(t);
     const planning::Pose2 pose = ToPose2(now ? now->T_building_base : at_start->T_building_base);
-    const planning::NavUpdate u = navigator_->OnScan(at_start->T_building_base * T_base_lidar_, pts, pose, t);
+    const planning::NavUpdate u =
+        navigator_->OnScan(at_start->T_building_base * T_base_lidar_, std::move(points), pose, t);
     if (u.map_updated) {
       ++stats_.map_updates;
       stats_.map_update_ms.push_back(u.scan.wall_ms);   // the insertion (on the worker when pipelined)
@@ -154,29 +163,36 @@ void Manager::ReadRobot(double t) {
   }
 }
 
-void Manager::RemoveSelfHits(std::vector<Eigen::Vector3f>* pts) const {
-  if (!arm_ || params_.self_filter_radius_m <= 0) return;
-  // The arm's skeleton in the lidar frame: arm base, each joint frame, the tool.
-  std::vector<common::Rigidd> frames;
-  chain_ee_.Frames(arm_->position_rad.data(), frames);
-  const common::Rigidd T_lidar_armbase = T_base_lidar_.Inverse() * T_base_armbase_;
-  std::vector<Eigen::Vector3f> joints{T_lidar_armbase.p.cast<float>()};
-  for (const auto& F : frames) joints.push_back((T_lidar_armbase * F).p.cast<float>());
-  const float r = static_cast<float>(params_.self_filter_radius_m);
-  float reach = 0.f;   // nothing beyond the farthest joint plus r can be the arm
+void ArmSkeleton::RemoveHits(std::vector<Eigen::Vector3f>* pts) const {
+  if (joints.size() < 2 || radius_m <= 0.f) return;
+  float reach = 0.f;   // nothing beyond the farthest joint plus the radius can be the arm
   for (const auto& j : joints) reach = std::max(reach, j.norm());
-  reach += r;
+  reach += radius_m;
+  const float r2 = radius_m * radius_m;
   auto near_arm = [&](const Eigen::Vector3f& p) {
     if (p.squaredNorm() > reach * reach) return false;
     for (std::size_t i = 0; i + 1 < joints.size(); ++i) {
       const Eigen::Vector3f a = joints[i], ab = joints[i + 1] - a;
       const float L2 = ab.squaredNorm();
       const float u = L2 > 0 ? std::clamp((p - a).dot(ab) / L2, 0.f, 1.f) : 0.f;
-      if ((a + u * ab - p).squaredNorm() < r * r) return true;
+      if ((a + u * ab - p).squaredNorm() < r2) return true;
     }
     return false;
   };
   pts->erase(std::remove_if(pts->begin(), pts->end(), near_arm), pts->end());
+}
+
+ArmSkeleton Manager::ArmSkeletonInLidar() const {
+  ArmSkeleton s;
+  if (!arm_ || params_.self_filter_radius_m <= 0) return s;
+  // The arm base, each joint frame, the tool.
+  std::vector<common::Rigidd> frames;
+  chain_ee_.Frames(arm_->position_rad.data(), frames);
+  const common::Rigidd T_lidar_armbase = T_base_lidar_.Inverse() * T_base_armbase_;
+  s.joints.push_back(T_lidar_armbase.p.cast<float>());
+  for (const auto& F : frames) s.joints.push_back((T_lidar_armbase * F).p.cast<float>());
+  s.radius_m = static_cast<float>(params_.self_filter_radius_m);
+  return s;
 }
 
 std::vector<mpc::BasePlanSample> Manager::PlanFromTrajectory() const {

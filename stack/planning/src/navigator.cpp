@@ -1,5 +1,7 @@
 #include "waco/planning/navigator.hpp"
 
+#include "waco/common/background_worker.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -122,6 +124,11 @@ Navigator::Inserted Navigator::Insert(const common::Rigidd& T_building_lidar,
 
 NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, const std::vector<Eigen::Vector3f>& points_lidar,
                             const Pose2& T_building_base, double t_s) {
+  return OnScan(T_building_lidar, PointSource([points_lidar] { return points_lidar; }), T_building_base, t_s);
+}
+
+NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, PointSource points_lidar,
+                            const Pose2& T_building_base, double t_s) {
   const bool insert = scans_seen_++ % params_.map_update_every_n_scans == 0;
   if (!params_.pipeline_map_updates) {
     if (!insert) {
@@ -129,7 +136,7 @@ NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, const std::v
       u.status = status_;
       return u;
     }
-    const Inserted ins = Insert(T_building_lidar, points_lidar, T_building_base);
+    const Inserted ins = Insert(T_building_lidar, points_lidar(), T_building_base);
     NavUpdate u = OnMapUpdated(T_building_base, t_s);
     u.map_updated = ins.scan.status == ScanInsertStatus::kInserted;
     u.scan = ins.scan;
@@ -149,9 +156,10 @@ NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, const std::v
     u.footprint_cleared = prev.footprint_cleared;
   }
   if (insert)
-    pending_ = std::async(std::launch::async, [this, T_building_lidar, points_lidar, T_building_base] {
-      return Insert(T_building_lidar, points_lidar, T_building_base);
-    });
+    pending_ = common::BackgroundWorker::Shared().Submit(
+        [this, T_building_lidar, points_lidar = std::move(points_lidar), T_building_base] {
+          return Insert(T_building_lidar, points_lidar(), T_building_base);
+        });
   return u;
 }
 

@@ -8,6 +8,7 @@
 // with the estimate forward-propagated through the IMU to the asked time.
 
 #include <deque>
+#include <future>
 #include <map>
 #include <string>
 #include <optional>
@@ -28,12 +29,18 @@ struct EstimatorNodeParams {
   localization::ModelMapParams map;
   double icp_compute_time_s = 0.02;   // modelled compute time of one ICP (lockstep)
   double icp_extra_delay_s = 0.0;     // configurable transport delay on top
+  // ICP (de-skew, filter, align) of a sweep runs on the background worker
+  // (common::BackgroundWorker::Shared()) from the sweep's processing until its
+  // result is due (the modelled latency above), where it is joined: results are
+  // bit-identical to running it inline, and the second core does the work.
+  // false: inline.
+  bool pipeline_icp = true;
   double guess_sigma_floor_m = 0.02;  // floor of the prediction's sigma for ICP's outlier gate
   void Validate() const;
 };
 
 // Loads `estimator:` (mhe, icp, map, icp_compute_time_s, icp_extra_delay_s,
-// guess_sigma_floor_m).
+// pipeline_icp, guess_sigma_floor_m).
 EstimatorNodeParams LoadEstimatorNodeParams(const YAML::Node& node, const common::ConfigContext& ctx);
 
 struct BaseEstimate {
@@ -56,6 +63,11 @@ class EstimatorNode {
  public:
   EstimatorNode(const EstimatorNodeParams& params, const common::BuildingModel& model,
                 const common::RobotModel& robot, double wheel_ticks_per_rev);
+  // Waits for its pipelined ICP jobs.
+  ~EstimatorNode();
+  // Pinned: a pipelined ICP job refers to this node's map and matcher.
+  EstimatorNode(const EstimatorNode&) = delete;
+  EstimatorNode& operator=(const EstimatorNode&) = delete;
   // Starts the estimator at t with a rough start pose (global localization is out of scope).
   void Initialize(double t_s, const common::Rigidd& T_building_base);
   void Ingest(const hal::Readings& readings);
@@ -67,7 +79,13 @@ class EstimatorNode {
   const MovingHorizonEstimator& mhe() const { return mhe_; }
 
  private:
-  void ProcessScan(const hal::LidarScan& scan, double now);
+  // Starts the ICP of a sweep (on the worker when pipelined); its result joins
+  // in Tick when due.
+  void ProcessScan(hal::LidarScan scan, double now);
+  struct IcpOutcome {
+    localization::IcpResult result;
+    double wall_ms = 0.0;
+  };
   EstimatorNodeParams params_;
   localization::ModelMap map_;
   localization::Icp icp_;
@@ -76,8 +94,7 @@ class EstimatorNode {
   struct PendingPose {
     double due_s;
     double t_scan;
-    common::Rigidd T_building_lidar;
-    Mat6 covariance;
+    std::future<IcpOutcome> outcome;   // pipelined: the worker's; inline: ready
   };
   std::deque<PendingPose> pending_;
   hal::ImuSample last_imu_;

@@ -132,6 +132,16 @@ struct ManagerParams {
   void Validate() const;
 };
 
+// The arm as the LiDAR sees it: segments between its joint frames (lidar
+// frame); returns within `radius_m` of them are the robot itself and are
+// dropped before the map update, or the arm in front of the mast would leave
+// obstacles inside the footprint.
+struct ArmSkeleton {
+  std::vector<Eigen::Vector3f> joints;   // arm base, joint frames, tool; empty: no filter
+  float radius_m = 0.f;
+  void RemoveHits(std::vector<Eigen::Vector3f>* pts_lidar) const;
+};
+
 enum class TaskType { kNavigate, kReach, kMark };
 const char* ToString(TaskType t);
 using TaskStatus = task_interface::TaskState;
@@ -218,8 +228,8 @@ class Manager {
   bool EstimateOk(double t, estimation::BaseEstimate* out, std::string* why) const;
   void Log(double t, const std::string& what) { events_.push_back({t, what}); }
   std::vector<mpc::BasePlanSample> PlanFromTrajectory() const;
-  // Drops the returns (lidar frame) that lie on the arm (self_filter_radius_m).
-  void RemoveSelfHits(std::vector<Eigen::Vector3f>* pts_lidar) const;
+  // The arm's skeleton now, for dropping its own returns from a sweep.
+  ArmSkeleton ArmSkeletonInLidar() const;
   void WriteMotion(double t, const estimation::BaseEstimate& est);
   void WriteHold();
 

@@ -17,7 +17,9 @@
 //                never kept.
 //
 // Pipelined map updates (`pipeline_map_updates`): the insertion of a sweep
-// (the map's expensive part, ~6 ms) runs on a worker thread while the caller
+// (the map's expensive part, ~6 ms; with the sweep's de-skewing when OnScan is
+// given a PointSource) runs on the process's background worker
+// (common::BackgroundWorker, shared with the estimator's ICP) while the caller
 // goes on with its control cycle, and OnScan first completes the previous
 // sweep's insertion and checks the trajectory against it: the check and a
 // re-plan come one sweep (0.1 s) later, the result is the same on every
@@ -38,6 +40,7 @@
 // Frame: building; times on the robot clock.
 
 #include <cstdint>
+#include <functional>
 #include <future>
 #include <memory>
 #include <optional>
@@ -106,6 +109,12 @@ class Navigator {
 
   NavUpdate OnScan(const common::Rigidd& T_building_lidar, const std::vector<Eigen::Vector3f>& points_lidar,
                    const Pose2& T_building_base, double t_s);
+  // The same with the sweep's points made by `points_lidar` (de-skewing, a
+  // self filter): called only for a sweep that is inserted, and pipelined on
+  // the worker with the insertion, so it must own what it reads.
+  using PointSource = std::function<std::vector<Eigen::Vector3f>()>;
+  NavUpdate OnScan(const common::Rigidd& T_building_lidar, PointSource points_lidar, const Pose2& T_building_base,
+                   double t_s);
   NavUpdate OnMapUpdated(const Pose2& T_building_base, double t_s);
 
   NavStatus status() const { return status_; }
