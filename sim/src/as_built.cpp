@@ -525,18 +525,6 @@ void AsBuiltWorld::CastScan16(const std::array<Eigen::Vector3d, 16>& origins,
   std::array<float, 16> range;
   std::array<int, 16> tri;
   caster_->Cast16Fast(origins, dirs, count, t_min, t_max, range, tri);
-  // The obstacles placed once per packet, at its middle: 16 firings of a VLP-16
-  // span 0.9 ms, in which a person walking at 1.5 m/s moves 1.3 mm, against the
-  // scanner's 3 cm of range noise. Placing them per ray cost more than the rays.
-  std::array<Placement, 8> placed_small;
-  std::vector<Placement> placed_large;
-  Placement* placed = placed_small.data();
-  if (dynamic_.size() > placed_small.size()) {
-    placed_large.resize(dynamic_.size());
-    placed = placed_large.data();
-  }
-  if (count > 0)
-    for (std::size_t k = 0; k < dynamic_.size(); ++k) placed[k] = PlacementAt(k, 0.5 * (t_s[0] + t_s[count - 1]));
   for (int i = 0; i < count; ++i) {
     ScanHit& h = out[i];
     h.material = -1;
@@ -545,10 +533,19 @@ void AsBuiltWorld::CastScan16(const std::array<Eigen::Vector3d, 16>& origins,
       h.cos_incidence = static_cast<float>(std::abs(caster_->Normal(tri[i]).dot(dirs[i])));
       h.material = triangle_material_[tri[i]];
     }
-    for (std::size_t k = 0; k < dynamic_.size(); ++k) {
+  }
+  if (count == 0) return;
+  // Each obstacle placed once per packet, at its middle: 16 firings of a VLP-16
+  // span 0.9 ms, in which a person walking at 1.5 m/s moves 1.3 mm, against the
+  // scanner's 3 cm of range noise. Placing them per ray cost more than the rays.
+  const double t_mid = 0.5 * (t_s[0] + t_s[count - 1]);
+  for (std::size_t k = 0; k < dynamic_.size(); ++k) {
+    const Placement at = PlacementAt(k, t_mid);
+    for (int i = 0; i < count; ++i) {
+      ScanHit& h = out[i];
       double r;
       Eigen::Vector3d n;
-      if (!HitDynamic(k, placed[k], origins[i], dirs[i], h.material >= 0 ? h.range_m : t_max, r, n)) continue;
+      if (!HitDynamic(k, at, origins[i], dirs[i], h.material >= 0 ? h.range_m : t_max, r, n)) continue;
       h.range_m = static_cast<float>(r);
       h.cos_incidence = static_cast<float>(std::abs(n.dot(dirs[i])));
       h.material = dynamic_material_[k];

@@ -558,16 +558,19 @@ std::optional<std::vector<double>> StationExecutor::PrePose(const TaskGeometry& 
 std::optional<double> PressSurfaceOffset(const fine_localization::HalResult& hal, const Eigen::Vector3d& n,
                                          double max_angle_rad) {
   if (hal.status != fine_localization::HalStatus::kConverged || !hal.used_prior) return std::nullopt;
+  const Eigen::Vector3d u = n.normalized();
+  const double min_cos = std::cos(max_angle_rad);
   const fine_localization::SurfaceOffset* best = nullptr;
   for (const auto& s : hal.surfaces)
-    if (s.normal.dot(n.normalized()) >= std::cos(max_angle_rad) && (!best || s.beams > best->beams)) best = &s;
+    if (s.normal.dot(u) >= min_cos && (!best || s.beams > best->beams)) best = &s;
   if (!best) return std::nullopt;
   return best->offset_m;
 }
 
 void StationExecutor::QueueMark(const MarkJob& job) {
   const Eigen::Vector3d n = job.geometry.wall_normal.normalized();
-  last_wall_ = Plane{job.geometry.point_m, n};
+  const Plane wall{job.geometry.point_m, n};
+  last_wall_ = wall;
   auto index = std::make_shared<std::size_t>(0);
   // The point pressed: the planned one, moved onto the wall HAL saw when the
   // mark begins (HAL runs before it).
@@ -594,7 +597,6 @@ void StationExecutor::QueueMark(const MarkJob& job) {
                     [](double) { return true; }});
   const TaskGeometry g = job.geometry;
   const double approach = params_.approach_distance_m, depth = params_.press_depth_m;
-  const Plane wall{job.geometry.point_m, n};
   AddJointMove("pre-pose " + job.id,
                [this, g, point, n, approach, depth]() { return PrePose(g, *point, n, approach, depth); }, wall);
   AddWait(0.3);

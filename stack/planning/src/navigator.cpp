@@ -124,7 +124,9 @@ Navigator::Inserted Navigator::Insert(const common::Rigidd& T_building_lidar,
 
 NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, const std::vector<Eigen::Vector3f>& points_lidar,
                             const Pose2& T_building_base, double t_s) {
-  return OnScan(T_building_lidar, PointSource([points_lidar] { return points_lidar; }), T_building_base, t_s);
+  // Called once: the copy is handed on, not copied again.
+  return OnScan(T_building_lidar, PointSource([pts = points_lidar]() mutable { return std::move(pts); }),
+                T_building_base, t_s);
 }
 
 NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, PointSource points_lidar,

@@ -124,9 +124,6 @@ struct StationParams {
   void Validate() const;
 };
 
-// A dot to place: the point on the wall's face (building frame), the wall's
-// outward normal, and the direction toward the lateral reference (sets the tool's
-// roll so the sensor head keeps its HAL orientation).
 // HAL's offset (m, along its normal) of the surface HAL saw facing `n` (within
 // max_angle_rad; of several, the one with most beams), which the press follows
 // (StationParams::press_follows_hal_surface); nullopt when HAL did not converge,
@@ -134,6 +131,9 @@ struct StationParams {
 std::optional<double> PressSurfaceOffset(const fine_localization::HalResult& hal, const Eigen::Vector3d& n,
                                          double max_angle_rad);
 
+// A dot to place: the point on the wall's face (building frame), the wall's
+// outward normal, and the direction toward the lateral reference (sets the tool's
+// roll so the sensor head keeps its HAL orientation).
 struct MarkJob {
   std::string id;
   fine_localization::TaskGeometry geometry;
