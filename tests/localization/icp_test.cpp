@@ -242,6 +242,93 @@ TEST(Deskew, MatchesThePerPointTransform) {
   EXPECT_LT(worst_m, 1e-4) << "float output: ~2e-6 m of rounding at 30 m";
 }
 
+// The filter stages on a raw sweep: range and self box in the sensor frame,
+// voxel centroids at the mean position, intensity and firing time of their
+// points, in order of first occurrence; the point-list overload agrees.
+TEST(Icp, FilterScanKeepsTheMeanFiringTimeOfEachVoxel) {
+  IcpParams params;
+  params.filters = IcpParams::DefaultFilters();   // range 1 to 40 m, voxel 0.2 m
+  ASSERT_EQ(params.filters.size(), 2u);
+  ASSERT_EQ(params.filters[0].min_m, 1.0);
+  ASSERT_EQ(params.filters[0].max_m, 40.0);
+  ASSERT_EQ(params.filters[1].size_m, 0.2);
+  FilterStage box;
+  box.type = "box";
+  box.box_min_m = Eigen::Vector3d(1.5, -0.5, -0.5);
+  box.box_max_m = Eigen::Vector3d(2.5, 0.5, 0.5);
+  params.filters.insert(params.filters.begin() + 1, box);
+  const Icp icp(HallMap(), params);
+  hal::LidarScan scan;
+  scan.t_start_s = 3.0;
+  scan.t_end_s = 3.1;
+  auto add = [&](float x, float y, float z, float t, std::uint8_t ring) {
+    hal::LidarPoint p;
+    p.x_m = x;
+    p.y_m = y;
+    p.z_m = z;
+    p.t_offset_s = t;
+    p.intensity = 10.f * t;
+    p.ring = ring;
+    scan.points.push_back(p);
+  };
+  add(5.01f, -3.01f, 0.05f, 0.01f, 2);   // voxel (25, -16, 0) ...
+  add(0.3f, 0.2f, 0.1f, 0.02f, 2);       // too near
+  add(5.09f, -3.15f, 0.15f, 0.03f, 2);   // ... the same voxel
+  add(2.0f, 0.1f, 0.0f, 0.04f, 5);       // inside the self box
+  add(-7.05f, 1.0f, -0.3f, 0.05f, 5);    // its own voxel
+  add(50.f, 0.f, 0.f, 0.06f, 7);         // too far
+  add(5.21f, -3.1f, 0.1f, 0.07f, 7);     // next voxel along x
+  const hal::LidarScan f = icp.FilterScan(scan);
+  EXPECT_EQ(f.t_start_s, 3.0);
+  EXPECT_EQ(f.t_end_s, 3.1);
+  ASSERT_EQ(f.points.size(), 3u);
+  EXPECT_NEAR(f.points[0].x_m, 5.05f, 1e-6f);
+  EXPECT_NEAR(f.points[0].y_m, -3.08f, 1e-6f);
+  EXPECT_NEAR(f.points[0].z_m, 0.10f, 1e-6f);
+  EXPECT_NEAR(f.points[0].t_offset_s, 0.02f, 1e-7f);
+  EXPECT_NEAR(f.points[0].intensity, 0.2f, 1e-6f);
+  EXPECT_EQ(f.points[0].ring, 2);
+  EXPECT_NEAR(f.points[1].x_m, -7.05f, 1e-6f);
+  EXPECT_NEAR(f.points[1].t_offset_s, 0.05f, 1e-7f);
+  EXPECT_NEAR(f.points[2].x_m, 5.21f, 1e-6f);
+  EXPECT_NEAR(f.points[2].t_offset_s, 0.07f, 1e-7f);
+  std::vector<Eigen::Vector3f> raw;
+  for (const auto& p : scan.points) raw.emplace_back(p.x_m, p.y_m, p.z_m);
+  const auto pts = icp.Filter(raw);
+  ASSERT_EQ(pts.size(), f.points.size());
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    EXPECT_EQ(pts[i], Eigen::Vector3f(f.points[i].x_m, f.points[i].y_m, f.points[i].z_m));
+}
+
+// What the estimator does (filter the raw sweep, de-skew the voxel centroids)
+// against de-skewing all 29k returns first: the same pose to a fraction of a
+// millimetre and a milliradian, turning at 1 rad/s while driving at 1 m/s.
+TEST(Icp, FilteringBeforeDeskewingGivesTheSamePose) {
+  const auto world = test::HallWorld();
+  sim::Vlp16Model lidar(sim::Vlp16Params{});
+  common::Rng rng(4);
+  auto pose_at = [](double t) { return Pose(6.0 + 1.0 * t, 4.0, 1.1, 0.2 + 1.0 * t); };
+  std::vector<hal::LidarScan> done;
+  for (int k = 0; k < 60 && done.empty(); ++k)
+    lidar.Advance(k * 0.002, (k + 1) * 0.002, Iso(pose_at(k * 0.002)), Iso(pose_at((k + 1) * 0.002)), *world, rng, done);
+  ASSERT_EQ(done.size(), 1u);
+  const Icp icp(HallMap(), IcpParams{});
+  const double t_ref = done[0].t_start_s;
+  const auto first = icp.Filter(Deskew(done[0], t_ref, pose_at));
+  const auto late = Deskew(icp.FilterScan(done[0]), t_ref, pose_at);
+  EXPECT_NEAR(static_cast<double>(late.size()), static_cast<double>(first.size()), 0.05 * first.size());
+  const IcpResult a = icp.Align(first, pose_at(t_ref)), b = icp.Align(late, pose_at(t_ref));
+  ASSERT_TRUE(Usable(a.status));
+  ASSERT_TRUE(Usable(b.status));
+  const common::Rigidd truth = pose_at(t_ref);
+  // Measured: 0.34 mm / 0.12 mrad from the truth de-skewing first, 0.21 mm /
+  // 0.08 mrad filtering first; 0.30 mm / 0.12 mrad apart (voxel sets differ).
+  EXPECT_LT((b.T_building_lidar.p - truth.p).norm(), 1e-3);
+  EXPECT_LT(AngleOf(b.T_building_lidar.R.transpose() * truth.R), 2e-4);
+  EXPECT_LT((a.T_building_lidar.p - b.T_building_lidar.p).norm(), 1e-3);
+  EXPECT_LT(AngleOf(a.T_building_lidar.R.transpose() * b.T_building_lidar.R), 2e-4);
+}
+
 TEST(IcpParams, LoadsPipelineAndRejectsUnknownKeys) {
   const YAML::Node ok = YAML::Load(R"(
 filters:

@@ -132,7 +132,8 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
   //    (what the estimator's prediction gives), including de-skew.
   sim::Vlp16Model lidar(sim::Vlp16Params{});
   common::Rng rng(21);
-  std::vector<double> ours_ms, ours_err, peer_ms, peer_err;
+  std::vector<double> ours_ms, ours_err, peer_ms, peer_err, deskew_ms, filter_ms, align_ms, iterations, points,
+      nn_per_sweep;
   struct Case {
     std::vector<Eigen::Vector3f> points;
     common::Rigidd truth, guess;
@@ -149,10 +150,22 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
     common::Rigidd guess = truth;
     guess.p += Eigen::Vector3d(rng.Normal(0, 0.014), rng.Normal(0, 0.014), rng.Normal(0, 0.005));
     guess.R = common::RotZ(rng.Normal(0, 0.005)) * guess.R;
+    auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+    // As the estimator does it: filter the raw sweep, de-skew what is left.
     const auto t0 = Clock::now();
-    const auto pts = icp.Filter(localization::Deskew(scan, 0.0, [&](double) { return truth; }));
+    const hal::LidarScan filtered = icp.FilterScan(scan);
+    const auto t1 = Clock::now();
+    const auto pts = localization::Deskew(filtered, 0.0, [&](double) { return truth; });
+    const auto t2 = Clock::now();
     const auto res = icp.Align(pts, guess, 0.02);
-    ours_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    const auto t3 = Clock::now();
+    ours_ms.push_back(ms(t0, t3));
+    filter_ms.push_back(ms(t0, t1));
+    deskew_ms.push_back(ms(t1, t2));
+    align_ms.push_back(ms(t2, t3));
+    iterations.push_back(res.iterations);
+    points.push_back(res.points);
+    nn_per_sweep.push_back(res.nearest_neighbour_queries);
     ours_err.push_back((res.T_building_lidar.p - truth.p).norm());
     cases.push_back({pts, truth, guess});
   }
@@ -201,6 +214,12 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
 
   nlohmann::json out = {{"icp_ms_median", Median(ours_ms)},
                         {"icp_ms_max", *std::max_element(ours_ms.begin(), ours_ms.end())},
+                        {"icp_deskew_ms_median", Median(deskew_ms)},
+                        {"icp_filter_ms_median", Median(filter_ms)},
+                        {"icp_align_ms_median", Median(align_ms)},
+                        {"icp_iterations_median", Median(iterations)},
+                        {"icp_points_median", Median(points)},
+                        {"icp_nn_queries_median", Median(nn_per_sweep)},
                         {"icp_error_mm_median", 1000 * Median(ours_err)},
                         {"icp_sweeps", ours_ms.size()},
                         {"nn_query_ns_grid", nn_grid_ns},

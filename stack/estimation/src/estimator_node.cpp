@@ -82,7 +82,7 @@ void EstimatorNode::ProcessScan(hal::LidarScan scan, double now) {
   auto job = [this, scan = std::move(scan), motion, T_guess, sigma] {
     const auto t0 = Clock::now();
     IcpOutcome o;
-    o.result = icp_.Align(icp_.Filter(localization::Deskew(scan, motion)), T_guess, sigma);
+    o.result = icp_.Align(localization::Deskew(icp_.FilterScan(scan), motion), T_guess, sigma);
     o.wall_ms = MsSince(t0);
     return o;
   };

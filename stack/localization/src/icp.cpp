@@ -3,8 +3,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <unordered_map>
 
 namespace waco::localization {
 
@@ -122,42 +122,151 @@ const char* ToString(IcpStatus s) {
 
 Icp::Icp(const ModelMap& map, const IcpParams& params) : map_(map), params_(params) { params_.Validate(); }
 
-std::vector<Eigen::Vector3f> Icp::Filter(const std::vector<Eigen::Vector3f>& in) const {
-  std::vector<Eigen::Vector3f> pts = in;
+namespace {
+
+// Open-addressing map from voxel key to slot (linear probing, power-of-two
+// capacity at least twice the points): the voxel stage's std::unordered_map
+// cost a sixth of the ICP job.
+class VoxelSlots {
+ public:
+  explicit VoxelSlots(std::size_t n) {
+    std::size_t cap = 16;
+    int bits = 4;
+    while (cap < 2 * n) {
+      cap *= 2;
+      ++bits;
+    }
+    mask_ = cap - 1;
+    shift_ = 64 - bits;
+    keys_.assign(cap, kEmpty);
+    slots_.resize(cap);
+  }
+  // The slot of `key`, or `next` (then recorded) if the key is new.
+  std::uint32_t Find(std::uint64_t key, std::uint32_t next, bool* inserted) {
+    // Fibonacci hashing: the product's top bits depend on all of the key's.
+    std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+    while (true) {
+      if (keys_[h] == key) {
+        *inserted = false;
+        return slots_[h];
+      }
+      if (keys_[h] == kEmpty) {
+        keys_[h] = key;
+        slots_[h] = next;
+        *inserted = true;
+        return next;
+      }
+      h = (h + 1) & mask_;
+    }
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~0ull;   // keys use 63 bits
+  std::size_t mask_ = 0;
+  int shift_ = 60;
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::uint32_t> slots_;
+};
+
+}  // namespace
+
+hal::LidarScan Icp::FilterScan(const hal::LidarScan& scan) const {
+  hal::LidarScan out_scan;
+  out_scan.t_start_s = scan.t_start_s;
+  out_scan.t_end_s = scan.t_end_s;
+  out_scan.sequence = scan.sequence;
+  std::vector<hal::LidarPoint> pts = scan.points;
   for (const FilterStage& f : params_.filters) {
-    std::vector<Eigen::Vector3f> out;
+    std::vector<hal::LidarPoint> out;
     out.reserve(pts.size());
     if (f.type == "range") {
       const float lo2 = static_cast<float>(f.min_m * f.min_m), hi2 = static_cast<float>(f.max_m * f.max_m);
       for (const auto& p : pts) {
-        const float r2 = p.squaredNorm();
+        const float r2 = p.x_m * p.x_m + p.y_m * p.y_m + p.z_m * p.z_m;
         if (r2 >= lo2 && r2 <= hi2) out.push_back(p);
       }
     } else if (f.type == "box") {
       const Eigen::Vector3f lo = f.box_min_m.cast<float>(), hi = f.box_max_m.cast<float>();
-      for (const auto& p : pts)
-        if (!((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all())) out.push_back(p);
-    } else {
-      // Voxel grid: the centroid of each occupied voxel, in order of first occurrence.
-      const float inv = static_cast<float>(1.0 / f.size_m);
-      std::unordered_map<std::uint64_t, std::uint32_t> slot;
-      slot.reserve(pts.size());
-      std::vector<Eigen::Vector4f> acc;
       for (const auto& p : pts) {
-        const auto ix = static_cast<std::int64_t>(std::floor(p.x() * inv)) + (1 << 20);
-        const auto iy = static_cast<std::int64_t>(std::floor(p.y() * inv)) + (1 << 20);
-        const auto iz = static_cast<std::int64_t>(std::floor(p.z() * inv)) + (1 << 20);
+        const bool inside = p.x_m >= lo.x() && p.y_m >= lo.y() && p.z_m >= lo.z() && p.x_m <= hi.x() &&
+                            p.y_m <= hi.y() && p.z_m <= hi.z();
+        if (!inside) out.push_back(p);
+      }
+    } else {
+      // Voxel grid: the centroid of each occupied voxel, in order of first
+      // occurrence, at the mean firing time of its points. Points of one voxel
+      // are fired within a millisecond of each other except at the sweep's seam.
+      const float inv = static_cast<float>(1.0 / f.size_m);
+      VoxelSlots slots(pts.size());
+      struct Acc {
+        float x = 0.f, y = 0.f, z = 0.f, intensity = 0.f, t = 0.f, n = 0.f;
+        std::uint8_t ring = 0;
+      };
+      std::vector<Acc> acc;
+      auto cell = [inv](float v) {   // floor(v * inv) without a libm call
+        const float u = v * inv;
+        auto i = static_cast<std::int64_t>(u);
+        if (u < static_cast<float>(i)) --i;
+        return i + (1 << 20);
+      };
+      // A beam's consecutive returns mostly fall in the voxel of its previous
+      // one: remembering that per ring skips most hash-table probes.
+      std::array<std::uint64_t, 256> ring_key;
+      std::array<std::uint32_t, 256> ring_slot{};
+      ring_key.fill(~0ull);
+      for (const auto& p : pts) {
+        const std::int64_t ix = cell(p.x_m), iy = cell(p.y_m), iz = cell(p.z_m);
         const std::uint64_t key = (static_cast<std::uint64_t>(ix) << 42) | (static_cast<std::uint64_t>(iy) << 21) |
                                   static_cast<std::uint64_t>(iz);
-        auto it = slot.emplace(key, static_cast<std::uint32_t>(acc.size()));
-        if (it.second) acc.emplace_back(0.f, 0.f, 0.f, 0.f);
-        acc[it.first->second] += Eigen::Vector4f(p.x(), p.y(), p.z(), 1.f);
+        bool inserted = false;
+        std::uint32_t slot = ring_slot[p.ring];
+        if (ring_key[p.ring] != key) {
+          slot = slots.Find(key, static_cast<std::uint32_t>(acc.size()), &inserted);
+          ring_key[p.ring] = key;
+          ring_slot[p.ring] = slot;
+        }
+        if (inserted) {
+          acc.emplace_back();
+          acc.back().ring = p.ring;
+        }
+        Acc& a = acc[slot];
+        a.x += p.x_m;
+        a.y += p.y_m;
+        a.z += p.z_m;
+        a.intensity += p.intensity;
+        a.t += p.t_offset_s;
+        a.n += 1.f;
       }
-      for (const auto& a : acc) out.push_back(a.head<3>() / a.w());
+      for (const Acc& a : acc) {
+        hal::LidarPoint c;
+        c.x_m = a.x / a.n;
+        c.y_m = a.y / a.n;
+        c.z_m = a.z / a.n;
+        c.intensity = a.intensity / a.n;
+        c.t_offset_s = a.t / a.n;
+        c.ring = a.ring;
+        out.push_back(c);
+      }
     }
     pts.swap(out);
   }
-  return pts;
+  out_scan.points = std::move(pts);
+  return out_scan;
+}
+
+std::vector<Eigen::Vector3f> Icp::Filter(const std::vector<Eigen::Vector3f>& in) const {
+  hal::LidarScan scan;
+  scan.points.resize(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    scan.points[i].x_m = in[i].x();
+    scan.points[i].y_m = in[i].y();
+    scan.points[i].z_m = in[i].z();
+  }
+  std::vector<Eigen::Vector3f> out;
+  const hal::LidarScan f = FilterScan(scan);
+  out.reserve(f.points.size());
+  for (const auto& p : f.points) out.emplace_back(p.x_m, p.y_m, p.z_m);
+  return out;
 }
 
 IcpResult Icp::Align(const std::vector<Eigen::Vector3f>& pts, const common::Rigidd& T_guess,

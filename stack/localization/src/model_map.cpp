@@ -62,6 +62,7 @@ ModelMap::ModelMap(const common::BuildingModel& model, const ModelMapParams& par
       normals_.push_back(normal);
     }
   }
+  BuildGrid(params);
   tree_ = std::make_unique<Tree>(&points_);
   // Planes of other surfaces near each sample. Parallel planes count as other
   // when offset by more than a step (a slab edge); the same plane with its
@@ -92,7 +93,6 @@ ModelMap::ModelMap(const common::BuildingModel& model, const ModelMapParams& par
     }
   }
   plane_begin_[points_.size()] = static_cast<std::uint32_t>(planes_.size());
-  BuildGrid(params);
 }
 
 void ModelMap::BuildGrid(const ModelMapParams& params) {
@@ -121,13 +121,21 @@ void ModelMap::BuildGrid(const ModelMapParams& params) {
     const int iz = std::min(nz_ - 1, static_cast<int>((p.z() - lo.z()) * inv_cell_));
     return (static_cast<std::size_t>(iz) * ny_ + iy) * nx_ + ix;
   };
-  // Counting sort of the samples by cell.
+  // Counting sort of the samples themselves by cell (x fastest): a query's
+  // block is then nine contiguous runs of memory, and samples near each other
+  // in space are near each other in memory for the tree and the planes too.
   cell_begin_.assign(n_cells + 1, 0);
   for (const auto& p : points_) ++cell_begin_[cell_of(p) + 1];
   for (std::size_t c = 0; c < n_cells; ++c) cell_begin_[c + 1] += cell_begin_[c];
-  cell_points_.resize(points_.size());
   std::vector<std::uint32_t> fill(cell_begin_.begin(), cell_begin_.end() - 1);
-  for (std::uint32_t i = 0; i < points_.size(); ++i) cell_points_[fill[cell_of(points_[i])]++] = i;
+  std::vector<Eigen::Vector3f> points(points_.size()), normals(normals_.size());
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    const std::uint32_t k = fill[cell_of(points_[i])]++;
+    points[k] = points_[i];
+    normals[k] = normals_[i];
+  }
+  points_.swap(points);
+  normals_.swap(normals);
 }
 
 ModelMap::Plane ModelMap::BestPlane(std::uint32_t i, const Eigen::Vector3f& q) const {
@@ -156,11 +164,12 @@ bool ModelMap::Nearest(const Eigen::Vector3f& q, std::uint32_t& index, float& di
       std::uint32_t best_i = 0;
       for (int z = std::max(0, iz - 1); z <= std::min(nz_ - 1, iz + 1); ++z)
         for (int y = std::max(0, iy - 1); y <= std::min(ny_ - 1, iy + 1); ++y) {
+          // Three cells of a row are one contiguous run of samples. (Skipping the
+          // cells that cannot beat the best so far measured slower than this.)
           const std::size_t row = (static_cast<std::size_t>(z) * ny_ + y) * nx_;
           const std::uint32_t b = cell_begin_[row + std::max(0, ix - 1)];
           const std::uint32_t e = cell_begin_[row + std::min(nx_ - 1, ix + 1) + 1];
-          for (std::uint32_t k = b; k < e; ++k) {   // three cells of a row are contiguous
-            const std::uint32_t i = cell_points_[k];
+          for (std::uint32_t i = b; i < e; ++i) {
             const float d2 = (points_[i] - q).squaredNorm();
             if (d2 < best) {
               best = d2;

@@ -23,6 +23,7 @@
 
 #include "waco/common/config.hpp"
 #include "waco/common/geometry.hpp"
+#include "waco/hal_iface/types.hpp"
 #include "waco/localization/model_map.hpp"
 
 namespace waco::localization {
@@ -147,7 +148,15 @@ struct IcpResult {
 class Icp {
  public:
   Icp(const ModelMap& map, const IcpParams& params);
-  // Applies the filter stages to points in the lidar frame.
+  // Applies the filter stages to a raw sweep, before de-skewing: the range and
+  // self-box stages belong to the sensor's own frame at each firing, and
+  // de-skewing then moves ~4k voxel centroids instead of ~29k returns. A voxel
+  // centroid carries the mean firing time of its points (exact for motion at
+  // constant velocity; at the sweep's seam, where one voxel holds points 0.1 s
+  // apart, rotation makes it off by about omega * 0.1 s * voxel / 4, a
+  // millimetre at 0.2 rad/s).
+  hal::LidarScan FilterScan(const hal::LidarScan& scan) const;
+  // The same stages on points already in one lidar frame (no firing times).
   std::vector<Eigen::Vector3f> Filter(const std::vector<Eigen::Vector3f>& points_lidar) const;
   // Aligns already-filtered points, starting from T_guess. When the guess is
   // known to be good to `guess_sigma_m` (the estimator's prediction), the

@@ -16,8 +16,11 @@
 // cells over the samples: a sample closer than one cell to the query lies in
 // the query's cell or a neighbouring one, so searching those 27 cells is exact
 // for it; farther queries (rare in ICP's final iterations) fall back to the
-// k-d tree. In the hall a query takes 270 ns against the tree's 810 ns (waco
-// bench localization: nn_query_ns_grid, nn_query_ns_tree).
+// k-d tree. The samples are stored sorted by cell (x fastest), so the 27 cells
+// are nine contiguous runs of memory. In the hall a query takes about 200 ns
+// against the tree's 800 ns (waco bench localization: nn_query_ns_grid,
+// nn_query_ns_tree; 270 ns before the sort). Sample indices are therefore in
+// cell order, not in the order of the mesh's triangles.
 //
 // Frame: building. Sampling is seeded, so a map is reproducible.
 
@@ -85,12 +88,13 @@ class ModelMap {
   std::vector<std::uint32_t> plane_begin_;
   std::vector<Plane> planes_;
   std::size_t junction_samples_ = 0;
-  // The lookup grid: samples of cell c are cell_points_[cell_begin_[c] .. cell_begin_[c + 1]).
+  // The lookup grid: samples of cell c are points_[cell_begin_[c] .. cell_begin_[c + 1])
+  // (BuildGrid sorts the samples by cell).
   void BuildGrid(const ModelMapParams& params);
   float cell_m_ = 0.f, inv_cell_ = 0.f;
   Eigen::Vector3f grid_min_ = Eigen::Vector3f::Zero();
   int nx_ = 0, ny_ = 0, nz_ = 0;
-  std::vector<std::uint32_t> cell_begin_, cell_points_;
+  std::vector<std::uint32_t> cell_begin_;
 };
 
 }  // namespace waco::localization
