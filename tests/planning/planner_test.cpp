@@ -239,6 +239,55 @@ TEST(Planner, EscapesFromAStartThatOverlapsACellOfAWallBesideIt) {
   EXPECT_EQ(Planner(strict).Plan(map.Grid(), start, goal).status, PlanStatus::kInvalidStart);
 }
 
+// The map of navigation_random_goals (seed 8) where the robot stood for its
+// last ten goals: the base faces west just south of a partition's end, the end
+// inside its 10 cm margin on the right. The cheapest escape (a 16 deg turn and
+// 2.5 cm back) was a pose just valid, from which RRT* found no motion in 10^6
+// iterations; escapes now end escape_clearance_m clear of the margin.
+TEST(Planner, EscapesBesideAWallsEndToAPoseItCanTurnFrom) {
+  const double res = 0.05;
+  const Eigen::Vector2d origin(4.0, -0.75);
+  const int nx = 140, ny = 120;
+  std::vector<std::uint8_t> cells(static_cast<std::size_t>(nx) * ny, 0);
+  auto fill = [&](double x0, double x1, double y0, double y1) {   // cells whose centres lie in the box
+    for (int iy = 0; iy < ny; ++iy)
+      for (int ix = 0; ix < nx; ++ix) {
+        const double x = origin.x() + (ix + 0.5) * res, y = origin.y() + (iy + 0.5) * res;
+        if (x > x0 && x < x1 && y > y0 && y < y1) cells[static_cast<std::size_t>(iy) * nx + ix] = 1;
+      }
+  };
+  fill(4.0, 11.0, -0.25, 0.05);   // the hall's south wall
+  fill(7.95, 8.25, 2.5, 5.25);    // the partition, its ragged end as the LiDAR drew it
+  fill(8.0, 8.25, 2.45, 2.5);
+  fill(8.0, 8.05, 2.4, 2.45);
+  fill(8.15, 8.2, 2.4, 2.45);
+  const auto grid = std::make_shared<const ObstacleGrid>(res, origin, nx, ny, std::move(cells));
+  PlannerParams p;
+  p.footprint.margin_m = 0.1;   // the manager's navigation margin
+  p.first_solution_iterations = 20000;
+  FootprintParams bare_fp = p.footprint;
+  bare_fp.margin_m = 0.0;
+  const FootprintChecker checker(grid, p.footprint), bare(grid, bare_fp);
+  const Pose2 start{7.806, 1.876, -3.123};
+  ASSERT_FALSE(checker.IsValid(start));
+  ASSERT_TRUE(bare.IsValid(start));
+  GoalRegion goal;
+  goal.pose = {5.948, 1.818, 2.860};
+  const PlanResult r = Planner(p).Plan(grid, start, goal);
+  ASSERT_EQ(r.status, PlanStatus::kSolved);
+  ASSERT_GE(r.path.size(), 3u);
+  FootprintParams roomy_fp = p.footprint;
+  roomy_fp.margin_m += p.escape_clearance_m;
+  EXPECT_TRUE(FootprintChecker(grid, roomy_fp).IsValid(r.path[1])) << "the escape ends clear of the margin";
+  EXPECT_TRUE(bare.MotionValid(start, r.path[1], true, 0.005));
+  for (std::size_t i = 1; i + 1 < r.path.size(); ++i)
+    EXPECT_TRUE(checker.MotionValid(r.path[i], r.path[i + 1], true, 0.005)) << "motion " << i;
+  // The old choice, the cheapest pose just valid, leaves the planner stuck.
+  PlannerParams tight = p;
+  tight.escape_clearance_m = 0.0;
+  EXPECT_EQ(Planner(tight).Plan(grid, start, goal).status, PlanStatus::kNoPath);
+}
+
 // Without a building model: an empty map plans straight; a wall seen later is
 // driven around within the margin the planner keeps around start and goal.
 TEST(Planner, PlansOnAMapBuiltFromScratch) {

@@ -54,6 +54,7 @@ void PlannerParams::Validate() const {
   common::RequireNonNegative(max_escape_turn_rad, "max_escape_turn_rad");
   common::RequirePositive(escape_turn_step_rad, "escape_turn_step_rad");
   common::RequireInRange(max_escape_overlap_m, 0.0, 0.1, "max_escape_overlap_m");
+  common::RequireInRange(escape_clearance_m, 0.0, 0.5, "escape_clearance_m");
   if (first_solution_iterations < 0) throw std::invalid_argument("first_solution_iterations must be >= 0");
   if (optimize_after_first_iterations < 0)
     throw std::invalid_argument("optimize_after_first_iterations must be >= 0");
@@ -341,7 +342,13 @@ PlanResult Planner::Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& 
     if (overlap > params_.max_escape_overlap_m + 1e-9) return PlanFrom(std::move(grid), start, goal);   // invalid_start
   }
   const FootprintChecker bare(grid, params_.footprint.Bare(overlap));
+  FootprintParams roomy_fp = params_.footprint;
+  roomy_fp.margin_m += params_.escape_clearance_m;
+  const FootprintChecker roomy(grid, roomy_fp);
+  // The cheapest escape, preferring those that end clear of the margin by
+  // escape_clearance_m (see the parameter).
   std::optional<Pose2> best;
+  bool best_roomy = false;
   double best_cost = std::numeric_limits<double>::infinity();
   const int turns = static_cast<int>(std::floor(params_.max_escape_turn_rad / params_.escape_turn_step_rad + 1e-9));
   for (double d = params_.collision_step_m; d <= params_.max_escape_m + 1e-9; d += params_.collision_step_m)
@@ -353,10 +360,15 @@ PlanResult Planner::Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& 
         for (const double end_yaw : {yaw, start.yaw_rad}) {
           const Pose2 c{x, y, end_yaw};
           const double cost = MotionCost(start, c);
-          if (cost >= best_cost || !checker.IsValid(c)) continue;
+          if (best_roomy && cost >= best_cost) continue;   // a cheaper roomy escape is known
+          if (!checker.IsValid(c)) continue;
+          const bool is_roomy = params_.escape_clearance_m <= 0.0 || roomy.IsValid(c);
+          const bool better = (is_roomy && !best_roomy) || (is_roomy == best_roomy && cost < best_cost);
+          if (!better) continue;
           if (!bare.MotionValid(start, c, params_.allow_reverse, params_.collision_step_m)) continue;
           best = c;
           best_cost = cost;
+          best_roomy = is_roomy;
         }
       }
   if (!best) return PlanFrom(std::move(grid), start, goal);

@@ -109,6 +109,12 @@ struct PlannerParams {
   // A start whose bare base overlaps obstacle cells by up to this much (a map
   // cell: a wall closer than one cell fills it) escapes too, no deeper.
   double max_escape_overlap_m = 0.05;
+  // An escape ends this far clear of the margin when any escape can (else at
+  // the margin): a pose just valid leaves no room to turn, and RRT* then finds
+  // no motion out of it. In navigation_random_goals (seed 8) the nearest escape
+  // beside a wall's end was such a pose, and the robot stood there for the
+  // remaining ten goals with no path.
+  double escape_clearance_m = 0.05;
   std::uint64_t seed = 1;
   template <class V>
   void VisitFields(V& v) {
@@ -130,6 +136,7 @@ struct PlannerParams {
     v("max_escape_turn_rad", max_escape_turn_rad);
     v("escape_turn_step_rad", escape_turn_step_rad);
     v("max_escape_overlap_m", max_escape_overlap_m);
+    v("escape_clearance_m", escape_clearance_m);
     v("seed", seed);
   }
   void Validate() const;
