@@ -1,11 +1,16 @@
 # The paper's conditions (Gawel et al., Sec. IV-C): the same 30-run loop as
-# paper_experiment.yaml, but the stack does NOT know the head's 0.2 deg
-# rotational calibration error of the lateral laser sensor (no self-calibration,
-# nominal extrinsics), and HAL scans with the paper's mean incidence on the
-# lateral wall (poses yawed 20 deg off square-on: with symmetric poses the
-# rotation error cancels to first order). The lateral error then grows with the
-# distance to the lateral reference wall: A (1.7 m) best, C (4 m) and B (11.5 m)
-# worse, the pattern of the paper's Table I.
+# paper_experiment.yaml, but with the paper's HAL as published:
+# - the stack does NOT know the head's 0.2 deg rotational calibration error of
+#   the lateral laser sensor (no self-calibration, nominal extrinsics);
+# - HAL scans with the paper's mean incidence on the lateral wall (poses yawed
+#   20 deg off square-on: with symmetric poses the rotation error cancels to
+#   first order);
+# - HAL is the paper's Algorithm 1 alone (`hal_uses_prior: false`): the model's
+#   surfaces are taken as exact, with no estimator prior to split an as-built
+#   deviation or a biased beam between the base and the surface.
+# The lateral error then grows with the distance to the lateral reference wall
+# (A 1.7 m best, C 4 m and B 11.5 m worse), and C's inclined floor, which the
+# model lacks, adds a vertical error at C: the pattern of the paper's Table I.
 name: paper_conditions
 description: The 30-run evaluation under the paper's conditions (uncalibrated 0.2 deg lateral sensor, far reference walls)
 seed: 2021
@@ -42,6 +47,7 @@ stack:
   manager:
     station:
       hal_poses: {yaw_offset_deg: 20.0}
+      hal_uses_prior: false
 experiment:
   locations: [A, B, C]
   runs: 30
