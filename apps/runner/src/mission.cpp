@@ -604,6 +604,7 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
                      {"map_update_ms", Stats(st.map_update_ms)},
                      {"distance_travelled_m", gt.distance_travelled_m()}};
   json mpc = {{"solve_time_ms", Stats(mgr.motion().solve_ms())},
+              {"solve_cpu_time_ms", Stats(mgr.motion().solve_cpu_ms())},
               {"controller_step_us", Stats(mgr.motion().controller_us())},
               {"motion", motion.Summary()}};
   if (!reach_errors.empty()) {

@@ -750,7 +750,7 @@ struct Row {
 std::vector<json::const_iterator> Ordered(const json& j) {
   static const std::vector<std::string> first = {
       "goals", "goals_reached", "collisions", "min_clearance_m", "arm_min_clearance_m", "replans", "planning_time_ms",
-      "solve_time_ms", "controller_step_us", "final_ee_error_m", "final_ee_error_deg", "position_rmse_m", "yaw_rmse_deg",
+      "solve_time_ms", "solve_cpu_time_ms", "controller_step_us", "final_ee_error_m", "final_ee_error_deg", "position_rmse_m", "yaw_rmse_deg",
       "max_position_error_m", "distance_travelled_m"};
   std::vector<json::const_iterator> out;
   for (const auto& k : first)

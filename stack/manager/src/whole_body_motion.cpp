@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "waco/common/cpu_time.hpp"
 #include "waco/common/config.hpp"
 
 namespace waco::manager {
@@ -149,7 +150,9 @@ hal::Commands WholeBodyMotion::Step(double t_s, const BaseState& base, const hal
   if (t_s - t_last_solve_ >= params_.mpc_period_s - 1e-9 || !mpc_->has_solution()) {
     t_last_solve_ = t_s;
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = common::ThreadCpuMs();
     const mpc::SolveInfo info = mpc_->Solve(t_s, x, reference_);
+    solve_cpu_ms_.push_back(common::ThreadCpuMs() - cpu0);
     const auto t1 = std::chrono::steady_clock::now();
     solve_ms_.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     if (info.status == mpc::SolverStatus::kInvalidInput || info.status == mpc::SolverStatus::kNumericalFailure) {

@@ -6,6 +6,7 @@
 #include <ctime>
 #include <map>
 
+#include "waco/common/cpu_time.hpp"
 #include "waco/common/drives.hpp"
 #include "waco/control/whole_body_controller.hpp"
 #include "waco/mpc/ipopt_reference.hpp"
@@ -17,12 +18,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// CPU time of this thread (ms): unaffected by preemption on a loaded machine.
-double ThreadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
+using common::ThreadCpuMs;
 
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;

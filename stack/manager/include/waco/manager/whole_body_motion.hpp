@@ -125,7 +125,10 @@ class WholeBodyMotion {
   // The end-effector error from the estimate (m, rad), updated by Step.
   double ee_error_m() const { return ee_error_m_; }
   double ee_error_rad() const { return ee_error_rad_; }
+  // Per MPC solve: wall time, and the thread's CPU time (what the solver
+  // computes; preemption on a loaded machine does not count).
   const std::vector<double>& solve_ms() const { return solve_ms_; }
+  const std::vector<double>& solve_cpu_ms() const { return solve_cpu_ms_; }
   const std::vector<double>& controller_us() const { return controller_us_; }
   const mpc::WholeBodyMpc& mpc() const { return *mpc_; }
   const mpc::MpcParams& mpc_params() const { return mpc_params_; }
@@ -149,7 +152,7 @@ class WholeBodyMotion {
   double t_within_ = -1.0;
   double t_best_ = 0.0, best_error_m_ = 1e300;
   int solve_failures_ = 0;
-  std::vector<double> solve_ms_, controller_us_;
+  std::vector<double> solve_ms_, solve_cpu_ms_, controller_us_;
 };
 
 }  // namespace waco::manager
