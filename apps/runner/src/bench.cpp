@@ -134,6 +134,9 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
   common::Rng rng(21);
   std::vector<double> ours_ms, ours_err, peer_ms, peer_err, deskew_ms, filter_ms, align_ms, iterations, points,
       nn_per_sweep;
+  auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
   struct Case {
     std::vector<Eigen::Vector3f> points;
     common::Rigidd truth, guess;
@@ -150,7 +153,6 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
     common::Rigidd guess = truth;
     guess.p += Eigen::Vector3d(rng.Normal(0, 0.014), rng.Normal(0, 0.014), rng.Normal(0, 0.005));
     guess.R = common::RotZ(rng.Normal(0, 0.005)) * guess.R;
-    auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     // As the estimator does it: filter the raw sweep, de-skew what is left.
     const auto t0 = Clock::now();
     const hal::LidarScan filtered = icp.FilterScan(scan);

@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 
+#include "waco/localization/deskew.hpp"
+
 namespace waco::localization {
 
 using common::ConfigContext;
@@ -262,11 +264,7 @@ std::vector<Eigen::Vector3f> Icp::Filter(const std::vector<Eigen::Vector3f>& in)
     scan.points[i].y_m = in[i].y();
     scan.points[i].z_m = in[i].z();
   }
-  std::vector<Eigen::Vector3f> out;
-  const hal::LidarScan f = FilterScan(scan);
-  out.reserve(f.points.size());
-  for (const auto& p : f.points) out.emplace_back(p.x_m, p.y_m, p.z_m);
-  return out;
+  return RawPoints(FilterScan(scan));
 }
 
 IcpResult Icp::Align(const std::vector<Eigen::Vector3f>& pts, const common::Rigidd& T_guess,
