@@ -10,13 +10,13 @@ duration_s: 3600.0
 start: {x_m: 4.0, y_m: 3.0, yaw_deg: 90.0}
 stack:
   estimator: {}
-  calibration_file: calibration/head_lds1_0p2deg.yaml
+  calibration_file: calibration/head_lds1_0p4deg.yaml
 sim:
   sensors:
     laser_distance:
       calibration_error:
         - {}
-        - {rotation_deg: [0.0, 0.2, 0.0]}
+        - {rotation_deg: [0.0, 0.4, 0.0]}
         - {}
 operator_link:
   server: {host: 127.0.0.1, port: 9090}

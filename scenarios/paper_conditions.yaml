@@ -1,7 +1,10 @@
 # The paper's conditions (Gawel et al., Sec. IV-C): the same 30-run loop as
 # paper_experiment.yaml, but with the paper's HAL as published:
-# - the stack does NOT know the head's 0.2 deg rotational calibration error of
-#   the lateral laser sensor (no self-calibration, nominal extrinsics);
+# - the stack does NOT know the head's 0.4 deg rotational calibration error of
+#   the lateral laser sensor (no self-calibration, nominal extrinsics). The paper
+#   does not state its error; about 0.4 deg is what its Table I implies at the
+#   20 deg incidence below (B: 32.9 mm at 11.5 m, mostly lateral, is 2.9 mm per
+#   metre; tan(20 deg) x 0.4 deg is 2.5 mm per metre; docs/hal.md);
 # - HAL scans with the paper's mean incidence on the lateral wall (poses yawed
 #   20 deg off square-on: with symmetric poses the rotation error cancels to
 #   first order);
@@ -12,7 +15,7 @@
 # (A 1.7 m best, C 4 m and B 11.5 m worse), and C's inclined floor, which the
 # model lacks, adds a vertical error at C: the pattern of the paper's Table I.
 name: paper_conditions
-description: The 30-run evaluation under the paper's conditions (uncalibrated 0.2 deg lateral sensor, far reference walls)
+description: The 30-run evaluation under the paper's conditions (uncalibrated 0.4 deg lateral sensor, far reference walls)
 seed: 2021
 site: ../scenes/hall/site.yaml
 duration_s: 5400.0
@@ -40,7 +43,7 @@ sim:
     laser_distance:
       calibration_error:
         - {}
-        - {rotation_deg: [0.0, 0.2, 0.0]}
+        - {rotation_deg: [0.0, 0.4, 0.0]}
         - {}
 stack:
   estimator: {}

@@ -10,7 +10,7 @@
 # lateral references of B and C (wall_east) and at A's (wall_west), a 0.3 deg
 # inclined floor at C that the model lacks, unmodelled pipes, clutter, and a
 # worker walking across the hall into the robot's paths. The simulated head has
-# the paper's kind of calibration error (0.2 deg on the lateral sensor); the
+# the paper's kind of calibration error (0.4 deg on the lateral sensor); the
 # stack uses the head's self-calibration (scenarios/calibration/, made by the
 # twin in hal_calibration_distances). See paper_conditions.yaml for the run
 # without it, and paper_simplified_model.yaml for larger model deviations.
@@ -43,11 +43,11 @@ sim:
     laser_distance:
       calibration_error:
         - {}
-        - {rotation_deg: [0.0, 0.2, 0.0]}
+        - {rotation_deg: [0.0, 0.4, 0.0]}
         - {}
 stack:
   estimator: {}
-  calibration_file: calibration/head_lds1_0p2deg.yaml
+  calibration_file: calibration/head_lds1_0p4deg.yaml
 experiment:
   locations: [A, B, C]
   runs: 30

@@ -37,11 +37,11 @@ sim:
     laser_distance:
       calibration_error:
         - {}
-        - {rotation_deg: [0.0, 0.2, 0.0]}
+        - {rotation_deg: [0.0, 0.4, 0.0]}
         - {}
 stack:
   estimator: {}
-  calibration_file: calibration/head_lds1_0p2deg.yaml
+  calibration_file: calibration/head_lds1_0p4deg.yaml
 experiment:
   locations: [A, B, C]
   runs: 30

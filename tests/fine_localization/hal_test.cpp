@@ -144,6 +144,44 @@ TEST(Hal, ABeamOnAnUnmodelledPipeDoesNotSpoilTheResult) {
   EXPECT_LT((r.T_building_base.p - s.T_building_base.p).norm(), 0.0015);
 }
 
+// Rough brick and a rotated side sensor leave residuals of several millimetres
+// that no position explains. For the same beams the answer must not depend on
+// where the search started (measured: 0.01 mm over 12 starts within 3 cm). What
+// does move HAL's answer between runs is where the beams land: the poses are
+// commanded from the estimated base, so its error shifts the spots on the brick.
+TEST(Hal, TheAnswerOnRoughBrickDoesNotDependOnTheStart) {
+  HallStation s;
+  sim::AsBuiltSpec spec;
+  sim::ComponentDeviation brick;
+  brick.component = "wall_west";
+  brick.material = "brick";
+  spec.components.push_back(brick);
+  const sim::AsBuiltWorld world(s.site, spec, 1);
+  sim::LaserDistanceParams lp;
+  lp.calibration_error[1].rotation_rad = {0.0, 0.4 * M_PI / 180.0, 0.0};
+  const sim::LaserDistanceModel lds(lp);
+  HalPoseParams pp;
+  pp.yaw_offset_rad = 20.0 * M_PI / 180.0;
+  common::Rng rng(11);
+  const auto beams = s.Measure(HalFlangePoses(s.task, pp, s.R_flange_lds), world, lds, &rng);
+  HighAccuracyLocalizer hal(s.site.model, HalParams{});
+  common::Rng starts(12);
+  std::vector<Eigen::Vector3d> results;
+  for (int k = 0; k < 12; ++k) {
+    const Eigen::Vector3d dp(starts.Uniform(-0.03, 0.03), starts.Uniform(-0.03, 0.03), starts.Uniform(-0.01, 0.01));
+    const HalResult r = hal.Localize(Perturbed(s.T_building_base, dp), beams);
+    ASSERT_EQ(r.status, HalStatus::kConverged) << r.message;
+    results.push_back(r.T_building_base.p);
+  }
+  double spread = 0.0;
+  for (const auto& a : results)
+    for (const auto& b : results) spread = std::max(spread, (a - b).norm());
+  EXPECT_LT(spread, 2e-4) << "results from 12 starts within 3 cm differ by " << 1000 * spread << " mm";
+  // The rotated sensor's bias stays (it is what self-calibration removes), but
+  // no more than d tan(i) a (1.7 m, 20 deg, 0.4 deg: 4.3 mm) plus the brick's few mm.
+  EXPECT_LT((results[0] - s.T_building_base.p).norm(), 0.009);   // measured 7.1 mm
+}
+
 // With the estimator's position as a prior, a floor that sits 8 mm above the
 // model (a slab the model gets wrong, like the paper's inclined floor at C)
 // moves HAL's base by only the slab's share: sigma_slab^-2 / (sigma_slab^-2 +
