@@ -13,7 +13,9 @@ duration_s: 240.0
 start: {x_m: 3.0, y_m: 3.0, yaw_deg: 180.0}
 as_built:
   components:
-    - {component: wall_west, material: brick}      # rough brick at A's lateral reference, as in the paper
+    # Rough brick at A's lateral reference. The paper's brick references are
+    # B's and C's (A's is concrete); here A's, so that a short test runs HAL on brick.
+    - {component: wall_west, material: brick}
   objects:
     - {name: pipe_A, shape: cylinder, radius_m: 0.06, length_m: 5.0, position_m: [3.0, 0.25, 2.6], rotation_deg: [0, 90, 0], material: metal}
 stack:

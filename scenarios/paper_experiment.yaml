@@ -7,8 +7,9 @@
 # first again), as the paper's ten runs per location.
 #
 # As built, like the paper's hall: rough brick instead of concrete at the
-# lateral references of B and C (wall_east) and at A's (wall_west), a 0.3 deg
-# inclined floor at C that the model lacks, unmodelled pipes, clutter, and a
+# lateral reference of B and C (wall_east), and, harder than the paper's hall
+# (whose A is referenced to concrete), at A's (wall_west); a 0.3 deg inclined
+# floor at C that the model lacks, unmodelled pipes, clutter, and a
 # worker walking across the hall into the robot's paths. The simulated head has
 # the paper's kind of calibration error (0.4 deg on the lateral sensor); the
 # stack uses the head's self-calibration (scenarios/calibration/, made by the
