@@ -5,9 +5,10 @@
 # incidence: with our default symmetric poses the error cancels to first order),
 # so the error grows with the distance. The paper does not state its head's
 # error; about 0.4 deg at 20 deg incidence is what its Table I implies (B:
-# 32.9 mm, mostly lateral, at 11.5 m; see docs/hal.md). Then the head calibrates itself
-# at the corner of wall A, wall west and the floor, and the same stations run
-# again. Its calibration is scenarios/calibration/head_lds1_0p4deg.yaml.
+# 32.9 mm, mostly lateral, at 11.5 m; see docs/hal.md). Then the head
+# calibrates itself at the corner of wall A, wall west and the floor, and the
+# same stations run again. The calibration it writes is committed as
+# scenarios/calibration/head_lds1_0p4deg.yaml.
 name: hal_calibration_distances
 description: 0.4 deg lateral-sensor error at 1.7 / 4 / 11.5 m reference distances, before and after self-calibration
 seed: 5

@@ -12,8 +12,10 @@
 #   surfaces are taken as exact, with no estimator prior to split an as-built
 #   deviation or a biased beam between the base and the surface.
 # The lateral error then grows with the distance to the lateral reference wall
-# (A 1.7 m best, C 4 m and B 11.5 m worse), and C's inclined floor, which the
-# model lacks, adds a vertical error at C: the pattern of the paper's Table I.
+# (A 1.7 m best, C 4 m and B 11.5 m worse): the pattern of the paper's Table I.
+# C's inclined floor, which the model lacks, adds only about -1 mm vertically:
+# where HAL's floor beam lands it is close to the model (the paper's C had a
+# large vertical error).
 name: paper_conditions
 description: The 30-run evaluation under the paper's conditions (uncalibrated 0.4 deg lateral sensor, far reference walls)
 seed: 2021
