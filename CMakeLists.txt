@@ -26,12 +26,14 @@ include(cmake/WacoHelpers.cmake)
 # Paths compiled into binaries so that tests and the CLI find the shipped data
 # wherever the build directory is.
 set(WACO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
-execute_process(COMMAND git rev-parse --short HEAD
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-  OUTPUT_VARIABLE WACO_GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT WACO_GIT_REV)
-  set(WACO_GIT_REV "unknown")
-endif()
+# The commit in results.json: computed at every build (a configure-time value
+# goes stale with the next commit), see cmake/WacoGitRev.cmake.
+set(WACO_GIT_REV_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/waco/git_rev.h)
+add_custom_target(waco_git_rev ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+          -DOUT=${WACO_GIT_REV_HEADER} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/WacoGitRev.cmake
+  BYPRODUCTS ${WACO_GIT_REV_HEADER}
+  COMMENT "Recording the git revision")
 
 add_subdirectory(hal_iface)
 add_subdirectory(stack)

@@ -2,7 +2,7 @@
 # the `waco` command-line tool.
 waco_module(waco_runner
   SOURCES runner/src/scenario.cpp runner/src/lockstep.cpp runner/src/recorder.cpp
-          runner/src/scripted_driver.cpp runner/src/run.cpp runner/src/bench.cpp runner/src/check.cpp runner/src/stack_components.cpp runner/src/stations.cpp runner/src/task_results.cpp runner/src/mission.cpp runner/src/operator_link.cpp runner/src/report.cpp runner/src/sim_sweeps.cpp
+          runner/src/scripted_driver.cpp runner/src/run.cpp runner/src/build_info.cpp runner/src/bench.cpp runner/src/check.cpp runner/src/stack_components.cpp runner/src/stations.cpp runner/src/task_results.cpp runner/src/mission.cpp runner/src/operator_link.cpp runner/src/report.cpp runner/src/sim_sweeps.cpp
   DEPS waco_sim waco_render waco_common waco_estimation waco_manager waco_planning waco_mpc waco_mpc_bench waco_rosbridge nlohmann_json::nlohmann_json
   PRIVATE_DEPS spdlog::spdlog)
 target_include_directories(waco_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include)
@@ -17,7 +17,8 @@ if(WACO_PEER_OPEN3D AND Open3D_FOUND)
 else()
   target_sources(waco_runner PRIVATE runner/src/peer_none.cpp)
 endif()
-target_compile_definitions(waco_runner PRIVATE WACO_GIT_REV="${WACO_GIT_REV}")
+add_dependencies(waco_runner waco_git_rev)
+target_include_directories(waco_runner PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
 add_executable(waco waco/main.cpp)
 target_link_libraries(waco PRIVATE waco_runner CLI11::CLI11 spdlog::spdlog)

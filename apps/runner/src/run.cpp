@@ -24,10 +24,6 @@ namespace waco::runner {
 
 using nlohmann::json;
 
-json BuildInfo() {
-  return {{"git", WACO_GIT_REV}, {"compiler", __VERSION__}, {"mujoco", mj_versionString()}};
-}
-
 namespace {
 
 json PoseJson(const Eigen::Isometry3d& T) {
