@@ -10,6 +10,12 @@ duration_s: 3600.0
 start: {x_m: 4.0, y_m: 3.0, yaw_deg: 90.0}
 stack:
   estimator: {}
+  # Not in the paper's cost: a terminal base term, so that the base does not lag
+  # a drive by speed x horizon and turn early at a corner (docs/mpc_control.md,
+  # "Corners after long drives").
+  mpc:
+    terms:
+      base_terminal: {enabled: true}
   calibration_file: calibration/head_lds1_0p4deg.yaml
 sim:
   sensors:

@@ -25,7 +25,6 @@ start: {x_m: 4.0, y_m: 3.0, yaw_deg: 90.0}
 as_built:
   components:
     - {component: wall_east, material: brick}
-    - {component: wall_west, material: brick}
     - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0], pivot_m: [20.125, 7.9, 0.0], feather_m: 1.0, feather_edges: [x_min, y_min]}
   objects:
     - {name: pipe_A, shape: cylinder, radius_m: 0.06, length_m: 5.0, position_m: [3.0, 0.25, 2.6], rotation_deg: [0, 90, 0], material: metal}
@@ -49,6 +48,12 @@ sim:
         - {}
 stack:
   estimator: {}
+  # Not in the paper's cost: a terminal base term, so that the base does not lag
+  # a drive by speed x horizon and turn early at a corner (docs/mpc_control.md,
+  # "Corners after long drives").
+  mpc:
+    terms:
+      base_terminal: {enabled: true}
   manager:
     station:
       hal_poses: {yaw_offset_deg: 20.0}

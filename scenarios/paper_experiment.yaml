@@ -7,10 +7,9 @@
 # first again), as the paper's ten runs per location.
 #
 # As built, like the paper's hall: rough brick instead of concrete at the
-# lateral reference of B and C (wall_east), and, harder than the paper's hall
-# (whose A is referenced to concrete), at A's (wall_west); a 0.3 deg inclined
-# floor at C that the model lacks, unmodelled pipes, clutter, and a
-# worker walking across the hall into the robot's paths. The simulated head has
+# lateral reference of B and C (wall_east), concrete at A's (wall_west); a
+# 0.3 deg inclined floor at C that the model lacks, unmodelled pipes, clutter,
+# and a worker walking across the hall into the robot's paths. The simulated head has
 # the paper's kind of calibration error (0.4 deg on the lateral sensor); the
 # stack uses the head's self-calibration (scenarios/calibration/, made by the
 # twin in hal_calibration_distances). See paper_conditions.yaml for the run
@@ -24,7 +23,6 @@ start: {x_m: 4.0, y_m: 3.0, yaw_deg: 90.0}
 as_built:
   components:
     - {component: wall_east, material: brick}
-    - {component: wall_west, material: brick}
     - {component: floor_C, rotation_deg: [0.3, 0.0, 0.0], pivot_m: [20.125, 7.9, 0.0], feather_m: 1.0, feather_edges: [x_min, y_min]}
   objects:
     - {name: pipe_A, shape: cylinder, radius_m: 0.06, length_m: 5.0, position_m: [3.0, 0.25, 2.6], rotation_deg: [0, 90, 0], material: metal}
@@ -48,6 +46,12 @@ sim:
         - {}
 stack:
   estimator: {}
+  # Not in the paper's cost: a terminal base term, so that the base does not lag
+  # a drive by speed x horizon and turn early at a corner (docs/mpc_control.md,
+  # "Corners after long drives").
+  mpc:
+    terms:
+      base_terminal: {enabled: true}
   calibration_file: calibration/head_lds1_0p4deg.yaml
 experiment:
   locations: [A, B, C]

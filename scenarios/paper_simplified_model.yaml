@@ -14,7 +14,7 @@ start: {x_m: 4.0, y_m: 3.0, yaw_deg: 90.0}
 as_built:
   components:
     - {component: wall_east, material: brick, offset_m: [0.03, 0.0, 0.0], rotation_deg: [0.0, 0.0, 0.2]}
-    - {component: wall_west, material: brick, offset_m: [-0.02, 0.0, 0.0]}
+    - {component: wall_west, offset_m: [-0.02, 0.0, 0.0]}
     - {component: wall_B, offset_m: [0.0, 0.015, 0.0], rotation_deg: [0.4, 0.0, 0.0]}
     - {component: floor_C, rotation_deg: [0.6, 0.0, 0.0], pivot_m: [20.125, 7.9, 0.0], feather_m: 1.0, feather_edges: [x_min, y_min]}
   objects:
@@ -41,6 +41,12 @@ sim:
         - {}
 stack:
   estimator: {}
+  # Not in the paper's cost: a terminal base term, so that the base does not lag
+  # a drive by speed x horizon and turn early at a corner (docs/mpc_control.md,
+  # "Corners after long drives").
+  mpc:
+    terms:
+      base_terminal: {enabled: true}
   calibration_file: calibration/head_lds1_0p4deg.yaml
 experiment:
   locations: [A, B, C]
