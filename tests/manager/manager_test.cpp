@@ -37,6 +37,7 @@
 #include "waco/hal_iface/multiplexer.hpp"
 #include "waco/manager/manager.hpp"
 #include "waco/mpc/approach.hpp"
+#include "waco/planning/trajectory.hpp"
 #include "waco/runner/stack_components.hpp"
 #include "waco/sim/sim_robot.hpp"
 #include "waco/task_interface/tasks.hpp"
@@ -1009,6 +1010,81 @@ TEST(WholeBodyMotion, ThePlansDriveWaitsForABaseThatLagsInYaw) {
   EXPECT_EQ(r.motion->plan_delay_s(), 0.0) << "a new plan starts on time";
   r.Run(8.0, 2.0, {});
   EXPECT_EQ(r.motion->plan_delay_s(), 0.0) << "a drive along the base's heading is not held";
+}
+
+// The corner cut after a long drive (paper_simplified_model with concrete at
+// wall_west, t = 2508 s: a wheel on the partition). The navigator's plan drives
+// 8 m at 0.5 m/s to rest, turns in place by 90 deg, drives on. With the paper's
+// cost the base lags the drive by about speed x horizon and its horizon sees the
+// turn before the base reaches the corner, so it turns early and rounds the
+// corner on its inside. `base_terminal` (on in the mission scenarios) keeps it
+// on the checked path. A kinematic base follows the wheel commands.
+struct CornerRun {
+  double max_off_path_m = 0.0;   // largest distance from the planned polyline
+  double turn_short_m = 0.0;     // how far short of the corner the yaw passed 0.1 rad
+  double end_error_m = 0.0;      // from the plan's end, 5 s after it
+};
+
+CornerRun DriveAroundACorner(const mpc::MpcParams& mp) {
+  WholeBodyMotionParams params;
+  WholeBodyMotion motion(test::Robot(), test::Drives(), mp, control::WholeBodyControllerParams{}, params);
+  const Eigen::Vector2d a(2.0, 1.0), corner(10.0, 1.0), b(10.0, 3.0);
+  const planning::BaseTrajectory traj = planning::TimeParameterize(
+      {{a.x(), a.y(), 0.0}, {corner.x(), corner.y(), M_PI / 2}, {b.x(), b.y(), M_PI / 2}}, planning::BaseLimits{},
+      false, 0.0, 0.05);
+  std::vector<mpc::BasePlanSample> plan;
+  for (const auto& s : traj.samples()) plan.push_back({s.t_s, s.x_m, s.y_m, s.yaw_rad});
+  motion.TrackBase(plan);
+  FakeEstimator est;
+  est.pose = {a.x(), a.y(), 0.0};
+  const common::BaseGeometry geometry = common::BaseGeometryFromModel(test::Robot());
+  hal::ArmJointState arm;
+  arm.position_rad = ToArm(mp.default_joints_rad);
+  auto off_path = [&](const Eigen::Vector2d& p) {
+    auto seg = [&](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+      const double s = std::clamp((p - u).dot(v - u) / (v - u).squaredNorm(), 0.0, 1.0);
+      return (p - (u + s * (v - u))).norm();
+    };
+    return std::min(seg(a, corner), seg(corner, b));
+  };
+  CornerRun out;
+  bool turned = false;
+  for (double t = 0.0; t < traj.end_time_s() + 5.0; t += kDt) {
+    BaseState base;
+    base.T_building_base.R = common::RotZ(est.pose.yaw_rad);
+    base.T_building_base.p = Eigen::Vector3d(est.pose.x_m, est.pose.y_m, 0.0);
+    base.v_building_mps = Eigen::Vector3d(std::cos(est.pose.yaw_rad), std::sin(est.pose.yaw_rad), 0.0) * est.v_mps;
+    base.omega_building_radps = Eigen::Vector3d(0, 0, est.omega_radps);
+    const hal::Commands c = motion.Step(t, base, arm);
+    EXPECT_NE(motion.status(), MotionStatus::kFailed) << "at " << t << " s";
+    if (c.wheels) est.Drive(*c.wheels, geometry, kDt);
+    const Eigen::Vector2d p(est.pose.x_m, est.pose.y_m);
+    out.max_off_path_m = std::max(out.max_off_path_m, off_path(p));
+    if (!turned && est.pose.yaw_rad > 0.1) {
+      turned = true;
+      out.turn_short_m = corner.x() - p.x();
+    }
+  }
+  EXPECT_TRUE(turned);
+  out.end_error_m = (Eigen::Vector2d(est.pose.x_m, est.pose.y_m) - b).norm();
+  return out;
+}
+
+TEST(WholeBodyMotion, BaseTerminalKeepsALongDriveOnItsPathAtTheCorner) {
+  mpc::MpcParams paper;
+  mpc::MpcParams terminal = paper;
+  terminal.terms.base_terminal.enabled = true;
+  const CornerRun p = DriveAroundACorner(paper), t = DriveAroundACorner(terminal);
+  std::printf("8 m at 0.5 m/s, then a 90 deg turn in place: paper cost off the path by %.3f m, turns %.3f m short, "
+              "ends %.3f m off; with base_terminal %.3f m, %.3f m short, ends %.3f m off\n",
+              p.max_off_path_m, p.turn_short_m, p.end_error_m, t.max_off_path_m, t.turn_short_m, t.end_error_m);
+  // Measured: paper 0.138 m off the path, turning 0.384 m short; base_terminal
+  // 0.023 m and 0.109 m (the manager plans with a 0.1 m footprint margin).
+  EXPECT_LT(t.max_off_path_m, 0.04);
+  EXPECT_LT(t.turn_short_m, 0.15);
+  EXPECT_LT(t.end_error_m, 0.01);
+  EXPECT_GT(p.max_off_path_m, 3.0 * t.max_off_path_m) << "the paper's cost cuts the corner";
+  EXPECT_GT(p.turn_short_m, 2.0 * t.turn_short_m);
 }
 
 TEST(WholeBodyMotion, AStepGapNotAboveTheMpcPeriodIsRefused) {
