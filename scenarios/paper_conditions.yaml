@@ -50,10 +50,11 @@ stack:
   estimator: {}
   # Not in the paper's cost: a terminal base term, so that the base does not lag
   # a drive by speed x horizon and turn early at a corner (docs/mpc_control.md,
-  # "Corners after long drives").
+  # "Corners after long drives"). On the base's states only: with the arm's in
+  # it, the arm overshot its velocity limit once per run at the approach.
   mpc:
     terms:
-      base_terminal: {enabled: true}
+      base_terminal: {enabled: true, weights: [1, 1, 1, 0, 0, 0, 0, 0, 0]}
   manager:
     station:
       hal_poses: {yaw_offset_deg: 20.0}

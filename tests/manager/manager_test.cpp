@@ -1072,8 +1072,9 @@ CornerRun DriveAroundACorner(const mpc::MpcParams& mp) {
 
 TEST(WholeBodyMotion, BaseTerminalKeepsALongDriveOnItsPathAtTheCorner) {
   mpc::MpcParams paper;
-  mpc::MpcParams terminal = paper;
+  mpc::MpcParams terminal = paper;   // as the mission scenarios set it: the base's states only
   terminal.terms.base_terminal.enabled = true;
+  terminal.terms.base_terminal.weights << 1, 1, 1, 0, 0, 0, 0, 0, 0;
   const CornerRun p = DriveAroundACorner(paper), t = DriveAroundACorner(terminal);
   std::printf("8 m at 0.5 m/s, then a 90 deg turn in place: paper cost off the path by %.3f m, turns %.3f m short, "
               "ends %.3f m off; with base_terminal %.3f m, %.3f m short, ends %.3f m off\n",
