@@ -50,7 +50,10 @@ stack:
   # a drive by speed x horizon and turn early at a corner (docs/mpc_control.md,
   # "Corners after long drives"). On the base's states only: with the arm's in
   # it, the arm overshot its velocity limit once per run at the approach.
+  # And 5% under the arm's velocity limits, the torque loop's overshoot when
+  # the MPC commands a joint at its limit (as mpc_reach_wall, which uses 10%).
   mpc:
+    limits: {joint_velocity_scale: 0.95}
     terms:
       base_terminal: {enabled: true, weights: [1, 1, 1, 0, 0, 0, 0, 0, 0]}
   calibration_file: calibration/head_lds1_0p4deg.yaml
