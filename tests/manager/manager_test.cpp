@@ -1050,11 +1050,11 @@ CornerRun DriveAroundACorner(const mpc::MpcParams& mp) {
   CornerRun out;
   bool turned = false;
   for (double t = 0.0; t < traj.end_time_s() + 5.0; t += kDt) {
+    const estimation::BaseEstimate e = *est.At(t);   // as Manager::WriteMotion hands it on
     BaseState base;
-    base.T_building_base.R = common::RotZ(est.pose.yaw_rad);
-    base.T_building_base.p = Eigen::Vector3d(est.pose.x_m, est.pose.y_m, 0.0);
-    base.v_building_mps = Eigen::Vector3d(std::cos(est.pose.yaw_rad), std::sin(est.pose.yaw_rad), 0.0) * est.v_mps;
-    base.omega_building_radps = Eigen::Vector3d(0, 0, est.omega_radps);
+    base.T_building_base = e.T_building_base;
+    base.v_building_mps = e.v_building_mps;
+    base.omega_building_radps = e.T_building_base.R * e.omega_base_radps;
     const hal::Commands c = motion.Step(t, base, arm);
     EXPECT_NE(motion.status(), MotionStatus::kFailed) << "at " << t << " s";
     if (c.wheels) est.Drive(*c.wheels, geometry, kDt);
