@@ -23,8 +23,8 @@ option(WACO_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
 include(cmake/WacoDependencies.cmake)
 include(cmake/WacoHelpers.cmake)
 
-# Paths compiled into binaries so that tests and the CLI find the shipped data
-# wherever the build directory is.
+# The source tree: the data lookup's last resort (common/data_path.hpp) and the
+# tests' fixtures. Installed binaries find their data under share/waco-twin.
 set(WACO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 # The commit in results.json: computed at every build (a configure-time value
 # goes stale with the next commit), see cmake/WacoGitRev.cmake.
@@ -35,13 +35,30 @@ add_custom_target(waco_git_rev ALL
   BYPRODUCTS ${WACO_GIT_REV_HEADER}
   COMMENT "Recording the git revision")
 
+add_subdirectory(common)
 add_subdirectory(hal_iface)
 add_subdirectory(stack)
 add_subdirectory(sim)
 add_subdirectory(render)
+# Simulated data for the tests and the benchmarks (sim_sweeps): above sim and the
+# stack, below apps.
+add_subdirectory(tests/support)
 add_subdirectory(apps)
 
 if(WACO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+include(cmake/WacoLayering.cmake)
+waco_check_layering()
+
+# `cmake --install build --prefix P`: P/bin/waco and the data it reads under
+# P/share/waco-twin, laid out as in the source tree (common/data_path.hpp finds it
+# from the binary's location; WACO_DATA_DIR overrides).
+install(TARGETS waco RUNTIME DESTINATION bin)
+install(DIRECTORY robot_models scenes scenarios DESTINATION share/waco-twin)
+install(FILES stack/mpc/config/mpc.yaml DESTINATION share/waco-twin/stack/mpc/config)
+install(FILES stack/control/config/control.yaml DESTINATION share/waco-twin/stack/control/config)
+install(FILES README.md DESTINATION share/doc/waco-twin)
+install(DIRECTORY docs/ DESTINATION share/doc/waco-twin)

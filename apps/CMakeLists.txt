@@ -2,8 +2,9 @@
 # the `waco` command-line tool.
 waco_module(waco_runner
   SOURCES runner/src/scenario.cpp runner/src/lockstep.cpp runner/src/recorder.cpp
-          runner/src/scripted_driver.cpp runner/src/run.cpp runner/src/build_info.cpp runner/src/bench.cpp runner/src/check.cpp runner/src/stack_components.cpp runner/src/stations.cpp runner/src/task_results.cpp runner/src/mission.cpp runner/src/operator_link.cpp runner/src/report.cpp runner/src/sim_sweeps.cpp
-  DEPS waco_sim waco_render waco_common waco_estimation waco_manager waco_planning waco_mpc waco_mpc_bench waco_rosbridge nlohmann_json::nlohmann_json
+          runner/src/scripted_driver.cpp runner/src/run.cpp runner/src/build_info.cpp runner/src/bench.cpp runner/src/check.cpp runner/src/stack_components.cpp runner/src/stations.cpp runner/src/task_results.cpp runner/src/mission.cpp runner/src/operator_link.cpp runner/src/report.cpp runner/src/bench_mpc.cpp
+  DEPS waco_sim waco_render waco_common waco_estimation waco_manager waco_planning waco_mpc waco_mpc_ipopt waco_control
+       waco_rosbridge waco_sim_fixtures nlohmann_json::nlohmann_json
   PRIVATE_DEPS spdlog::spdlog)
 target_include_directories(waco_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include)
 

@@ -6,7 +6,6 @@ function(waco_module name)
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
-  target_compile_definitions(${name} PRIVATE WACO_SOURCE_DIR="${WACO_SOURCE_DIR}")
 endfunction()
 
 # waco_test(<name> SOURCES ... DEPS ... [LABELS ...]): a GoogleTest executable whose

@@ -1,6 +1,6 @@
-# The autonomy stack. It sees the robot only through hal_iface and never includes
-# a MuJoCo header. common/ is shared geometry and may be used by sim/ too.
-add_subdirectory(common)
+# The autonomy stack. It sees the robot only through hal_iface, builds on common/
+# and never includes a MuJoCo header (cmake/WacoLayering.cmake checks both).
+add_subdirectory(concurrency)
 add_subdirectory(localization)
 add_subdirectory(estimation)
 # Modules developed in parallel register themselves by existing.

@@ -1,20 +1,24 @@
 # Tests mirror the module tree: tests/<module>/... for <module>/...
+# Each test links the module it tests, what is below it, and the test support
+# (tests/support: waco_test_support, waco_sim_fixtures); never apps/, unless it
+# tests apps/ (cmake/WacoLayering.cmake checks this).
 include(GoogleTest)
-add_library(waco_test_support INTERFACE)
-target_include_directories(waco_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
 waco_test(test_sim
-  SOURCES sim/as_built_test.cpp sim/sim_robot_test.cpp sim/vlp16_test.cpp sim/laser_distance_test.cpp sim/sensor_models_test.cpp
+  SOURCES sim/site_test.cpp sim/as_built_test.cpp sim/sim_robot_test.cpp sim/vlp16_test.cpp sim/laser_distance_test.cpp sim/sensor_models_test.cpp
   DEPS waco_sim waco_test_support)
 
 waco_test(test_robot_models
   SOURCES robot_models/urdf_mjcf_agreement_test.cpp
-  DEPS waco_sim waco_test_support)
+  DEPS waco_sim waco_control waco_test_support)
 
 waco_test(test_common
-  SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp
-          common/background_worker_test.cpp
-  DEPS waco_sim waco_test_support)
+  SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp common/stats_test.cpp
+  DEPS waco_common waco_test_support)
+
+waco_test(test_concurrency
+  SOURCES concurrency/background_worker_test.cpp
+  DEPS waco_concurrency)
 
 waco_test(test_hal_iface
   SOURCES hal_iface/mock_robot_test.cpp
@@ -41,6 +45,7 @@ endforeach()
 
 waco_test(test_apps
   SOURCES apps/scenario_test.cpp apps/determinism_test.cpp apps/report_test.cpp apps/operator_link_test.cpp
+          apps/bench_mpc_test.cpp
   DEPS waco_runner waco_test_support waco_rosbridge_websocketpp)
 
 # The command line: errors name file, field and value, with a non-zero exit.

@@ -12,12 +12,14 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "waco/common/config.hpp"
-#include "waco/common/drives.hpp"
+#include "waco/sim/drives.hpp"
 #include "waco/common/io.hpp"
 #include "waco/runner/bench.hpp"
 #include "waco/runner/check.hpp"
@@ -28,8 +30,10 @@
 
 namespace {
 
-int CmdRun(const std::string& scenario_path, const std::string& out, bool no_render, bool quiet) {
-  const waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path);
+int CmdRun(const std::string& scenario_path, const std::string& out, bool no_render, bool quiet,
+           const std::optional<std::uint64_t>& seed, const std::vector<std::string>& overrides) {
+  waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path, overrides);
+  if (seed) s.seed = *seed;   // the scenario's own seed otherwise
   waco::runner::RunOptions opt;
   opt.out_dir = out;
   opt.render = !no_render;
@@ -77,7 +81,12 @@ int CmdCheck(const std::string& results_path, const std::string& reference_path)
   };
   const auto results = read_json(results_path);
   const auto reference = read_json(reference_path);
-  const auto failures = waco::runner::CheckResults(results, reference);
+  std::vector<std::string> failures;
+  try {
+    failures = waco::runner::CheckResults(results, reference);
+  } catch (const waco::runner::ReferenceError& e) {
+    throw waco::common::ConfigError(reference_path + ": " + e.what());
+  }
   for (const auto& f : failures) std::fprintf(stderr, "FAIL %s\n", f.c_str());
   std::printf("%s: %zu of %zu checks passed against %s\n", results_path.c_str(),
               reference["checks"].size() - failures.size(), reference["checks"].size(), reference_path.c_str());
@@ -87,7 +96,7 @@ int CmdCheck(const std::string& results_path, const std::string& reference_path)
 int CmdExportMjcf(const std::string& scenario_path, const std::string& out) {
   const waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path);
   const auto robot = waco::common::RobotModel::LoadUrdf(waco::common::DefaultUrdfPath());
-  const auto drives = waco::common::LoadDriveParams(waco::common::DefaultDrivesPath());
+  const auto drives = waco::sim::LoadDriveParams(waco::sim::DefaultDrivesPath());
   waco::sim::AsBuiltWorld world(s.site, s.as_built, 1);
   waco::common::WriteFileAtomic(out, waco::sim::BuildMjcf(robot, drives, world, s.sim.physics).xml);
   std::printf("wrote %s\n", out.c_str());
@@ -108,6 +117,10 @@ int main(int argc, char** argv) {
   run->add_option("--out,-o", out, "output directory (results.json, log/, *.png)")->required();
   run->add_flag("--no-render", no_render, "skip the off-screen pictures");
   run->add_flag("--quiet,-q", quiet, "no progress output");
+  std::optional<std::uint64_t> seed;
+  run->add_option("--seed", seed, "replace the scenario's seed (every random stream derives from it)");
+  std::vector<std::string> overrides;
+  run->add_option("--set", overrides, "override a scenario key before loading: dotted.key=value (YAML value), repeatable");
 
   auto* validate = app.add_subcommand("validate", "check a scenario file without running it");
   validate->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
@@ -143,7 +156,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    if (*run) return CmdRun(scenario, out, no_render, quiet);
+    if (*run) return CmdRun(scenario, out, no_render, quiet, seed, overrides);
     if (*validate) return CmdValidate(scenario);
     if (*mjcf) return CmdExportMjcf(scenario, out);
     if (*check) return CmdCheck(out, reference);

@@ -81,7 +81,7 @@ Eigen::Vector4d MaterialColor(const std::string& name, const Material& m) {
 
 }  // namespace
 
-MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& drives, const AsBuiltWorld& world,
+MjcfModel BuildMjcf(const common::RobotModel& robot, const sim::DriveParams& drives, const AsBuiltWorld& world,
                     const PhysicsParams& physics) {
   physics.Validate();
   MjcfModel out;
@@ -266,13 +266,18 @@ MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& 
   x << "  </worldbody>\n";
 
   x << "  <contact>\n";
+  // Wheel contacts: sliding friction in both tangent directions, no torsional
+  // friction (a four-wheel skid-steer's turning resistance is the wheels' lateral
+  // sliding) and rolling resistance (MuJoCo's rolling friction is a length: the
+  // resisting torque per unit normal force), hence condim 6.
   const std::string tyre = Num(drives.wheels.tyre_friction);
+  const std::string roll = Num(drives.wheels.tyre_rolling_friction_m);
   for (const RobotGeom& rg : robot_geoms)
     for (const WorldGeom& wg : world_geoms) {
       if (wg.floor && !rg.wheel) continue;   // only the wheels touch the floor
-      x << "    <pair geom1=\"" << rg.name << "\" geom2=\"" << wg.name << "\" condim=\"3\"";
+      x << "    <pair geom1=\"" << rg.name << "\" geom2=\"" << wg.name << "\" condim=\"" << (rg.wheel ? 6 : 3) << "\"";
       if (rg.wheel)
-        x << " friction=\"" << tyre << " " << tyre << " 0.005 0.0001 0.0001\" solref=\""
+        x << " friction=\"" << tyre << " " << tyre << " 0 " << roll << " " << roll << "\" solref=\""
           << Num(physics.contact_timeconst_s) << " " << Num(physics.contact_dampratio) << "\" solimp=\""
           << Vec(physics.contact_solimp) << "\"";
       else {

@@ -36,7 +36,7 @@ void SimParams::Validate() const {
   StepsPerSample(sensors.arm_state.rate_hz, physics.timestep_s, "sensors.arm_state.rate_hz");
 }
 
-SimRobot::SimRobot(const common::RobotModel& robot, const common::DriveParams& drives,
+SimRobot::SimRobot(const common::RobotModel& robot, const sim::DriveParams& drives,
                    std::shared_ptr<const AsBuiltWorld> world, const SimParams& params, const StartPose& start,
                    std::uint64_t seed)
     : world_(std::move(world)),

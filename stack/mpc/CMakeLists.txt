@@ -16,7 +16,3 @@ else()
   message(STATUS "waco_mpc: IPOPT not found, optimality reference disabled")
 endif()
 
-# BenchMpc: MPC solve and controller step times, and the IPOPT cost ratio.
-waco_module(waco_mpc_bench
-  SOURCES src/bench.cpp
-  DEPS waco_mpc waco_mpc_ipopt waco_control nlohmann_json::nlohmann_json)

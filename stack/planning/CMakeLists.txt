@@ -4,6 +4,6 @@
 waco_module(waco_planning
   SOURCES src/footprint.cpp src/obstacle_grid.cpp src/occupancy_map.cpp src/planner.cpp src/trajectory.cpp
           src/path_follower.cpp src/navigator.cpp src/bench.cpp
-  DEPS waco_common octomap ${OMPL_LIBRARIES} nlohmann_json::nlohmann_json
+  DEPS waco_common waco_concurrency octomap ${OMPL_LIBRARIES} nlohmann_json::nlohmann_json
   PRIVATE_DEPS)
 target_include_directories(waco_planning SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})

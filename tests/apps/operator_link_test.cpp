@@ -43,7 +43,7 @@ class OperatorLinkTest : public ::testing::Test {
     manager_client_.Configure();
     manager_client_.Activate();
     mgr_ = std::make_unique<manager::Manager>(
-        manager_client_, station_client_, test::Robot(), test::Drives(), &test::HallSite().model, mpc::MpcParams{},
+        manager_client_, station_client_, test::Robot(), &test::HallSite().model, mpc::MpcParams{},
         control::WholeBodyControllerParams{}, manager::ManagerParams{}, StandingAt43);
     OperatorLinkParams p;
     p.server.port = 0;

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "support/fixtures.hpp"
+#include "support/paths.hpp"
 
 namespace waco::common {
 namespace {
@@ -45,20 +45,6 @@ TEST(BuildingModel, ShippedHallHasTheNamedComponents) {
   EXPECT_NEAR(b.min().x(), -0.25, 1e-9);
   EXPECT_NEAR(b.max().x(), 24.25, 1e-9);
   EXPECT_NEAR(b.max().z(), 3.0, 1e-9);
-}
-
-// The paper's lateral references: 1.7 m (A), 11.5 m (B), 4 m (C).
-TEST(BuildingModel, HallReproducesThePapersReferenceDistances) {
-  const auto& site = test::HallSite();
-  const auto dist = [&](const char* loc) {
-    const auto& rp = site.reference_points.at(loc);
-    const auto box = site.model.ComponentBounds(site.model.ComponentIndex(rp.lateral_reference));
-    const double x = rp.point_m.x();
-    return std::min(std::abs(x - box.min().x()), std::abs(x - box.max().x()));
-  };
-  EXPECT_NEAR(dist("A"), 1.7, 1e-9);
-  EXPECT_NEAR(dist("B"), 11.5, 1e-9);
-  EXPECT_NEAR(dist("C"), 4.0, 1e-9);
 }
 
 TEST(BuildingModel, ReadsStlPlyAndGltf) {

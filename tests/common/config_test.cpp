@@ -114,3 +114,44 @@ TEST(Config, MissingFileAndBadSyntaxNameTheFile) {
 
 }  // namespace
 }  // namespace waco::common
+
+namespace waco::common {
+namespace {
+
+enum class Fruit { kApple, kPear };
+constexpr std::array<std::pair<Fruit, const char*>, 2> EnumValues(Fruit) {
+  return {{{Fruit::kApple, "apple"}, {Fruit::kPear, "pear"}}};
+}
+struct Basket {
+  Fruit fruit = Fruit::kApple;
+  template <class V>
+  void VisitFields(V& v) {
+    v("fruit", fruit);
+  }
+};
+
+TEST(ConfigEnum, ReadsTheSpellingOnceAndWritesItBack) {
+  Basket b;
+  LoadParams(YAML::Load("fruit: pear"), ConfigContext{"basket.yaml", ""}, b);
+  EXPECT_EQ(b.fruit, Fruit::kPear);
+  EXPECT_EQ(ParamsToYaml(b)["fruit"].as<std::string>(), "pear");
+  EXPECT_EQ(EnumName(Fruit::kApple), "apple");
+  EXPECT_EQ(EnumFromName<Fruit>("plum"), std::nullopt);
+}
+
+TEST(ConfigEnum, AnUnknownValueNamesFileFieldValueAndTheAllowedOnes) {
+  Basket b;
+  try {
+    LoadParams(YAML::Load("\nfruit: plum"), ConfigContext{"basket.yaml", ""}, b);
+    FAIL() << "accepted 'plum'";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("basket.yaml:2"), std::string::npos) << m;
+    EXPECT_NE(m.find("fruit"), std::string::npos) << m;
+    EXPECT_NE(m.find("'plum'"), std::string::npos) << m;
+    EXPECT_NE(m.find("'apple', 'pear'"), std::string::npos) << m;
+  }
+}
+
+}  // namespace
+}  // namespace waco::common

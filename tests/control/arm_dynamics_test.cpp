@@ -67,7 +67,7 @@ ArmVec MujocoArmTorques(const MjModelCopy& mj) {
 }
 
 TEST(ArmDynamics, LumpsTheArmMassesOfTheUrdf) {
-  const ArmDynamics dyn(test::Robot(), test::Drives().arm);
+  const ArmDynamics dyn(test::Robot(), test::Drives().arm.reflected_inertia_kgm2);
   // Links 1..6 of the Jaco2 (0.748 0.99 0.676 0.426 0.426 0.99) plus the marker (0.02).
   EXPECT_NEAR(dyn.total_mass_kg(), 0.748 + 0.99 + 0.676 + 0.426 + 0.426 + 0.99 + 0.02, 1e-9);
   for (const auto& b : dyn.bodies()) {
@@ -81,7 +81,7 @@ TEST(ArmDynamics, LumpsTheArmMassesOfTheUrdf) {
 }
 
 TEST(ArmDynamics, MatchesMujocoInverseDynamicsWithTheBaseAtRest) {
-  const ArmDynamics dyn(test::Robot(), test::Drives().arm);
+  const ArmDynamics dyn(test::Robot(), test::Drives().arm.reflected_inertia_kgm2);
   MjModelCopy mj;
   common::Rng rng(101);
   const int free = mj.Qpos("base_free");
@@ -106,7 +106,7 @@ TEST(ArmDynamics, MatchesMujocoInverseDynamicsWithTheBaseAtRest) {
 }
 
 TEST(ArmDynamics, GravityAndMassMatrixMatchMujoco) {
-  const ArmDynamics dyn(test::Robot(), test::Drives().arm);
+  const ArmDynamics dyn(test::Robot(), test::Drives().arm.reflected_inertia_kgm2);
   MjModelCopy mj;
   common::Rng rng(202);
   for (int trial = 0; trial < 20; ++trial) {
@@ -136,7 +136,7 @@ TEST(ArmDynamics, GravityAndMassMatrixMatchMujoco) {
 // include the base's motion through BaseMotion.
 TEST(ArmDynamics, MatchesMujocoWithATiltedAcceleratingBase) {
   const auto& robot = test::Robot();
-  const ArmDynamics dyn(robot, test::Drives().arm);
+  const ArmDynamics dyn(robot, test::Drives().arm.reflected_inertia_kgm2);
   const common::Rigidd T_ba = robot.FixedTransform("base_link", "arm_base");
   MjModelCopy mj;
   common::Rng rng(303);

@@ -157,7 +157,7 @@ struct ArmRun {
 
 ArmRun RunArm(bool with_model) {
   auto r = MakeSim(12.0, 8.5, 0.0);
-  const ArmDynamics dyn(test::Robot(), test::Drives().arm);
+  const ArmDynamics dyn(test::Robot(), test::Drives().arm.reflected_inertia_kgm2);
   ArmTorqueController c(dyn, {});
   hal::Readings rd;
   const int steps_per_tick = static_cast<int>(std::lround(0.01 / r->timestep_s()));
@@ -214,7 +214,7 @@ TEST(ArmController, InverseDynamicsTorqueControlTracksInSimulation) {
 }
 
 TEST(ArmController, ClampsToTheTorqueLimits) {
-  const ArmDynamics dyn(test::Robot(), test::Drives().arm);
+  const ArmDynamics dyn(test::Robot(), test::Drives().arm.reflected_inertia_kgm2);
   ArmControllerParams p;
   p.torque_limit_scale = 0.5;
   ArmTorqueController c(dyn, p);
@@ -235,7 +235,7 @@ TEST(ArmController, ClampsToTheTorqueLimits) {
 }
 
 TEST(ArmController, AVelocityStepIsSlewedAtTheAccelerationLimit) {
-  const ArmDynamics dyn(test::Robot(), test::Drives().arm);
+  const ArmDynamics dyn(test::Robot(), test::Drives().arm.reflected_inertia_kgm2);
   ArmControllerParams p;
   p.max_accel_radps2 = 2.0;
   ArmTorqueController c(dyn, p);
@@ -252,7 +252,7 @@ TEST(ArmController, AVelocityStepIsSlewedAtTheAccelerationLimit) {
 }
 
 TEST(ArmController, IntegratesAndDifferentiatesTheVelocityReference) {
-  const ArmDynamics dyn(test::Robot(), test::Drives().arm);
+  const ArmDynamics dyn(test::Robot(), test::Drives().arm.reflected_inertia_kgm2);
   ArmTorqueController c(dyn, {});
   hal::ArmJointState s;
   s.position_rad = {1.8, 2.8, 0.75, 4.6, 4.5, 5.0};
@@ -274,9 +274,9 @@ TEST(ArmController, IntegratesAndDifferentiatesTheVelocityReference) {
 
 TEST(WholeBodyController, PositionModePassesJointPositionsThrough) {
   auto params = LoadControlParamsFile(DefaultControlConfigPath());
-  params.arm_mode = "position";
+  params.arm_mode = ArmMode::kPosition;
   params.arm.max_accel_radps2 = 1e6;   // no slew limit: the reference passes through in one step
-  WholeBodyController c(test::Robot(), test::Drives(), params);
+  WholeBodyController c(test::Robot(), params);
   WholeBodyMeasurement m;
   m.arm.position_rad = {1.8, 2.8, 0.75, 4.6, 4.5, 5.0};
   WholeBodyReference ref;
@@ -300,7 +300,7 @@ TEST(WholeBodyController, PositionModePassesJointPositionsThrough) {
 
 TEST(WholeBodyController, ConfigurationLoadsAndRejectsUnknownKeys) {
   const auto p = LoadControlParamsFile(DefaultControlConfigPath());
-  EXPECT_EQ(p.arm_mode, "torque");
+  EXPECT_EQ(p.arm_mode, ArmMode::kTorque);
   EXPECT_DOUBLE_EQ(p.base.ki_omega_per_s, BaseControllerParams{}.ki_omega_per_s);
   EXPECT_EQ(p.arm.kp_Nm_per_rad, ArmControllerParams{}.kp_Nm_per_rad);
   const YAML::Node bad = YAML::Load("base: {ki_omega_per_s: 1.0, ki_yaw: 2.0}");

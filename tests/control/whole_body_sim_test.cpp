@@ -32,7 +32,7 @@ TEST(WholeBody, MpcAndControllerBringTheEndEffectorToAGoalInSimulation) {
   mpc::MpcParams mpc_params = mpc::LoadMpcParamsFile(mpc::DefaultMpcConfigPath());
   mpc_params.posture_joints_rad = mpc_params.default_joints_rad;
   mpc::WholeBodyMpc mpc(robot, mpc_params);
-  control::WholeBodyController controller(robot, test::Drives(),
+  control::WholeBodyController controller(robot,
                                           control::LoadControlParamsFile(control::DefaultControlConfigPath()));
   const common::Rigidd T_base_armbase = robot.FixedTransform("base_link", "arm_base");
 

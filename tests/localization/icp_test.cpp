@@ -253,7 +253,7 @@ TEST(Icp, FilterScanKeepsTheMeanFiringTimeOfEachVoxel) {
   ASSERT_EQ(params.filters[0].max_m, 40.0);
   ASSERT_EQ(params.filters[1].size_m, 0.2);
   FilterStage box;
-  box.type = "box";
+  box.type = FilterType::kBox;
   box.box_min_m = Eigen::Vector3d(1.5, -0.5, -0.5);
   box.box_max_m = Eigen::Vector3d(2.5, 0.5, 0.5);
   params.filters.insert(params.filters.begin() + 1, box);
@@ -342,7 +342,7 @@ convergence: {max_iterations: 10}
   const IcpParams p = LoadIcpParams(ok, {"icp.yaml", "icp"});
   ASSERT_EQ(p.filters.size(), 3u);
   EXPECT_EQ(p.filters[2].size_m, 0.25);
-  EXPECT_EQ(p.minimizer.robust_loss, "cauchy");
+  EXPECT_EQ(p.minimizer.robust_loss, RobustLoss::kCauchy);
   auto error = [](const char* y) {
     try {
       LoadIcpParams(YAML::Load(y), {"icp.yaml", "icp"});

@@ -4,4 +4,4 @@
 # hal::MockRobot with a fake estimator.
 waco_test(test_manager
   SOURCES manager/manager_test.cpp manager/station_executor_test.cpp
-  DEPS waco_manager waco_sim waco_runner waco_test_support)
+  DEPS waco_manager waco_sim waco_sim_fixtures waco_test_support)

@@ -32,13 +32,13 @@
 #include <vector>
 
 #include "support/fixtures.hpp"
+#include "support/truth_estimate.hpp"
 #include "waco/common/base_geometry.hpp"
 #include "waco/hal_iface/mock_robot.hpp"
 #include "waco/hal_iface/multiplexer.hpp"
 #include "waco/manager/manager.hpp"
 #include "waco/mpc/approach.hpp"
 #include "waco/planning/trajectory.hpp"
-#include "waco/runner/stack_components.hpp"
 #include "waco/sim/sim_robot.hpp"
 #include "waco/task_interface/tasks.hpp"
 
@@ -256,7 +256,7 @@ class Rig {
     arm_q = q0;
     robot_.SetLaserRanges(opt_.laser_ranges);
     est.pose = opt_.start;
-    mgr = std::make_unique<Manager>(manager_client_, station_client_, test::Robot(), test::Drives(),
+    mgr = std::make_unique<Manager>(manager_client_, station_client_, test::Robot(),
                                     opt_.with_model ? opt_.model.get() : nullptr, mpc,
                                     control::WholeBodyControllerParams{}, opt_.params,
                                     [this](double t) { return est.At(t); });
@@ -480,7 +480,7 @@ TEST(ManagerNominal, ReachTaskInSimulationGoesThroughEveryMotionMode) {
   ASSERT_EQ(sim.Configure(), hal::Status::kOk);
   ASSERT_EQ(sim.Activate(), hal::Status::kOk);
   hal::Multiplexer mux(sim);
-  const EstimateSource truth = runner::GroundTruthEstimate(sim);
+  const EstimateSource truth = test::GroundTruthEstimate(sim);
   // As scenarios/mpc_reach_wall.yaml tunes the MPC.
   mpc::MpcParams mp;
   mp.limits.joint_velocity_scale = 0.9;
@@ -489,7 +489,7 @@ TEST(ManagerNominal, ReachTaskInSimulationGoesThroughEveryMotionMode) {
   mp.terms.base_terminal.enabled = true;
   ManagerParams params;
   params.reach_hold_s = 0.5;
-  Manager mgr(mux.NewClient("manager"), mux.NewClient("station"), robot, test::Drives(), &test::HallSite().model, mp,
+  Manager mgr(mux.NewClient("manager"), mux.NewClient("station"), robot, &test::HallSite().model, mp,
               control::WholeBodyControllerParams{}, params, truth);
   // The task as mission.cpp builds it: resolved by the task interface at point A.
   const auto& A = test::HallSite().reference_points.at("A");
@@ -921,7 +921,7 @@ struct MotionRig {
     params.alpha_transition_s = 0.5;
     params.settle_s = 0.2;
     params.stall_window_s = 1.0;
-    motion = std::make_unique<WholeBodyMotion>(test::Robot(), test::Drives(), mp, control::WholeBodyControllerParams{},
+    motion = std::make_unique<WholeBodyMotion>(test::Robot(), mp, control::WholeBodyControllerParams{},
                                                params);
     base.T_building_base.R = common::RotZ(0.3);
     base.T_building_base.p = Eigen::Vector3d(2.0, 1.0, 0.0);
@@ -1027,7 +1027,7 @@ struct CornerRun {
 
 CornerRun DriveAroundACorner(const mpc::MpcParams& mp) {
   WholeBodyMotionParams params;
-  WholeBodyMotion motion(test::Robot(), test::Drives(), mp, control::WholeBodyControllerParams{}, params);
+  WholeBodyMotion motion(test::Robot(), mp, control::WholeBodyControllerParams{}, params);
   const Eigen::Vector2d a(2.0, 1.0), corner(10.0, 1.0), b(10.0, 3.0);
   const planning::BaseTrajectory traj = planning::TimeParameterize(
       {{a.x(), a.y(), 0.0}, {corner.x(), corner.y(), M_PI / 2}, {b.x(), b.y(), M_PI / 2}}, planning::BaseLimits{},

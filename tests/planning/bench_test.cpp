@@ -1,7 +1,7 @@
 // BenchPlanning on the shipped hall with simulated sweeps of a drive: the keys
 // `waco bench planning --json` reports, every query solved. Speed is printed,
 // not asserted (docs/testing.md). The sweeps are the CLI's own
-// (runner::PlanningBenchSweeps).
+// (tests/support: waco::test::PlanningBenchSweeps).
 
 #include "waco/planning/bench.hpp"
 
@@ -13,7 +13,7 @@ namespace waco::planning {
 namespace {
 
 std::vector<BenchSweep> SimulatedDriveSweeps(double v_mps) {
-  return runner::PlanningBenchSweeps(waco::test::HallSite(), v_mps);
+  return waco::test::PlanningBenchSweeps(waco::test::HallSite(), v_mps);
 }
 
 TEST(BenchPlanning, ReportsTheKeysAndSolvesEveryQuery) {
@@ -36,9 +36,10 @@ TEST(BenchPlanning, ReportsTheKeysAndSolvesEveryQuery) {
   // The peer sees the same obstacles (both hit every return; they differ in
   // which free voxels get misses, and OctoMap erodes the floor).
   EXPECT_GT(r["peer_grid_agreement"].get<double>(), 0.9);
-  EXPECT_GT(r["peer_speedup"].get<double>(), 1.0);
-  // Inserting every 2nd sweep costs about half per sweep.
-  EXPECT_LT(r["map_update_ms_per_sweep_every_n"]["2"].get<double>(), r["map_update_ms_per_sweep_every_n"]["1"].get<double>());
+  // Speed (peer_speedup, map_update_ms_per_sweep_every_n) is a benchmark figure:
+  // `waco bench planning --json` prints it; it is not asserted here.
+  EXPECT_TRUE(r.contains("peer_speedup"));
+  EXPECT_TRUE(r["map_update_ms_per_sweep_every_n"].contains("2"));
 }
 
 // The full benchmark, as `waco bench planning` will run it, with the map's

@@ -76,8 +76,7 @@ TEST(Planner, ReportsNoPathWhenTheGoalIsWalledIn) {
     const PlanResult r = planner.Plan(map.Grid(), start, goal);
     EXPECT_EQ(r.status, PlanStatus::kNoPath);
     EXPECT_TRUE(r.proven_unreachable);
-    EXPECT_TRUE(r.path.empty());
-    EXPECT_LT(r.planning_s, 0.5) << "the flood fill answers without waiting for the time limit";
+    EXPECT_TRUE(r.path.empty());   // proven_unreachable: OMPL never ran (its time: waco bench planning)
   }
   {
     // Without the flood fill RRT* runs to its time limit and still returns no
@@ -96,7 +95,7 @@ TEST(Planner, ReportsNoPathWhenTheGoalIsWalledIn) {
   }
   {
     // With an iteration budget RRT* gives up after its iterations, the same on
-    // any machine, well inside the time limit (its safety net).
+    // any machine (the time limit is only its safety net; the time is printed).
     PlannerParams p;
     p.reachability_check = false;
     p.first_solution_iterations = 5000;
@@ -104,7 +103,6 @@ TEST(Planner, ReportsNoPathWhenTheGoalIsWalledIn) {
     const PlanResult r = planner.Plan(map.Grid(), start, goal);
     EXPECT_EQ(r.status, PlanStatus::kNoPath);
     EXPECT_LT(r.first_solution_s, 0.0);
-    EXPECT_LT(r.planning_s, p.time_limit_s);
     std::printf("%d iterations without a solution: %.2f s\n", p.first_solution_iterations, r.planning_s);
   }
   // A 1.5 m gap in the ring (wider than the 1.04 m footprint with margin): reachable.

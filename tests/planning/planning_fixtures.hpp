@@ -11,7 +11,7 @@
 #include "waco/planning/bench.hpp"
 #include "waco/planning/occupancy_map.hpp"
 #include "waco/planning/planner.hpp"
-#include "waco/runner/sim_sweeps.hpp"
+#include "support/sim_sweeps.hpp"
 #include "waco/sim/mjcf_builder.hpp"
 #include "waco/sim/sensors/vlp16_model.hpp"
 
@@ -35,11 +35,11 @@ inline std::vector<double> HomePosture() {
   return q;
 }
 
-// Simulated sweeps: the benchmark's own (apps/runner), so tests and `waco bench
+// Simulated sweeps: the benchmark's own (tests/support/sim_sweeps), so tests and `waco bench
 // planning` insert the same data.
-using runner::DriveSweeps;
-using runner::LidarPose;
-using runner::Sweep;
+using waco::test::DriveSweeps;
+using waco::test::LidarPose;
+using waco::test::Sweep;
 
 inline Pose2 RandomFreePose(const FootprintChecker& checker, const Eigen::AlignedBox2d& box, common::Rng& rng) {
   for (;;) {

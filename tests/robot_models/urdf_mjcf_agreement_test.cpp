@@ -10,6 +10,7 @@
 #include "support/fixtures.hpp"
 #include "waco/common/base_geometry.hpp"
 #include "waco/common/random.hpp"
+#include "waco/control/whole_body_controller.hpp"
 #include "waco/sim/mjcf_builder.hpp"
 #include "waco/sim/physics.hpp"
 
@@ -143,6 +144,36 @@ TEST(RobotModel, MjcfMassesMatchUrdf) {
     const int b = physics.BodyId(link.name);
     EXPECT_NEAR(physics.model()->body_mass[b], link.mass_kg, 1e-9) << link.name;
   }
+}
+
+// drives.yaml's tyre friction reaches MuJoCo's wheel-floor contacts: sliding in
+// both tangent directions, no torsion, rolling resistance (a length) about both
+// rolling axes, condim 6 so that rolling friction acts at all.
+TEST(RobotModel, TyreFrictionFromDrivesReachesTheWheelContacts) {
+  sim::DriveParams drives = test::Drives();
+  drives.wheels.tyre_friction = 0.77;
+  drives.wheels.tyre_rolling_friction_m = 0.0123;
+  sim::Physics physics(sim::BuildMjcf(test::Robot(), drives, *test::HallWorld(), {}).xml);
+  const mjModel* m = physics.model();
+  int wheel_pairs = 0;
+  for (int i = 0; i < m->npair; ++i) {
+    if (m->pair_dim[i] != 6) continue;
+    ++wheel_pairs;
+    EXPECT_DOUBLE_EQ(m->pair_friction[5 * i + 0], 0.77);
+    EXPECT_DOUBLE_EQ(m->pair_friction[5 * i + 1], 0.77);
+    EXPECT_DOUBLE_EQ(m->pair_friction[5 * i + 2], 0.0);
+    EXPECT_DOUBLE_EQ(m->pair_friction[5 * i + 3], 0.0123);
+    EXPECT_DOUBLE_EQ(m->pair_friction[5 * i + 4], 0.0123);
+  }
+  EXPECT_GE(wheel_pairs, 4);   // four wheels, each against at least one floor piece
+}
+
+// The stack's rotor inertias (control.yaml) are the simulator's (drives.yaml):
+// the twin models the arm's dynamics without error unless a scenario says otherwise.
+TEST(RobotModel, StackRotorInertiasAreTheSimulatorsDrives) {
+  const auto control = control::LoadControlParamsFile(control::DefaultControlConfigPath());
+  for (int j = 0; j < 6; ++j)
+    EXPECT_DOUBLE_EQ(control.arm_reflected_inertia_kgm2[j], test::Drives().arm.reflected_inertia_kgm2[j]) << "j" << j + 1;
 }
 
 }  // namespace

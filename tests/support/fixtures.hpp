@@ -4,22 +4,21 @@
 #include <memory>
 #include <string>
 
-#include "waco/common/drives.hpp"
+#include "support/paths.hpp"
+#include "waco/sim/drives.hpp"
 #include "waco/common/robot_model.hpp"
 #include "waco/sim/as_built.hpp"
 #include "waco/sim/site.hpp"
 
 namespace waco::test {
 
-inline std::string SourcePath(const std::string& rel) { return std::string(WACO_SOURCE_DIR) + "/" + rel; }
-
 inline const common::RobotModel& Robot() {
   static const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
   return robot;
 }
 
-inline const common::DriveParams& Drives() {
-  static const common::DriveParams drives = common::LoadDriveParams(common::DefaultDrivesPath());
+inline const sim::DriveParams& Drives() {
+  static const sim::DriveParams drives = sim::LoadDriveParams(sim::DefaultDrivesPath());
   return drives;
 }
 

@@ -1,10 +1,11 @@
 #include "waco/runner/bench.hpp"
 
+#include "waco/common/data_path.hpp"
 #include <algorithm>
 #include <chrono>
 
 #include "waco/common/base_geometry.hpp"
-#include "waco/common/drives.hpp"
+#include "waco/sim/drives.hpp"
 #include "waco/localization/deskew.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/peer_icp.hpp"
@@ -24,8 +25,8 @@ using Clock = std::chrono::steady_clock;
 #include "waco/fine_localization/calibration.hpp"
 #include "waco/fine_localization/hal_poses.hpp"
 #include "waco/runner/stations.hpp"
-#include "waco/runner/sim_sweeps.hpp"
-#include "waco/mpc/bench.hpp"
+#include "support/sim_sweeps.hpp"
+#include "waco/runner/bench_mpc.hpp"
 #include "waco/planning/bench.hpp"
 
 namespace waco::runner {
@@ -64,8 +65,8 @@ std::vector<DriverStep> BenchDrive() {
 
 nlohmann::json BenchSim(const BenchOptions& opt) {
   const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
-  const common::DriveParams drives = common::LoadDriveParams(common::DefaultDrivesPath());
-  const sim::Site site = sim::LoadSite(std::string(WACO_SOURCE_DIR) + "/scenes/hall/site.yaml");
+  const sim::DriveParams drives = sim::LoadDriveParams(sim::DefaultDrivesPath());
+  const sim::Site site = sim::LoadSite(common::DataPath("scenes/hall/site.yaml"));
   auto world = std::make_shared<const sim::AsBuiltWorld>(site, sim::AsBuiltSpec{}, 1);
   sim::StartPose start;
   start.x_m = 4.0;
@@ -121,8 +122,8 @@ nlohmann::json BenchSim(const BenchOptions& opt) {
 }
 
 nlohmann::json BenchLocalization(const BenchOptions& opt) {
-  const sim::Site site = sim::LoadSite(std::string(WACO_SOURCE_DIR) + "/scenes/hall/site.yaml");
-  const Scenario drive = LoadScenario(std::string(WACO_SOURCE_DIR) + "/scenarios/estimation_drive.yaml");
+  const sim::Site site = sim::LoadSite(common::DataPath("scenes/hall/site.yaml"));
+  const Scenario drive = LoadScenario(common::DataPath("scenarios/estimation_drive.yaml"));
   auto world = std::make_shared<const sim::AsBuiltWorld>(site, drive.as_built, 1);
   const estimation::EstimatorNodeParams params = drive.stack.estimator_params;
   const localization::ModelMap map(site.model, params.map);
@@ -247,7 +248,7 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
 }
 
 nlohmann::json BenchHal(const BenchOptions& opt) {
-  const sim::Site site = sim::LoadSite(std::string(WACO_SOURCE_DIR) + "/scenes/hall/site.yaml");
+  const sim::Site site = sim::LoadSite(common::DataPath("scenes/hall/site.yaml"));
   const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
   const sim::AsBuiltWorld world(site, {}, 1);
   const sim::LaserDistanceModel lds(sim::LaserDistanceParams{});
@@ -311,18 +312,18 @@ nlohmann::json BenchHal(const BenchOptions& opt) {
 }
 
 nlohmann::json BenchPlanning(const BenchOptions& opt) {
-  const sim::Site site = sim::LoadSite(std::string(WACO_SOURCE_DIR) + "/scenes/hall/site.yaml");
-  const auto sweeps = PlanningBenchSweeps(site, 0.5);
+  const sim::Site site = sim::LoadSite(common::DataPath("scenes/hall/site.yaml"));
+  const auto sweeps = test::PlanningBenchSweeps(site, 0.5);
   planning::BenchPlanningOptions p;
   p.queries = opt.planning_queries;
   return planning::BenchPlanning(site.model, sweeps, p);
 }
 
 nlohmann::json BenchMpc(const BenchOptions& opt) {
-  mpc::MpcBenchOptions m;
+  MpcBenchOptions m;
   m.seconds = opt.sim_seconds;
   m.ipopt_samples = opt.mpc_ipopt_samples;
-  return mpc::BenchMpc(m);
+  return MpcSolveBench(m);
 }
 
 }  // namespace waco::runner

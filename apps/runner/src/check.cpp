@@ -32,12 +32,48 @@ const nlohmann::json* FindPath(const nlohmann::json& j, const std::string& path)
   return cur;
 }
 
+namespace {
+
+bool IsFiniteNumber(const nlohmann::json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
+
+// Throws ReferenceError unless check `c` (the i-th) has a path and exactly one
+// kind of condition with well-formed values.
+void ValidateCheck(const nlohmann::json& c, std::size_t i) {
+  const std::string where = "checks[" + std::to_string(i) + "]";
+  if (!c.is_object()) throw ReferenceError(where + ": expected an object, got " + c.dump());
+  if (!c.contains("path") || !c["path"].is_string()) throw ReferenceError(where + ": no string 'path'");
+  const std::string at = where + " (" + c["path"].get<std::string>() + ")";
+  for (const auto& [key, v] : c.items())
+    if (key != "path" && key != "why" && key != "equals" && key != "value" && key != "tol" && key != "min" &&
+        key != "max" && key != "tol_why")
+      throw ReferenceError(at + ": unknown key '" + key + "'; known: path, equals, value, tol, tol_why, min, max, why");
+  const int kinds = int(c.contains("equals")) + int(c.contains("value")) + int(c.contains("min") || c.contains("max"));
+  if (kinds == 0) throw ReferenceError(at + ": the check has no condition (equals, value with tol, min or max)");
+  if (kinds > 1) throw ReferenceError(at + ": give one kind of condition: equals, value with tol, or min/max");
+  for (const char* key : {"min", "max", "value"})
+    if (c.contains(key) && !IsFiniteNumber(c[key])) throw ReferenceError(at + ": '" + key + "' = " + c[key].dump() + " is not a finite number");
+  if (c.contains("tol") && !c.contains("value")) throw ReferenceError(at + ": 'tol' without 'value'");
+  if (c.contains("value")) {
+    if (!c.contains("tol") || !IsFiniteNumber(c["tol"]) || c["tol"].get<double>() < 0.0)
+      throw ReferenceError(at + ": a 'value' check needs a finite 'tol' >= 0");
+    const double value = c["value"].get<double>(), tol = c["tol"].get<double>();
+    if (value != 0.0 && tol >= std::abs(value) && !c.contains("tol_why"))
+      throw ReferenceError(at + ": tol " + c["tol"].dump() + " is as wide as the value " + c["value"].dump() +
+                           " it guards; narrow it (the spread over seeds) or say why in 'tol_why'");
+  }
+  if (c.contains("min") && c.contains("max") && c["min"].get<double>() > c["max"].get<double>())
+    throw ReferenceError(at + ": min " + c["min"].dump() + " > max " + c["max"].dump());
+}
+
+}  // namespace
+
 std::vector<std::string> CheckResults(const nlohmann::json& results, const nlohmann::json& reference) {
-  if (!reference.contains("checks") || !reference["checks"].is_array())
-    throw std::invalid_argument("reference has no 'checks' list");
+  if (!reference.is_object() || !reference.contains("checks") || !reference["checks"].is_array() ||
+      reference["checks"].empty())
+    throw ReferenceError("the reference has no non-empty 'checks' list");
+  for (std::size_t i = 0; i < reference["checks"].size(); ++i) ValidateCheck(reference["checks"][i], i);
   std::vector<std::string> failures;
   for (const auto& c : reference["checks"]) {
-    if (!c.contains("path")) throw std::invalid_argument("a check without 'path': " + c.dump());
     const std::string path = c["path"];
     const nlohmann::json* v = FindPath(results, path);
     std::ostringstream why;
@@ -49,9 +85,9 @@ std::vector<std::string> CheckResults(const nlohmann::json& results, const nlohm
       if (*v != c["equals"]) why << path << " = " << v->dump() << ", expected " << c["equals"].dump();
     } else if (c.contains("value")) {
       if (!v->is_number()) why << path << " = " << v->dump() << " is not a number";
-      else if (std::abs(v->get<double>() - c["value"].get<double>()) > c.value("tol", 0.0))
+      else if (std::abs(v->get<double>() - c["value"].get<double>()) > c["tol"].get<double>())
         why << path << " = " << v->get<double>() << ", expected " << c["value"].get<double>() << " +- "
-            << c.value("tol", 0.0);
+            << c["tol"].get<double>();
     }
     if (why.str().empty() && c.contains("min") && (!v->is_number() || v->get<double>() < c["min"].get<double>()))
       why << path << " = " << v->dump() << ", expected >= " << c["min"].dump();

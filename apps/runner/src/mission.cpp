@@ -1,5 +1,6 @@
 #include "waco/runner/mission.hpp"
 
+#include "support/truth_estimate.hpp"
 #include "waco/runner/renders.hpp"
 #include "waco/render/offscreen.hpp"
 #include "waco/fine_localization/calibration.hpp"
@@ -268,7 +269,7 @@ render::CameraView DotPatternView(const Eigen::Vector3d& p_wall_m, const Eigen::
 std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   const std::string log_dir = opt.out_dir + "/log";
   const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
-  const common::DriveParams drives = common::LoadDriveParams(common::DefaultDrivesPath());
+  const sim::DriveParams drives = sim::LoadDriveParams(sim::DefaultDrivesPath());
   auto world = std::make_shared<const sim::AsBuiltWorld>(s.site, s.as_built, common::DeriveSeed(s.seed, "surface"));
   sim::SimRobot sim(robot, drives, world, s.sim, s.start, s.seed);
   RecordingRobot rec(sim, s.record, log_dir);
@@ -286,10 +287,10 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
     const estimation::EstimatorNode* n = &estimator->node();
     source = [n](double t) { return n->Estimate(t); };
   } else {
-    source = GroundTruthEstimate(sim);
+    source = test::GroundTruthEstimate(sim);
   }
 
-  manager::Manager mgr(mux.NewClient("manager"), mux.NewClient("station"), robot, drives,
+  manager::Manager mgr(mux.NewClient("manager"), mux.NewClient("station"), robot,
                        &s.site.model, s.stack.mpc,
                        s.stack.control, s.stack.manager, source);
   if (!s.stack.calibration_file.empty())

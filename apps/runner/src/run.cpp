@@ -64,7 +64,7 @@ json RunScenario(const Scenario& s, const RunOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
 
   const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
-  const common::DriveParams drives = common::LoadDriveParams(common::DefaultDrivesPath());
+  const sim::DriveParams drives = sim::LoadDriveParams(sim::DefaultDrivesPath());
   auto world = std::make_shared<const sim::AsBuiltWorld>(s.site, s.as_built, common::DeriveSeed(s.seed, "surface"));
   sim::SimRobot sim(robot, drives, world, s.sim, s.start, s.seed);
   RecordingRobot rec(sim, s.record, log_dir);

@@ -1,6 +1,7 @@
 #include "waco/runner/scenario.hpp"
 
 #include <optional>
+#include <sstream>
 #include <set>
 
 #include "waco/common/config.hpp"
@@ -111,9 +112,43 @@ void Station::Validate() const {
   if (jobs.empty()) throw std::invalid_argument("a station needs at least one job");
 }
 
-Scenario LoadScenario(const std::string& path) {
-  const YAML::Node root = common::LoadYamlFile(path);
+namespace {
+
+// Applies one "a.b.c=value" (value in YAML syntax) to the scenario's tree,
+// creating missing mappings; throws ConfigError naming the override.
+void ApplyOverride(YAML::Node root, const std::string& path, const std::string& assignment) {
+  const auto fail = [&](const std::string& why) {
+    throw common::ConfigError(path + ": override '" + assignment + "': " + why);
+  };
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) fail("expected dotted.key=value");
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    fail(std::string("the value is not YAML: ") + e.what());
+  }
+  std::vector<std::string> keys;
+  std::stringstream ss(assignment.substr(0, eq));
+  for (std::string k; std::getline(ss, k, '.');) {
+    if (k.empty()) fail("an empty key");
+    keys.push_back(k);
+  }
+  YAML::Node node = root;
+  for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
+    if (node[keys[i]] && !node[keys[i]].IsMap()) fail("'" + keys[i] + "' is not a mapping");
+    node.reset(node[keys[i]]);
+  }
+  node[keys.back()] = value;
+}
+
+}  // namespace
+
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  YAML::Node root = common::LoadYamlFile(path);
   const ConfigContext ctx{path, ""};
+  if (root.IsMap())
+    for (const auto& o : overrides) ApplyOverride(root, path, o);
   if (!root.IsMap()) common::ThrowConfigError(ctx, root, "a scenario file must be a mapping");
   Scenario s;
   s.file = path;

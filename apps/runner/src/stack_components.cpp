@@ -8,20 +8,6 @@
 
 namespace waco::runner {
 
-manager::EstimateSource GroundTruthEstimate(const sim::SimRobot& sim) {
-  const sim::SimRobot* sp = &sim;
-  return [sp](double t) -> std::optional<estimation::BaseEstimate> {
-    const sim::GroundTruth g = sp->Truth();
-    estimation::BaseEstimate e;
-    e.t_s = t;
-    e.T_building_base = common::FromIsometry(g.T_building_base);
-    e.v_building_mps = g.v_building_base_mps;
-    e.omega_base_radps = g.T_building_base.linear().transpose() * g.omega_building_base_radps;
-    e.covariance = estimation::Mat6::Identity() * 1e-8;
-    return e;
-  };
-}
-
 std::unique_ptr<estimation::EstimatorNode> MakeEstimatorNode(const Scenario& s, const common::RobotModel& robot,
                                                              double wheel_encoder_ticks_per_rev) {
   auto node = std::make_unique<estimation::EstimatorNode>(s.stack.estimator_params, s.site.model, robot,

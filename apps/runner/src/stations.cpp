@@ -35,7 +35,7 @@ class ExecutorComponent final : public Component {
 
 std::string RunStations(const Scenario& s, const RunOptions& opt, json& results) {
   const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
-  const common::DriveParams drives = common::LoadDriveParams(common::DefaultDrivesPath());
+  const sim::DriveParams drives = sim::LoadDriveParams(sim::DefaultDrivesPath());
   auto world = std::make_shared<const sim::AsBuiltWorld>(s.site, s.as_built, common::DeriveSeed(s.seed, "surface"));
   std::optional<fine_localization::HeadCalibration> calibration;
   if (!s.stack.calibration_file.empty()) calibration = fine_localization::LoadHeadCalibration(s.stack.calibration_file);

@@ -2,6 +2,8 @@
 # waco::control::LoadControlParamsFile; unknown keys are errors.
 control:
   arm_mode: torque                 # torque | position
+  # The stack's model of the arm's reflected rotor inertias (kg m^2), j1..j6.
+  arm_reflected_inertia_kgm2: [0.08, 0.08, 0.08, 0.02, 0.02, 0.02]
   base:
     ki_v_per_s: 2.0                # integral on the speed error (slip compensation)
     ki_omega_per_s: 4.0            # integral on the yaw-rate error

@@ -11,7 +11,7 @@ BaseMotion BaseMotion::Tilted(const Eigen::Matrix3d& R_building_armbase, double 
   return b;
 }
 
-ArmDynamics::ArmDynamics(const common::RobotModel& robot, const common::ArmDriveParams& drives)
+ArmDynamics::ArmDynamics(const common::RobotModel& robot, const std::array<double, kArmDof>& armature_kgm2)
     : chain_(robot.Chain("arm_base", "flange")) {
   if (chain_.NumJoints() != kArmDof)
     throw std::invalid_argument(robot.source() + ": the chain arm_base -> flange has " +
@@ -20,7 +20,7 @@ ArmDynamics::ArmDynamics(const common::RobotModel& robot, const common::ArmDrive
   for (const auto& s : chain_.segments()) chain_joints.push_back(s.joint_index);
   for (int i = 0; i < kArmDof; ++i) {
     const common::Joint& J = robot.joints()[chain_joints[i]];
-    armature_[i] = drives.reflected_inertia_kgm2[i];
+    armature_[i] = armature_kgm2[i];
     effort_[i] = J.effort_limit;
     lower_[i] = J.lower;
     upper_[i] = J.upper;

@@ -1,5 +1,6 @@
 #include "waco/control/whole_body_controller.hpp"
 
+#include "waco/common/data_path.hpp"
 #include <stdexcept>
 
 namespace waco::control {
@@ -7,8 +8,7 @@ namespace waco::control {
 void WholeBodyControllerParams::Validate() const {
   base.Validate();
   arm.Validate();
-  if (arm_mode != "torque" && arm_mode != "position")
-    throw std::invalid_argument("arm_mode = '" + arm_mode + "': must be 'torque' or 'position'");
+  for (double v : arm_reflected_inertia_kgm2) common::RequireNonNegative(v, "arm_reflected_inertia_kgm2");
 }
 
 WholeBodyControllerParams LoadControlParams(const YAML::Node& node, const common::ConfigContext& ctx) {
@@ -22,11 +22,10 @@ WholeBodyControllerParams LoadControlParamsFile(const std::string& path) {
   return LoadControlParams(sec.node, sec.ctx);
 }
 
-std::string DefaultControlConfigPath() { return std::string(WACO_SOURCE_DIR) + "/stack/control/config/control.yaml"; }
+std::string DefaultControlConfigPath() { return common::DataPath("stack/control/config/control.yaml"); }
 
-WholeBodyController::WholeBodyController(const common::RobotModel& robot, const common::DriveParams& drives,
-                                         const WholeBodyControllerParams& params)
-    : dynamics_(robot, drives.arm),
+WholeBodyController::WholeBodyController(const common::RobotModel& robot, const WholeBodyControllerParams& params)
+    : dynamics_(robot, params.arm_reflected_inertia_kgm2),
       params_(params),
       base_(common::BaseGeometryFromModel(robot), params.base),
       arm_(dynamics_, params.arm) {
@@ -42,7 +41,7 @@ hal::Commands WholeBodyController::Step(const WholeBodyReference& ref, const Who
   hal::Commands c;
   c.wheels = base_.Step(ref.base, m.base, dt);
   hal::ArmCommand arm = arm_.Step(m.arm, ref.dq_radps, dt, m.arm_base);
-  if (params_.arm_mode == "position") arm = ArmTorqueController::PositionCommand(arm.position_rad, arm.velocity_radps);
+  if (params_.arm_mode == ArmMode::kPosition) arm = ArmTorqueController::PositionCommand(arm.position_rad, arm.velocity_radps);
   c.arm = arm;
   return c;
 }

@@ -2,7 +2,7 @@
 
 #include <chrono>
 
-#include "waco/common/background_worker.hpp"
+#include "waco/concurrency/background_worker.hpp"
 #include "waco/common/base_geometry.hpp"
 #include "waco/localization/deskew.hpp"
 
@@ -89,7 +89,7 @@ void EstimatorNode::ProcessScan(hal::LidarScan scan, double now) {
   const double due = now + params_.icp_compute_time_s + params_.icp_extra_delay_s;
   std::future<IcpOutcome> outcome;
   if (params_.pipeline_icp) {
-    outcome = common::BackgroundWorker::Shared().Submit(std::move(job));
+    outcome = concurrency::BackgroundWorker::Shared().Submit(std::move(job));
   } else {
     std::promise<IcpOutcome> done;
     done.set_value(job());

@@ -13,15 +13,17 @@ namespace waco::localization {
 using common::ConfigContext;
 
 void FilterStage::Validate() const {
-  if (type == "range") {
-    common::RequireNonNegative(min_m, "min_m");
-    if (!(max_m > min_m)) throw std::invalid_argument("max_m must exceed min_m");
-  } else if (type == "voxel") {
-    common::RequireInRange(size_m, 0.01, 5.0, "size_m");
-  } else if (type == "box") {
-    if (!(box_max_m.array() > box_min_m.array()).all()) throw std::invalid_argument("box_max_m must exceed box_min_m");
-  } else {
-    throw std::invalid_argument("type = '" + type + "': one of range, box, voxel");
+  switch (type) {
+    case FilterType::kRange:
+      common::RequireNonNegative(min_m, "min_m");
+      if (!(max_m > min_m)) throw std::invalid_argument("max_m must exceed min_m");
+      break;
+    case FilterType::kVoxel:
+      common::RequireInRange(size_m, 0.01, 5.0, "size_m");
+      break;
+    case FilterType::kBox:
+      if (!(box_max_m.array() > box_min_m.array()).all()) throw std::invalid_argument("box_max_m must exceed box_min_m");
+      break;
   }
 }
 void MatcherParams::Validate() const {
@@ -34,8 +36,6 @@ void OutlierRejectionParams::Validate() const {
   common::RequireInRange(shrink_per_iteration, 0.05, 1.0, "shrink_per_iteration");
 }
 void MinimizerParams::Validate() const {
-  if (robust_loss != "huber" && robust_loss != "cauchy" && robust_loss != "none")
-    throw std::invalid_argument("robust_loss = '" + robust_loss + "': one of huber, cauchy, none");
   common::RequirePositive(robust_scale_m, "robust_scale_m");
 }
 void ConvergenceParams::Validate() const {
@@ -54,11 +54,11 @@ void FailureParams::Validate() const {
 
 std::vector<FilterStage> IcpParams::DefaultFilters() {
   FilterStage range;
-  range.type = "range";
+  range.type = FilterType::kRange;
   range.min_m = 1.0;
   range.max_m = 40.0;
   FilterStage voxel;
-  voxel.type = "voxel";
+  voxel.type = FilterType::kVoxel;
   voxel.size_m = 0.2;
   return {range, voxel};
 }
@@ -91,12 +91,12 @@ IcpParams LoadIcpParams(const YAML::Node& node, const ConfigContext& ctx) {
       FilterStage f;
       common::FieldReader r(filters[i], c);
       r("type", f.type);
-      if (f.type == "range") {
+      if (f.type == FilterType::kRange) {
         r("min_m", f.min_m);
         r("max_m", f.max_m);
-      } else if (f.type == "voxel") {
+      } else if (f.type == FilterType::kVoxel) {
         r("size_m", f.size_m);
-      } else if (f.type == "box") {
+      } else {
         r("box_min_m", f.box_min_m);
         r("box_max_m", f.box_max_m);
       }
@@ -181,13 +181,13 @@ hal::LidarScan Icp::FilterScan(const hal::LidarScan& scan) const {
   for (const FilterStage& f : params_.filters) {
     std::vector<hal::LidarPoint> out;
     out.reserve(pts.size());
-    if (f.type == "range") {
+    if (f.type == FilterType::kRange) {
       const float lo2 = static_cast<float>(f.min_m * f.min_m), hi2 = static_cast<float>(f.max_m * f.max_m);
       for (const auto& p : pts) {
         const float r2 = p.x_m * p.x_m + p.y_m * p.y_m + p.z_m * p.z_m;
         if (r2 >= lo2 && r2 <= hi2) out.push_back(p);
       }
-    } else if (f.type == "box") {
+    } else if (f.type == FilterType::kBox) {
       const Eigen::Vector3f lo = f.box_min_m.cast<float>(), hi = f.box_max_m.cast<float>();
       for (const auto& p : pts) {
         const bool inside = p.x_m >= lo.x() && p.y_m >= lo.y() && p.z_m >= lo.z() && p.x_m <= hi.x() &&
@@ -293,7 +293,8 @@ IcpResult Icp::Align(const std::vector<Eigen::Vector3f>& pts, const common::Rigi
   const float reuse2 = static_cast<float>(params_.matcher.reuse_radius_m * params_.matcher.reuse_radius_m);
   const double search2 = params_.matcher.max_search_distance_m * params_.matcher.max_search_distance_m;
   const double k = params_.minimizer.robust_scale_m;
-  const bool huber = params_.minimizer.robust_loss == "huber", cauchy = params_.minimizer.robust_loss == "cauchy";
+  const bool huber = params_.minimizer.robust_loss == RobustLoss::kHuber,
+             cauchy = params_.minimizer.robust_loss == RobustLoss::kCauchy;
   Mat6 H = Mat6::Zero();
   double sum_w_r2 = 0.0;
   bool converged = false;

@@ -72,7 +72,7 @@ const char* ToString(Mode m) {
 }
 
 Manager::Manager(hal::RobotInterface& robot, hal::RobotInterface& station_robot, const common::RobotModel& model,
-                 const common::DriveParams& drives, const common::BuildingModel* as_planned,
+                 const common::BuildingModel* as_planned,
                  const mpc::MpcParams& mpc, const control::WholeBodyControllerParams& control,
                  const ManagerParams& params, EstimateSource estimate)
     : robot_(robot),
@@ -81,10 +81,10 @@ Manager::Manager(hal::RobotInterface& robot, hal::RobotInterface& station_robot,
       as_planned_(as_planned),
       params_(params),
       estimate_(std::move(estimate)),
-      motion_(std::make_unique<WholeBodyMotion>(model, drives, mpc, control, params.motion)),
+      motion_(std::make_unique<WholeBodyMotion>(model, mpc, control, params.motion)),
       navigator_(std::make_unique<planning::Navigator>(params.navigation,
                                                        params.seed_map_from_model ? as_planned : nullptr)),
-      hold_controller_(model, drives, control),
+      hold_controller_(model, control),
       chain_ee_(model.Chain("arm_base", "ee")),
       T_base_armbase_(model.FixedTransform("base_link", "arm_base")),
       T_base_lidar_(model.FixedTransform("base_link", "lidar")) {

@@ -49,13 +49,13 @@ const char* ToString(MotionStatus s) {
   return "?";
 }
 
-WholeBodyMotion::WholeBodyMotion(const common::RobotModel& robot, const common::DriveParams& drives,
+WholeBodyMotion::WholeBodyMotion(const common::RobotModel& robot,
                                  const mpc::MpcParams& mpc, const control::WholeBodyControllerParams& control,
                                  const WholeBodyMotionParams& params)
     : mpc_params_(mpc),
       params_(params),
       mpc_(std::make_unique<mpc::WholeBodyMpc>(robot, mpc)),
-      controller_(robot, drives, control),
+      controller_(robot, control),
       T_base_armbase_(robot.FixedTransform("base_link", "arm_base")) {
   params_.Validate();
 }

@@ -1,5 +1,6 @@
 #include "waco/mpc/params.hpp"
 
+#include "waco/common/data_path.hpp"
 #include <cmath>
 #include <stdexcept>
 
@@ -115,6 +116,6 @@ MpcParams LoadMpcParamsFile(const std::string& path) {
   return LoadMpcParams(sec.node, sec.ctx);
 }
 
-std::string DefaultMpcConfigPath() { return std::string(WACO_SOURCE_DIR) + "/stack/mpc/config/mpc.yaml"; }
+std::string DefaultMpcConfigPath() { return common::DataPath("stack/mpc/config/mpc.yaml"); }
 
 }  // namespace waco::mpc

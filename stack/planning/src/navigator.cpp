@@ -1,6 +1,6 @@
 #include "waco/planning/navigator.hpp"
 
-#include "waco/common/background_worker.hpp"
+#include "waco/concurrency/background_worker.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -158,7 +158,7 @@ NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, PointSource 
     u.footprint_cleared = prev.footprint_cleared;
   }
   if (insert)
-    pending_ = common::BackgroundWorker::Shared().Submit(
+    pending_ = concurrency::BackgroundWorker::Shared().Submit(
         [this, T_building_lidar, points_lidar = std::move(points_lidar), T_building_base] {
           return Insert(T_building_lidar, points_lidar(), T_building_base);
         });

@@ -12,7 +12,7 @@
 #include <map>
 #include <string>
 
-#include "waco/common/drives.hpp"
+#include "waco/sim/drives.hpp"
 #include "waco/common/robot_model.hpp"
 #include "waco/sim/as_built.hpp"
 
@@ -77,7 +77,7 @@ struct MjcfModel {
   std::map<std::string, int> world_geom_piece;   // world geom name -> index into AsBuiltWorld::pieces()
 };
 
-MjcfModel BuildMjcf(const common::RobotModel& robot, const common::DriveParams& drives, const AsBuiltWorld& world,
+MjcfModel BuildMjcf(const common::RobotModel& robot, const sim::DriveParams& drives, const AsBuiltWorld& world,
                     const PhysicsParams& physics);
 
 // MJCF-safe identifier for an arbitrary component name.

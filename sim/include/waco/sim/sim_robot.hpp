@@ -16,7 +16,7 @@
 #include <map>
 #include <set>
 
-#include "waco/common/drives.hpp"
+#include "waco/sim/drives.hpp"
 #include "waco/common/random.hpp"
 #include "waco/common/robot_model.hpp"
 #include "waco/hal_iface/robot_interface.hpp"
@@ -93,7 +93,7 @@ struct ContactEvent {
 
 class SimRobot final : public hal::RobotInterface {
  public:
-  SimRobot(const common::RobotModel& robot, const common::DriveParams& drives,
+  SimRobot(const common::RobotModel& robot, const sim::DriveParams& drives,
            std::shared_ptr<const AsBuiltWorld> world, const SimParams& params, const StartPose& start,
            std::uint64_t seed);
   ~SimRobot() override;
@@ -135,7 +135,7 @@ class SimRobot final : public hal::RobotInterface {
 
   std::shared_ptr<const AsBuiltWorld> world_;
   SimParams params_;
-  common::DriveParams drives_;
+  sim::DriveParams drives_;
   std::string mjcf_;
   std::unique_ptr<Physics> physics_;
   double dt_ = 0.002;

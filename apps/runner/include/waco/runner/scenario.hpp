@@ -310,7 +310,9 @@ struct Scenario {
 
 // Throws common::ConfigError (file:line: field: message) or std::runtime_error
 // naming a broken mesh.
-Scenario LoadScenario(const std::string& path);
+// `overrides`: "dotted.key=value" assignments (value in YAML syntax) applied to
+// the file's tree before it is read, e.g. "experiment.runs=6" (`waco run --set`).
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
 
 // A task at a site location (`location` names one of the site's reference
 // points) takes that point's component, position (unless position_given) and

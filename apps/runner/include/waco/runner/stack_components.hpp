@@ -15,10 +15,6 @@
 
 namespace waco::runner {
 
-// Ground truth as the stack's base estimate (stack.localization: truth): the
-// simulator's pose and velocities, a negligible covariance. `sim` must outlive it.
-manager::EstimateSource GroundTruthEstimate(const sim::SimRobot& sim);
-
 // Reads the robot and runs the estimator node.
 // The scenario's estimator, initialized at the rough start pose the stack is
 // given (the true start plus stack.initial_pose_error).

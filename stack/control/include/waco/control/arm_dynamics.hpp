@@ -1,20 +1,19 @@
 #pragma once
 // Inverse dynamics of the Jaco2 arm by the recursive Newton-Euler algorithm, from
 // the URDF inertias (robot_models/waco/waco.urdf) and the reflected rotor inertias
-// of drives.yaml (tau_j += armature_j * ddq_j). Each moving body lumps the links
+// (tau_j += armature_j * ddq_j; the stack's own figures, control.yaml). Each moving body lumps the links
 // rigidly attached to it (flange, tool, marker at rest, sensor head); the marker's
 // spring joint is taken at zero compression.
 //
 // The arm base may move: BaseMotion gives its angular velocity and acceleration,
 // the acceleration of its origin and gravity, all in arm_base coordinates, so the
 // same code serves a level, a tilted and an accelerating base. Joint friction and
-// damping are not modelled (drives.yaml: on purpose; the controller's feedback
+// damping are not modelled (on purpose; the controller's feedback
 // handles them).
 
 #include <array>
 #include <vector>
 
-#include "waco/common/drives.hpp"
 #include "waco/common/robot_model.hpp"
 
 namespace waco::control {
@@ -37,7 +36,8 @@ class ArmDynamics {
  public:
   // Bodies: the child links of j1..j6 (the chain arm_base -> flange) with
   // everything rigidly attached to them.
-  ArmDynamics(const common::RobotModel& robot, const common::ArmDriveParams& drives);
+  // armature_kgm2: the reflected rotor inertia of j1..j6 (kg m^2).
+  ArmDynamics(const common::RobotModel& robot, const std::array<double, kArmDof>& armature_kgm2);
 
   // tau = M(q) ddq + c(q, dq) + g(q) for the given base motion, with the armature.
   ArmVec InverseDynamics(const ArmVec& q, const ArmVec& dq, const ArmVec& ddq, const BaseMotion& base = {}) const;

@@ -5,24 +5,37 @@
 // with wheel velocity set-points and an arm torque command (or, in position
 // mode, a joint-position command).
 
+#include <array>
 #include <string>
+#include <utility>
 
-#include "waco/common/drives.hpp"
 #include "waco/common/robot_model.hpp"
 #include "waco/control/arm_controller.hpp"
 #include "waco/control/base_controller.hpp"
 
 namespace waco::control {
 
+// How the arm is commanded: joint torques from the inverse dynamics and feedback
+// (kTorque), or the MPC's joint velocities integrated and sent as joint positions
+// to the arm's own position controller (kPosition).
+enum class ArmMode { kTorque, kPosition };
+constexpr std::array<std::pair<ArmMode, const char*>, 2> EnumValues(ArmMode) {
+  return {{{ArmMode::kTorque, "torque"}, {ArmMode::kPosition, "position"}}};
+}
+
 struct WholeBodyControllerParams {
   BaseControllerParams base;
   ArmControllerParams arm;
-  std::string arm_mode = "torque";   // torque | position (MPC velocities integrated, sent as positions)
+  ArmMode arm_mode = ArmMode::kTorque;
+  // The stack's model of the Jaco2's reflected rotor inertias, j1..j6 (kg m^2),
+  // used by the inverse dynamics (Kinova K-75 / K-58 actuators).
+  std::array<double, 6> arm_reflected_inertia_kgm2{0.08, 0.08, 0.08, 0.02, 0.02, 0.02};
   template <class V>
   void VisitFields(V& v) {
     v("base", base);
     v("arm", arm);
     v("arm_mode", arm_mode);
+    v("arm_reflected_inertia_kgm2", arm_reflected_inertia_kgm2);
   }
   void Validate() const;
 };
@@ -46,8 +59,7 @@ struct WholeBodyMeasurement {
 
 class WholeBodyController {
  public:
-  WholeBodyController(const common::RobotModel& robot, const common::DriveParams& drives,
-                      const WholeBodyControllerParams& params);
+  WholeBodyController(const common::RobotModel& robot, const WholeBodyControllerParams& params);
 
   hal::Commands Step(const WholeBodyReference& reference, const WholeBodyMeasurement& measured, double dt_s);
   // Final positioning / HAL: base at rest, arm in joint-position mode at q.

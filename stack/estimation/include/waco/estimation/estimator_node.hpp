@@ -30,7 +30,7 @@ struct EstimatorNodeParams {
   double icp_compute_time_s = 0.02;   // modelled compute time of one ICP (lockstep)
   double icp_extra_delay_s = 0.0;     // configurable transport delay on top
   // ICP (de-skew, filter, align) of a sweep runs on the background worker
-  // (common::BackgroundWorker::Shared()) from the sweep's processing until its
+  // (concurrency::BackgroundWorker::Shared()) from the sweep's processing until its
   // result is due (the modelled latency above), where it is joined: results are
   // bit-identical to running it inline, and the second core does the work.
   // false: inline.

@@ -18,7 +18,9 @@
 // perturbation in the building frame (rad, m).
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "waco/common/config.hpp"
@@ -28,8 +30,22 @@
 
 namespace waco::localization {
 
+// A filter stage: keep points within a range (kRange), remove points inside a box
+// (kBox, e.g. the robot itself), or replace them by voxel centroids (kVoxel).
+enum class FilterType { kRange, kBox, kVoxel };
+constexpr std::array<std::pair<FilterType, const char*>, 3> EnumValues(FilterType) {
+  return {{{FilterType::kRange, "range"}, {FilterType::kBox, "box"}, {FilterType::kVoxel, "voxel"}}};
+}
+
+// The robust weight of a point-to-plane residual r at scale k: Huber (1 within
+// k, k/|r| beyond), Cauchy (1 / (1 + (r/k)^2)) or none (1).
+enum class RobustLoss { kHuber, kCauchy, kNone };
+constexpr std::array<std::pair<RobustLoss, const char*>, 3> EnumValues(RobustLoss) {
+  return {{{RobustLoss::kHuber, "huber"}, {RobustLoss::kCauchy, "cauchy"}, {RobustLoss::kNone, "none"}}};
+}
+
 struct FilterStage {
-  std::string type;                                   // range | box | voxel
+  FilterType type = FilterType::kRange;
   double min_m = 1.0, max_m = 40.0;                   // range
   double size_m = 0.2;                                // voxel edge
   Eigen::Vector3d box_min_m = Eigen::Vector3d::Zero();  // box (lidar frame): points inside are removed
@@ -65,7 +81,7 @@ struct OutlierRejectionParams {
 };
 
 struct MinimizerParams {
-  std::string robust_loss = "huber";   // huber | cauchy | none
+  RobustLoss robust_loss = RobustLoss::kHuber;
   double robust_scale_m = 0.05;
   template <class V>
   void VisitFields(V& v) {

@@ -33,7 +33,6 @@
 #include <vector>
 
 #include "waco/common/building_model.hpp"
-#include "waco/common/drives.hpp"
 #include "waco/common/robot_model.hpp"
 #include "waco/control/whole_body_controller.hpp"
 #include "waco/estimation/estimator_node.hpp"
@@ -183,7 +182,7 @@ struct ManagerStats {
 class Manager {
  public:
   Manager(hal::RobotInterface& robot, hal::RobotInterface& station_robot, const common::RobotModel& model,
-          const common::DriveParams& drives, const common::BuildingModel* as_planned, const mpc::MpcParams& mpc,
+          const common::BuildingModel* as_planned, const mpc::MpcParams& mpc,
           const control::WholeBodyControllerParams& control, const ManagerParams& params, EstimateSource estimate);
   ~Manager();
 

@@ -23,7 +23,6 @@
 #include <string>
 #include <vector>
 
-#include "waco/common/drives.hpp"
 #include "waco/common/robot_model.hpp"
 #include "waco/control/whole_body_controller.hpp"
 #include "waco/hal_iface/types.hpp"
@@ -103,7 +102,7 @@ const char* ToString(MotionStatus s);
 
 class WholeBodyMotion {
  public:
-  WholeBodyMotion(const common::RobotModel& robot, const common::DriveParams& drives, const mpc::MpcParams& mpc,
+  WholeBodyMotion(const common::RobotModel& robot, const mpc::MpcParams& mpc,
                   const control::WholeBodyControllerParams& control, const WholeBodyMotionParams& params);
 
   // Follows a base plan (times on the robot clock) with the default posture.

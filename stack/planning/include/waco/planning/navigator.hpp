@@ -19,7 +19,7 @@
 // Pipelined map updates (`pipeline_map_updates`): the insertion of a sweep
 // (the map's expensive part, ~6 ms; with the sweep's de-skewing when OnScan is
 // given a PointSource) runs on the process's background worker
-// (common::BackgroundWorker, shared with the estimator's ICP) while the caller
+// (concurrency::BackgroundWorker, shared with the estimator's ICP) while the caller
 // goes on with its control cycle, and OnScan first completes the previous
 // sweep's insertion and checks the trajectory against it: the check and a
 // re-plan come one sweep (0.1 s) later, the result is the same on every

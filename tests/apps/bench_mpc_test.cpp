@@ -1,20 +1,20 @@
-// BenchMpc runs and reports what `waco bench mpc --json` needs (a short run; the
+// MpcSolveBench runs and reports what `waco bench mpc --json` needs (a short run; the
 // figures themselves are measured with the full run, not asserted here).
 
-#include "waco/mpc/bench.hpp"
+#include "waco/runner/bench_mpc.hpp"
 
 #include <gtest/gtest.h>
 
 #include "waco/mpc/ipopt_reference.hpp"
 
-namespace waco::mpc {
+namespace waco::runner {
 namespace {
 
 TEST(MpcBench, ReportsSolveAndControllerTimesAndTheIpoptRatio) {
   MpcBenchOptions opt;
   opt.seconds = 1.5;
   opt.ipopt_samples = 2;
-  const nlohmann::json j = BenchMpc(opt);
+  const nlohmann::json j = MpcSolveBench(opt);
   for (const char* key : {"solve_ms_median", "solve_ms_p99", "solve_cpu_ms_p99", "controller_step_us_median"}) {
     ASSERT_TRUE(j.contains(key)) << key;
     EXPECT_GT(j[key].get<double>(), 0.0) << key;
@@ -25,8 +25,8 @@ TEST(MpcBench, ReportsSolveAndControllerTimesAndTheIpoptRatio) {
   EXPECT_LE(j["solve_ms_median"].get<double>(), j["solve_ms_p99"].get<double>());
   EXPECT_EQ(j["alt"]["stages"].get<int>(), 10);
   ASSERT_TRUE(j.contains("ipopt"));
-  EXPECT_EQ(j["ipopt"]["available"].get<bool>(), IpoptAvailable());
-  if (IpoptAvailable()) {
+  EXPECT_EQ(j["ipopt"]["available"].get<bool>(), mpc::IpoptAvailable());
+  if (mpc::IpoptAvailable()) {
     EXPECT_EQ(j["ipopt"]["samples"].get<int>(), 2);
     EXPECT_GE(j["ipopt"]["cost_ratio_realtime_over_optimum_median"].get<double>(), 1.0 - 1e-6);
     EXPECT_LT(j["ipopt"]["cost_ratio_realtime_over_optimum_median"].get<double>(), 1.05);
@@ -34,4 +34,4 @@ TEST(MpcBench, ReportsSolveAndControllerTimesAndTheIpoptRatio) {
 }
 
 }  // namespace
-}  // namespace waco::mpc
+}  // namespace waco::runner

@@ -1,14 +1,14 @@
-#include "waco/runner/sim_sweeps.hpp"
+#include "support/sim_sweeps.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "waco/common/drives.hpp"
+#include "waco/sim/drives.hpp"
 #include "waco/common/robot_model.hpp"
 #include "waco/localization/deskew.hpp"
 #include "waco/sim/sensors/vlp16_model.hpp"
 
-namespace waco::runner {
+namespace waco::test {
 
 common::Rigidd LidarPose(const planning::Pose2& base, double floor_z) {
   static const common::Rigidd T_base_lidar =
@@ -61,4 +61,4 @@ std::vector<planning::BenchSweep> PlanningBenchSweeps(const sim::Site& site, dou
   return DriveSweeps(world, {{2.0, 14.0, 0.0}, {15.0, 14.0, 0.0}, {15.0, 10.0, 0.0}, {22.0, 3.0, 0.0}}, v_mps, 31);
 }
 
-}  // namespace waco::runner
+}  // namespace waco::test

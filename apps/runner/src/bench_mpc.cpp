@@ -1,4 +1,4 @@
-#include "waco/mpc/bench.hpp"
+#include "waco/runner/bench_mpc.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -6,12 +6,13 @@
 #include <map>
 
 #include "waco/common/cpu_time.hpp"
-#include "waco/common/drives.hpp"
 #include "waco/control/whole_body_controller.hpp"
 #include "waco/mpc/ipopt_reference.hpp"
 #include "waco/mpc/mpc.hpp"
 
-namespace waco::mpc {
+namespace waco::runner {
+
+using namespace mpc;
 
 namespace {
 
@@ -76,10 +77,10 @@ struct RunStats {
   nlohmann::json ipopt;
 };
 
-RunStats Run(const common::RobotModel& robot, const common::DriveParams& drives, const MpcParams& params,
+RunStats Run(const common::RobotModel& robot, const MpcParams& params,
              const MpcBenchOptions& opt, int ipopt_samples) {
   WholeBodyMpc mpc(robot, params);
-  control::WholeBodyController controller(robot, drives, control::WholeBodyControllerParams{});
+  control::WholeBodyController controller(robot, control::WholeBodyControllerParams{});
   const Scenario sc = MakeScenario(mpc.model(), params);
   StateVector x = sc.x0;
   RunStats st;
@@ -161,12 +162,11 @@ RunStats Run(const common::RobotModel& robot, const common::DriveParams& drives,
 
 }  // namespace
 
-nlohmann::json BenchMpc(const MpcBenchOptions& opt) {
+nlohmann::json MpcSolveBench(const MpcBenchOptions& opt) {
   const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
-  const common::DriveParams drives = common::LoadDriveParams(common::DefaultDrivesPath());
   const MpcParams params = LoadMpcParamsFile(opt.config_path.empty() ? DefaultMpcConfigPath() : opt.config_path);
   nlohmann::json out;
-  const RunStats main = Run(robot, drives, params, opt, opt.ipopt_samples);
+  const RunStats main = Run(robot, params, opt, opt.ipopt_samples);
   out["horizon_s"] = params.horizon_s;
   out["dt_s"] = params.horizon_s / params.NumStages();
   out["stages"] = params.NumStages();
@@ -187,7 +187,7 @@ nlohmann::json BenchMpc(const MpcBenchOptions& opt) {
   // The same sequence at 0.1 s x 10 stages, for the discretization trade-off.
   MpcParams coarse = params;
   coarse.dt_s = 0.1;
-  const RunStats alt = Run(robot, drives, coarse, opt, 0);
+  const RunStats alt = Run(robot, coarse, opt, 0);
   out["alt"] = {{"dt_s", coarse.dt_s},
                 {"stages", coarse.NumStages()},
                 {"solve_ms_median", Percentile(alt.solve_ms, 0.5)},
@@ -197,7 +197,7 @@ nlohmann::json BenchMpc(const MpcBenchOptions& opt) {
   // Two iterations per cycle at the configured grid.
   MpcParams two = params;
   two.iterations_per_cycle = 2;
-  const RunStats it2 = Run(robot, drives, two, opt, 0);
+  const RunStats it2 = Run(robot, two, opt, 0);
   out["two_iterations"] = {{"solve_ms_median", Percentile(it2.solve_ms, 0.5)},
                            {"solve_ms_p99", Percentile(it2.solve_ms, 0.99)},
                            {"solve_cpu_ms_p99", Percentile(it2.solve_cpu_ms, 0.99)},
@@ -205,4 +205,4 @@ nlohmann::json BenchMpc(const MpcBenchOptions& opt) {
   return out;
 }
 
-}  // namespace waco::mpc
+}  // namespace waco::runner

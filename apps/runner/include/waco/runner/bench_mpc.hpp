@@ -1,5 +1,5 @@
 #pragma once
-// BenchMpc: the whole-body MPC and the motion controller timed on this machine,
+// MpcSolveBench: the whole-body MPC and the motion controller timed on this machine,
 // single thread, in a closed-loop-like sequence on the MPC's own kinematic plant
 // at 100 Hz (the paper's MPC rate): a base plan at 0.3 m/s, a smooth switch to a
 // far end-effector goal, a moving goal (a 0.1 m circle), then a 0.15 m jump of
@@ -21,7 +21,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-namespace waco::mpc {
+namespace waco::runner {
 
 struct MpcBenchOptions {
   double seconds = 20.0;        // simulated closed-loop time per configuration
@@ -30,6 +30,6 @@ struct MpcBenchOptions {
   std::string config_path;      // MPC YAML ("" = stack/mpc/config/mpc.yaml)
 };
 
-nlohmann::json BenchMpc(const MpcBenchOptions& options = {});
+nlohmann::json MpcSolveBench(const MpcBenchOptions& options = {});
 
-}  // namespace waco::mpc
+}  // namespace waco::runner

@@ -17,6 +17,17 @@
 // unknown keys are errors, a field named `*_rad` may be given in YAML as `*_deg`
 // (converted), and nested structs with VisitFields recurse. Every error is a
 // ConfigError whose message starts with "<file>:<line>: <dotted.field>".
+//
+// Enum fields: declare, beside the enum and in its namespace (found by ADL),
+//
+//   enum class ArmMode { kTorque, kPosition };
+//   constexpr std::array<std::pair<ArmMode, const char*>, 2> EnumValues(ArmMode) {
+//     return {{{ArmMode::kTorque, "torque"}, {ArmMode::kPosition, "position"}}};
+//   }
+//
+// and the field reads its YAML spelling once; any other value is a ConfigError
+// listing the allowed ones. EnumName / EnumFromName / EnumChoices serve other
+// boundaries (JSON, command lines) with the same spellings.
 
 #include <yaml-cpp/yaml.h>
 
@@ -24,11 +35,13 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace waco::common {
@@ -77,6 +90,28 @@ struct FieldProbe {
 template <class T>
 struct HasVisitFields<T, std::void_t<decltype(std::declval<T&>().VisitFields(std::declval<FieldProbe&>()))>>
     : std::true_type {};
+
+// The YAML spelling of an enum value ("<invalid>" for a value outside the list).
+template <class E>
+std::string EnumName(E value) {
+  for (const auto& [v, name] : EnumValues(E{}))
+    if (v == value) return name;
+  return "<invalid>";
+}
+// The value spelled `name`, or nullopt.
+template <class E>
+std::optional<E> EnumFromName(const std::string& name) {
+  for (const auto& [v, n] : EnumValues(E{}))
+    if (name == n) return v;
+  return std::nullopt;
+}
+// "'a', 'b', 'c'": the allowed spellings, for error messages.
+template <class E>
+std::string EnumChoices() {
+  std::string out;
+  for (const auto& [v, n] : EnumValues(E{})) out += (out.empty() ? "'" : ", '") + std::string(n) + "'";
+  return out;
+}
 
 // Converts one scalar/sequence node into a value; throws ConfigError on mismatch.
 template <class T>
@@ -209,6 +244,11 @@ void ReadValue(const YAML::Node& node, const ConfigContext& ctx, T& out) {
     if (!std::isfinite(out)) ThrowConfigError(ctx, node, "must be finite, got " + detail::NodeText(node));
   } else if constexpr (std::is_same_v<T, std::string>) {
     out = detail::ReadScalar<std::string>(node, ctx, "string");
+  } else if constexpr (std::is_enum_v<T>) {
+    const std::string name = detail::ReadScalar<std::string>(node, ctx, "string");
+    const std::optional<T> value = EnumFromName<T>(name);
+    if (!value) ThrowConfigError(ctx, node, "unknown value '" + name + "'; allowed: " + EnumChoices<T>());
+    out = *value;
   } else if constexpr (std::is_base_of_v<Eigen::MatrixBase<T>, T>) {
     static_assert(T::ColsAtCompileTime == 1, "only vectors");
     if (!node.IsSequence()) ThrowConfigError(ctx, node, "expected a list of numbers, got " + detail::NodeText(node));
@@ -273,6 +313,8 @@ class FieldWriter {
       } else {
         out_[key] = std::vector<typename T::value_type>(field.begin(), field.end());
       }
+    } else if constexpr (std::is_enum_v<T>) {
+      out_[key] = EnumName(field);
     } else {
       out_[key] = field;
     }

@@ -9,7 +9,7 @@
 #include <array>
 #include <string>
 
-namespace waco::common {
+namespace waco::sim {
 
 struct WheelDriveParams {
   double max_velocity_radps = 6.0;
@@ -81,8 +81,7 @@ struct DriveParams {
 // Loads drives.yaml; throws common::ConfigError naming file and field.
 DriveParams LoadDriveParams(const std::string& path);
 
-// Paths of the shipped robot description.
-std::string DefaultUrdfPath();
+// The shipped drives.yaml (common::DataPath).
 std::string DefaultDrivesPath();
 
-}  // namespace waco::common
+}  // namespace waco::sim

@@ -1,7 +1,7 @@
 // BackgroundWorker: jobs run one at a time in submission order, results and
 // exceptions come back through the futures, and destruction runs what is queued.
 
-#include "waco/common/background_worker.hpp"
+#include "waco/concurrency/background_worker.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace waco::common {
+namespace waco::concurrency {
 namespace {
 
 TEST(BackgroundWorker, RunsJobsOneAtATimeInSubmissionOrder) {
@@ -54,4 +54,4 @@ TEST(BackgroundWorker, TheSharedWorkerIsOneObject) {
 }
 
 }  // namespace
-}  // namespace waco::common
+}  // namespace waco::concurrency

@@ -1,5 +1,7 @@
 #include "waco/common/robot_model.hpp"
 
+#include "waco/common/data_path.hpp"
+
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -9,6 +11,9 @@
 #include <stdexcept>
 
 namespace waco::common {
+
+std::string DefaultUrdfPath() { return DataPath("robot_models/waco/waco.urdf"); }
+
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include "waco/sim/as_built.hpp"
 #include "waco/sim/site.hpp"
 
-namespace waco::runner {
+namespace waco::test {
 
 // The lidar's pose in the building frame for a base pose on a floor at floor_z
 // (the shipped URDF's base_link -> lidar).
@@ -32,4 +32,4 @@ std::vector<planning::BenchSweep> DriveSweeps(const sim::AsBuiltWorld& world,
 // site at v_mps (0.5 m/s, the base's speed: about 540 sweeps).
 std::vector<planning::BenchSweep> PlanningBenchSweeps(const sim::Site& site, double v_mps);
 
-}  // namespace waco::runner
+}  // namespace waco::test

@@ -58,6 +58,9 @@ struct Link {
 
 class KinematicChain;
 
+// The shipped URDF (common::DataPath("robot_models/waco/waco.urdf")).
+std::string DefaultUrdfPath();
+
 class RobotModel {
  public:
   // Throws std::runtime_error naming the file on parse errors.

@@ -21,7 +21,7 @@
 #include <type_traits>
 #include <utility>
 
-namespace waco::common {
+namespace waco::concurrency {
 
 class BackgroundWorker {
  public:
@@ -54,4 +54,4 @@ class BackgroundWorker {
   std::thread thread_;
 };
 
-}  // namespace waco::common
+}  // namespace waco::concurrency

@@ -1,6 +1,6 @@
-#include "waco/common/background_worker.hpp"
+#include "waco/concurrency/background_worker.hpp"
 
-namespace waco::common {
+namespace waco::concurrency {
 
 BackgroundWorker::BackgroundWorker() : thread_([this] { Run(); }) {}
 
@@ -40,4 +40,4 @@ void BackgroundWorker::Run() {
   }
 }
 
-}  // namespace waco::common
+}  // namespace waco::concurrency

@@ -1,8 +1,15 @@
-#include "waco/common/drives.hpp"
+#include "waco/sim/drives.hpp"
 
 #include "waco/common/config.hpp"
+#include "waco/common/data_path.hpp"
 
-namespace waco::common {
+namespace waco::sim {
+
+using common::ConfigContext;
+using common::LoadParams;
+using common::LoadYamlFile;
+using common::RequireNonNegative;
+using common::RequirePositive;
 
 void WheelDriveParams::Validate() const {
   RequirePositive(max_velocity_radps, "max_velocity_radps");
@@ -37,7 +44,6 @@ DriveParams LoadDriveParams(const std::string& path) {
   return p;
 }
 
-std::string DefaultUrdfPath() { return std::string(WACO_SOURCE_DIR) + "/robot_models/waco/waco.urdf"; }
-std::string DefaultDrivesPath() { return std::string(WACO_SOURCE_DIR) + "/robot_models/waco/drives.yaml"; }
+std::string DefaultDrivesPath() { return common::DataPath("robot_models/waco/drives.yaml"); }
 
-}  // namespace waco::common
+}  // namespace waco::sim
