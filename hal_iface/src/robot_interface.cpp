@@ -12,7 +12,6 @@ const char* ToString(Status status) {
     case Status::kNotActive: return "not active";
     case Status::kInvalidCommand: return "invalid command";
     case Status::kDeviceError: return "device error";
-    case Status::kTimeout: return "timeout";
   }
   return "unknown";
 }

@@ -8,6 +8,7 @@ target_compile_definitions(waco_rosbridge_websocketpp INTERFACE ASIO_STANDALONE 
 target_link_libraries(waco_rosbridge_websocketpp INTERFACE Threads::Threads)
 
 waco_module(waco_rosbridge
-  SOURCES src/server.cpp src/operator_api.cpp
+  SOURCES src/server.cpp src/ops.cpp src/publishing.cpp src/protocol.cpp src/registry.cpp src/request_queue.cpp
+          src/operator_api.cpp
   DEPS nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_DEPS waco_rosbridge_websocketpp)

@@ -483,7 +483,6 @@ TEST(ManagerNominal, ReachTaskInSimulationGoesThroughEveryMotionMode) {
   const EstimateSource truth = test::GroundTruthEstimate(sim);
   // As scenarios/mpc_reach_wall.yaml tunes the MPC.
   mpc::MpcParams mp;
-  mp.limits.joint_velocity_scale = 0.9;
   mp.terms.ee_tracking.weights << 1, 1, 1, 4, 4, 4;
   mp.terms.ee_terminal.weights << 1, 1, 1, 4, 4, 4;
   mp.terms.base_terminal.enabled = true;
@@ -498,7 +497,7 @@ TEST(ManagerNominal, ReachTaskInSimulationGoesThroughEveryMotionMode) {
   const task_interface::TaskInterface ti(test::HallSite().model, R_flange_lds);
   task_interface::TaskSpec spec;
   spec.id = "reach_A";
-  spec.type = "reach";
+  spec.type = task_interface::TaskType::kReach;
   spec.component = A.component;
   spec.position_m = A.point_m;
   spec.lateral_reference = A.lateral_reference;
@@ -761,13 +760,13 @@ TEST(ManagerFailure, ApproachTimeout) {
   rig.ExpectSafeStop("after the failure");
 }
 
-// The tool within approach_distance_m of its target while the base has far to
+// The tool within ee_tracking_switch_distance_m of its target while the base has far to
 // drive (in a building: a re-plan round a wall, the straight line through it):
 // the approach's time limit starts at the end of the base plan it follows, not
 // at the switch (paper_simplified_model run26/C timed out 1.3 m short).
 TEST(ManagerFailure, AnEarlyApproachIsTimedFromTheEndOfItsBasePlan) {
   RigOptions o;                            // 3 m from the task's rest pose, driving
-  o.params.approach_distance_m = 50.0;     // the tool counts as close from the start
+  o.params.ee_tracking_switch_distance_m = 50.0;     // the tool counts as close from the start
   o.params.approach_max_plan_left_s = 1e3;
   o.params.approach_timeout_s = 3.0;
   Rig rig(o);
@@ -790,7 +789,7 @@ TEST(ManagerFailure, AnEarlyApproachIsTimedFromTheEndOfItsBasePlan) {
 // of the base plan is left; the plan's end switches in any case.
 TEST(ManagerNominal, TheToolDistanceSwitchWaitsForTheEndOfTheBasePlan) {
   RigOptions o;
-  o.params.approach_distance_m = 50.0;
+  o.params.ee_tracking_switch_distance_m = 50.0;
   o.params.approach_max_plan_left_s = 5.0;   // above shape_arm_before_end_s (3 s)
   Rig rig(o);
   rig.Add(ReachTask("reach", WallPoint()));
@@ -798,7 +797,7 @@ TEST(ManagerNominal, TheToolDistanceSwitchWaitsForTheEndOfTheBasePlan) {
   const double t_navigating = rig.Now();
   ASSERT_TRUE(rig.RunUntilMode(Mode::kApproaching, 30.0)) << rig.Events();
   const double plan_left_s = rig.mgr->navigator().trajectory().end_time_s() + rig.mgr->motion().plan_delay_s() - rig.Now();
-  EXPECT_GT(rig.Now() - t_navigating, 1.0) << "not at once, though the tool is within approach_distance_m";
+  EXPECT_GT(rig.Now() - t_navigating, 1.0) << "not at once, though the tool is within ee_tracking_switch_distance_m";
   EXPECT_LE(plan_left_s, o.params.approach_max_plan_left_s + kDt + 1e-9);
   EXPECT_GT(plan_left_s, o.params.approach_max_plan_left_s - 2 * kDt) << "switched by the tool's distance, not the plan's end";
   ASSERT_TRUE(rig.RunUntilDone(60.0)) << rig.Events();

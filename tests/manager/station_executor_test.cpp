@@ -100,7 +100,7 @@ StationRun MarkAtBAndStow(const StationParams& params) {
     // After the press and the retract to the pre-pose, the tip must stay in front.
     const auto& marks = station.marks();
     const double c = TipClearance(q);
-    if (!marks.empty() && marks.back().t_press_end_s > 0.0 && c >= params.approach_distance_m - 1e-3) retracted = true;
+    if (!marks.empty() && marks.back().t_press_end_s > 0.0 && c >= params.mark_pre_pose_standoff_m - 1e-3) retracted = true;
     if (retracted) out.min_tip_clearance_m = std::min(out.min_tip_clearance_m, c);
   }
   out.events = station.events();
@@ -203,7 +203,7 @@ TEST(StationExecutor, ARetreatThatLeavesTheWorkspaceStowsFromWhereItGot) {
   T.R = Eigen::Quaterniond(0.699212969, 0.000059822, 0.000162527, -0.714913417).normalized().toRotationMatrix();
   T.p = {1.707106848, 0.922370420, -0.001782782};
   station.SetBasePose(T);
-  // The dot whose pre-pose the arm is at: the tip `approach_distance_m` in front of wall A.
+  // The dot whose pre-pose the arm is at: the tip `mark_pre_pose_standoff_m` in front of wall A.
   const common::RobotModel& robot = test::Robot();
   const std::vector<double> q(q0.begin(), q0.end());
   const Eigen::Vector3d tip =
@@ -213,7 +213,7 @@ TEST(StationExecutor, ARetreatThatLeavesTheWorkspaceStowsFromWhereItGot) {
   job.geometry.point_m = {tip.x(), 0.0, tip.z()};
   job.geometry.wall_normal = {0.0, 1.0, 0.0};
   job.geometry.lateral_direction = {-1.0, 0.0, 0.0};
-  ASSERT_NEAR(tip.y(), p.approach_distance_m, 2e-3) << "the recorded arm is at the dot's pre-pose";
+  ASSERT_NEAR(tip.y(), p.mark_pre_pose_standoff_m, 2e-3) << "the recorded arm is at the dot's pre-pose";
   station.QueueMark(job);
   station.QueueStow();
   for (int i = 0; i < 20000 && station.state() != StationState::kDone && station.state() != StationState::kFailed; ++i) {
@@ -230,7 +230,7 @@ TEST(StationExecutor, ARetreatThatLeavesTheWorkspaceStowsFromWhereItGot) {
 
 TEST(StationParams, WallParametersAreValidated) {
   StationParams p;
-  p.wall_clearance_m = p.approach_distance_m + 0.01;
+  p.wall_clearance_m = p.mark_pre_pose_standoff_m + 0.01;
   EXPECT_THROW(p.Validate(), std::invalid_argument) << "the pre-pose itself would fail the check";
   p = StationParams{};
   p.wall_standoff_m = 0.01;

@@ -1,6 +1,6 @@
 // The rosbridge server against a raw WebSocket client, in process, on an
-// ephemeral loopback port: protocol errors, the queued service round trip,
-// publish / subscribe, limits and shutdown.
+// ephemeral loopback port: protocol errors, status levels (set_level), the
+// queued service round trip, publish / subscribe, limits and shutdown.
 
 #include <gtest/gtest.h>
 
@@ -168,6 +168,57 @@ TEST_F(RosbridgeServer, UnknownOrWrongDirectionTopicsAreStatusErrors) {
   EXPECT_NE(StatusError(*c).value("msg", "").find("published by the robot"), std::string::npos);
   c->Send({{"op", "advertise"}, {"topic", "/nope"}, {"type", "std_msgs/String"}});
   EXPECT_NE(StatusError(*c).value("msg", "").find("unknown topic '/nope'"), std::string::npos);
+}
+
+TEST_F(RosbridgeServer, SetLevelFiltersStatusMessagesPerClient) {
+  auto a = Connect();
+  auto b = Connect();
+  // The protocol's default level is "error": a warning is not sent.
+  const json unsubscribe{{"op", "unsubscribe"}, {"topic", operator_api::kTaskStatusTopic}};
+  a->Send(unsubscribe);
+  Sync(*a);
+  EXPECT_EQ(a->CountOp("status"), 0u);
+  // "warning": now it is, to this client only.
+  a->Send({{"op", "set_level"}, {"level", "warning"}, {"id", "l1"}});
+  a->Send(unsubscribe);
+  auto st = a->WaitForOp("status");
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->value("level", ""), "warning");
+  EXPECT_NE(st->value("msg", "").find("not subscribed"), std::string::npos);
+  b->Send(unsubscribe);
+  Sync(*b);
+  EXPECT_EQ(b->CountOp("status"), 0u);
+  // "none": not even errors; a failed call still gets its service_response.
+  a->Send({{"op", "set_level"}, {"level", "none"}});
+  a->Send({{"op", "teleport"}});
+  a->Send({{"op", "call_service"}, {"service", "/waco/fly"}, {"id", "c1"}});
+  auto resp = a->WaitForOp("service_response");
+  ASSERT_TRUE(resp);
+  EXPECT_EQ((*resp)["id"], "c1");
+  EXPECT_EQ((*resp)["result"], false);
+  Sync(*a);
+  EXPECT_EQ(a->CountOp("status"), 0u);
+  // A bad level is refused, naming the value and the allowed ones, and the
+  // client's level stays as it was ("error" for b).
+  b->Send({{"op", "set_level"}, {"level", "debug"}, {"id", "l2"}});
+  const json refused = StatusError(*b);
+  EXPECT_EQ(refused.value("msg", ""), "level 'debug' is not one of: info, warning, error, none");
+  EXPECT_EQ(refused.value("id", ""), "l2");
+  b->Send({{"op", "set_level"}, {"level", 3}});
+  EXPECT_NE(StatusError(*b).value("msg", "").find("field 'level' must be a string"), std::string::npos);
+  b->Send({{"op", "set_level"}});
+  EXPECT_EQ(StatusError(*b).value("msg", ""), "missing field 'level'");
+  b->Send(unsubscribe);
+  Sync(*b);
+  EXPECT_EQ(b->CountOp("status"), 0u);
+  // "info": errors and warnings again.
+  a->Send({{"op", "set_level"}, {"level", "info"}});
+  a->Send({{"op", "teleport"}, {"id", "t1"}});
+  EXPECT_EQ(StatusError(*a).value("msg", ""), "unknown op 'teleport'");
+  a->Send(unsubscribe);
+  st = a->WaitForOp("status");
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->value("level", ""), "warning");
 }
 
 TEST_F(RosbridgeServer, ServiceCallIsAnsweredOnlyWhenTheOwnerDrains) {

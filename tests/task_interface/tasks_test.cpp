@@ -109,10 +109,6 @@ TEST(TaskInterface, InvalidTasksAreRejectedWithAReason) {
   ExpectRejected(ti.Resolve(t), "spacing_m");
 
   t = GridAtA();
-  t.type = "paint";
-  ExpectRejected(ti.Resolve(t), "type must be one of");
-
-  t = GridAtA();
   t.position_m.x() = std::nan("");
   ExpectRejected(ti.Resolve(t), "finite");
 
@@ -194,6 +190,42 @@ TEST(TaskFile, LoadsTasksAndNamesFileLineAndFieldOfBadEntries) {
   expect_error(WriteTemp("tasks_type.yaml", "tasks:\n  - {id: a, pattern: {rows: three}}\n"), "rows");
   expect_error(WriteTemp("tasks_top.yaml", "jobs: []\n"), "jobs");
   expect_error(WriteTemp("tasks_none.yaml", "tasks: 3\n"), "expected a list of tasks");
+}
+
+TEST(TaskFile, DrillIsRefusedNamingTheFieldTheValueAndTheAllowedOnes) {
+  auto error_of = [](const std::string& path) -> std::string {
+    try {
+      LoadTaskFile(path);
+    } catch (const common::ConfigError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const std::string type_file =
+      WriteTemp("tasks_drill.yaml", "tasks:\n  - {id: a, component: wall_A}\n  - {id: b, type: drill, component: wall_A}\n");
+  const std::string type_error = error_of(type_file);
+  EXPECT_EQ(type_error, type_file + ":3: tasks[1].type: 'drill' is not one of: mark, reach");
+  const std::string tool_file = WriteTemp("tasks_drill_tool.yaml", "tasks:\n  - {id: a, component: wall_A, tool: drill}\n");
+  EXPECT_EQ(error_of(tool_file), tool_file + ":2: tasks[0].tool: 'drill' is not one of: marker");
+  const std::string list_file = WriteTemp("tasks_tool_list.yaml", "tasks:\n  - {id: a, tool: [marker]}\n");
+  EXPECT_NE(error_of(list_file).find("tasks[0].tool: expected a string"), std::string::npos) << error_of(list_file);
+}
+
+TEST(TaskFile, TypeAndToolAreParsedOnce) {
+  const std::string path = WriteTemp("tasks_kinds.yaml", R"(tasks:
+  - {id: a, type: reach, tool: marker}
+  - {id: b}
+)");
+  const auto tasks = LoadTaskFile(path);
+  ASSERT_EQ(tasks.size(), 2u);
+  EXPECT_EQ(tasks[0].type, TaskType::kReach);
+  EXPECT_EQ(tasks[0].tool, Tool::kMarker);
+  EXPECT_EQ(tasks[1].type, TaskType::kMark);
+  EXPECT_STREQ(ToString(TaskType::kReach), "reach");
+  EXPECT_STREQ(ToString(Tool::kMarker), "marker");
+  EXPECT_EQ(ParseTaskType("mark"), TaskType::kMark);
+  EXPECT_THROW(ParseTaskType("drill"), std::invalid_argument);
+  EXPECT_THROW(ParseTool("drill"), std::invalid_argument);
 }
 
 TEST(TaskState, OnlyTheLifecycleTransitionsAreAllowed) {

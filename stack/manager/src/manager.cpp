@@ -24,6 +24,11 @@ std::string Mm(double m) {
 
 planning::Pose2 ToPose2(const common::Rigidd& T) { return planning::ToPose2(T); }
 
+constexpr double kReachableTolerance_m = 0.05;   // the rest state leaves the tool at most this far from its pre-pose
+constexpr double kReplanPeriod_s = 1.0;          // without a path, planning is retried this often
+constexpr double kArrivedSpeed_mps = 0.02;       // a navigate task is done in its goal region below this speed
+constexpr double kStoppedSpeed_mps = 0.01;       // below this after the plan's end (and a stall window): stopped short
+
 }  // namespace
 
 void ManagerParams::Validate() const {
@@ -31,7 +36,7 @@ void ManagerParams::Validate() const {
   common::RequirePositive(rest_base_distance_m, "rest_base_distance_m");
   common::RequireInRange(rest_pose_margin_m, 0.0, 0.5, "rest_pose_margin_m");
   common::RequireInRange(approach_timeout_handover_m, 0.0, 0.1, "approach_timeout_handover_m");
-  common::RequirePositive(approach_distance_m, "approach_distance_m");
+  common::RequirePositive(ee_tracking_switch_distance_m, "ee_tracking_switch_distance_m");
   if (!(approach_max_plan_left_s >= 0.0)) throw std::invalid_argument("approach_max_plan_left_s must be >= 0");
   common::RequirePositive(goal_position_tolerance_m, "goal_position_tolerance_m");
   common::RequirePositive(goal_yaw_tolerance_rad, "goal_yaw_tolerance_rad");
@@ -291,6 +296,10 @@ void Manager::StartTask(double t) {
     FinishTask(t, TaskStatus::kFailed, "marking needs the building model (HAL ray-traces against it)");
     return;
   }
+  if (PlanRestPose(t, task)) EnterPlanning(t);
+}
+
+bool Manager::PlanRestPose(double t, ManagedTask& task) {
   // The tool's pre-pose in front of the task point, and the MPC's rest state for
   // it: the base pose the navigator brings the robot to.
   const auto& g = task.geometry;
@@ -306,43 +315,41 @@ void Manager::StartTask(double t) {
                                                 std::atan2(-g.wall_normal.y(), -g.wall_normal.x()),
                                                 mp.posture_joints_rad);
   const mpc::ApproachResult rest = mpc::ApproachState(motion_->mpc().model(), mp, ee_goal_, guess);
-  const double reachable_tolerance_m = 0.05;
-  if (!rest.ok || rest.ee_position_error_m > reachable_tolerance_m) {
+  if (!rest.ok || rest.ee_position_error_m > kReachableTolerance_m) {
     FinishTask(t, TaskStatus::kFailed,
                "target out of reach: the closest rest state leaves the tool " + Mm(rest.ee_position_error_m) +
                    " from its pre-pose" + (rest.message.empty() ? "" : " (" + rest.message + ")"));
-    return;
+    return false;
   }
   rest_pose_ = planning::Pose2{rest.x[mpc::kIx], rest.x[mpc::kIy], rest.x[mpc::kItheta]};
   approach_pose_ = {rest_pose_->x_m - params_.final_straight_m * std::cos(rest_pose_->yaw_rad),
                     rest_pose_->y_m - params_.final_straight_m * std::sin(rest_pose_->yaw_rad), rest_pose_->yaw_rad};
+  if (!FinalStraightFree(t)) return false;
+  std::ostringstream m;
+  m.precision(2);
+  m << std::fixed << "rest state: base (" << rest_pose_->x_m << ", " << rest_pose_->y_m << ", "
+    << rest_pose_->yaw_rad * 180 / M_PI << " deg), tool " << 1e3 * rest.ee_position_error_m << " mm / "
+    << rest.ee_angle_error_rad * 180 / M_PI << " deg from its pre-pose";
+  Log(t, m.str());
+  return true;
+}
+
+bool Manager::FinalStraightFree(double t) {
   // The straight must be free in the map (the navigator checks everything else).
-  {
-    planning::FootprintParams fp = params_.navigation.planner.footprint;
-    fp.margin_m = params_.rest_pose_margin_m;
-    const planning::FootprintChecker checker(navigator_->map().Grid(), fp);
-    const planning::BaseTrajectory straight =
-        planning::TimeParameterize({approach_pose_, *rest_pose_}, params_.navigation.planner.limits, false, 0.0);
-    const long hit = planning::FirstCollision(checker, straight, 0);
-    if (hit >= 0) {
-      const planning::Pose2 at = straight.samples()[static_cast<std::size_t>(hit)].pose();
-      std::ostringstream m;
-      m.precision(2);
-      m << std::fixed << "the base pose for the task, or the straight drive to it, is blocked in the map (at "
-        << at.x_m << ", " << at.y_m << ")";
-      FinishTask(t, TaskStatus::kFailed, m.str());
-      return;
-    }
-  }
-  {
-    std::ostringstream m;
-    m.precision(2);
-    m << std::fixed << "rest state: base (" << rest_pose_->x_m << ", " << rest_pose_->y_m << ", "
-      << rest_pose_->yaw_rad * 180 / M_PI << " deg), tool " << 1e3 * rest.ee_position_error_m << " mm / "
-      << rest.ee_angle_error_rad * 180 / M_PI << " deg from its pre-pose";
-    Log(t, m.str());
-  }
-  EnterPlanning(t);
+  planning::FootprintParams fp = params_.navigation.planner.footprint;
+  fp.margin_m = params_.rest_pose_margin_m;
+  const planning::FootprintChecker checker(navigator_->map().Grid(), fp);
+  const planning::BaseTrajectory straight =
+      planning::TimeParameterize({approach_pose_, *rest_pose_}, params_.navigation.planner.limits, false, 0.0);
+  const long hit = planning::FirstCollision(checker, straight, 0);
+  if (hit < 0) return true;
+  const planning::Pose2 at = straight.samples()[static_cast<std::size_t>(hit)].pose();
+  std::ostringstream m;
+  m.precision(2);
+  m << std::fixed << "the base pose for the task, or the straight drive to it, is blocked in the map (at " << at.x_m
+    << ", " << at.y_m << ")";
+  FinishTask(t, TaskStatus::kFailed, m.str());
+  return false;
 }
 
 planning::GoalRegion Manager::GoalFor(const ManagedTask& task) const {
@@ -442,31 +449,12 @@ void Manager::Abort(double t, const std::string& why) {
   Log(t, "aborted: " + why);
 }
 
+// Tick: the estimate's watch, then one handler per mode. Planning and
+// navigating share the plan check (a re-plan while navigating can lose the
+// path): TickPlanning, then, with a plan to follow, TickNavigating.
 void Manager::Tick(double t) {
   ReadRobot(t);
-  // The estimate: wait for the first good one, ride out short losses standing
-  // still, give up on the task after the grace period.
-  if (mode_ != Mode::kDone && mode_ != Mode::kPaused && mode_ != Mode::kStation) {
-    estimation::BaseEstimate probe;
-    std::string why;
-    if (EstimateOk(t, &probe, &why)) {
-      had_good_estimate_ = true;
-      t_estimate_bad_ = -1.0;
-    } else {
-      if (t_estimate_bad_ < 0.0) t_estimate_bad_ = t;
-      const double allowed = had_good_estimate_ ? params_.estimator_grace_s : params_.estimator_startup_s;
-      if (t - t_estimate_bad_ <= allowed) {
-        WriteHold();
-        return;
-      }
-      t_estimate_bad_ = t;   // the next task gets its own grace period
-      if (mode_ == Mode::kIdle || mode_ == Mode::kStopped) StartTask(t);
-      if (current_ >= 0 && current_ < static_cast<int>(tasks_.size()) &&
-          tasks_[current_].status == TaskStatus::kActive)
-        FinishTask(t, TaskStatus::kFailed, why);
-      return;
-    }
-  }
+  if (!WatchEstimate(t)) return;
   switch (mode_) {
     case Mode::kIdle:
       WriteHold();
@@ -480,168 +468,226 @@ void Manager::Tick(double t) {
       WriteHold();
       if (t - t_mode_ >= params_.stop_settle_s) StartTask(t);
       return;
+    case Mode::kStation:
+      TickStation(t);
+      return;
     default:
       break;
   }
-  ManagedTask& task = tasks_[current_];
   estimation::BaseEstimate est;
   std::string why;
-  if (mode_ != Mode::kStation && !EstimateOk(t, &est, &why)) {
+  if (!EstimateOk(t, &est, &why)) {
     FinishTask(t, TaskStatus::kFailed, why);
     return;
   }
-
-  if (mode_ == Mode::kPlanning || mode_ == Mode::kNavigating) {
-    const planning::NavStatus ns = navigator_->status();
-    if (ns == planning::NavStatus::kFollowing || ns == planning::NavStatus::kArrived) {
-      t_no_path_ = -1.0;
-      if (mode_ == Mode::kPlanning || navigator_->trajectory_id() != trajectory_id_) {
-        trajectory_id_ = navigator_->trajectory_id();
-        motion_->TrackBase(PlanFromTrajectory());
-        mode_ = Mode::kNavigating;
-        t_mode_ = t;
-      }
-    } else {
-      // No path (walled in, or a person in the way): stand still, the navigator
-      // retries on map updates; the manager retries planning every second.
-      if (t_no_path_ < 0.0) {
-        t_no_path_ = t;
-        const planning::Pose2 at = ToPose2(est.T_building_base);
-        std::ostringstream m;
-        m << "no path: " << planning::ToString(ns) << " from (" << at.x_m << ", " << at.y_m << ", "
-          << at.yaw_rad * 180.0 / M_PI << " deg)";
-        Log(t, m.str());
-      }
-      if (t - t_no_path_ > params_.no_path_timeout_s) {
-        t_no_path_ = -1.0;
-        FinishTask(t, TaskStatus::kFailed, std::string("no path to the approach pose: ") + planning::ToString(ns));
-        return;
-      }
-      if (mode_ == Mode::kNavigating) {
-        motion_->Idle();
-        mode_ = Mode::kPlanning;
-      }
-      if (t - t_mode_ >= 1.0) EnterPlanning(t);
-      WriteHold();
+  switch (mode_) {
+    case Mode::kPlanning:
+    case Mode::kNavigating:
+      if (TickPlanning(t, est)) TickNavigating(t, est);
       return;
-    }
+    case Mode::kApproaching:
+      TickApproaching(t, est);
+      return;
+    case Mode::kHolding:
+      TickHolding(t, est);
+      return;
+    default:
+      return;
   }
+}
 
-  if (mode_ == Mode::kNavigating) {
-    if (t - task.t_start_s > params_.navigate_timeout_s) {
-      FinishTask(t, TaskStatus::kFailed, "navigation timed out");
-      return;
-    }
-    const planning::Pose2 pose = ToPose2(est.T_building_base);
-    const double plan_end = navigator_->trajectory().end_time_s() + motion_->plan_delay_s();
-    if (task.type == TaskType::kNavigate) {
-      const planning::GoalRegion goal = GoalFor(task);
-      const double speed = est.v_building_mps.norm();
-      if (t >= plan_end && goal.Contains(pose) && speed < 0.02) {
-        FinishTask(t, TaskStatus::kDone, "");
-        return;
-      }
-      if (t >= plan_end + params_.motion.stall_window_s && speed < 0.01 && !goal.Contains(pose)) {
-        EnterPlanning(t);   // stopped short of the goal: plan the rest
-        return;
-      }
-    } else {
-      // Tool-to-target distance, as the paper switches modes.
-      std::vector<double> q(arm_ ? 6 : 0);
-      if (arm_) for (int j = 0; j < 6; ++j) q[j] = arm_->position_rad[j];
-      double tool_distance = 1e9;
-      if (arm_) {
-        const common::Rigidd T_tool = est.T_building_base * T_base_armbase_ * chain_ee_.Pose<double>(q.data());
-        tool_distance = (T_tool.p - ee_goal_.p).norm();
-      }
-      const bool tool_close =
-          tool_distance < params_.approach_distance_m && plan_end - t <= params_.approach_max_plan_left_s;
-      if (tool_close || t >= plan_end - params_.motion.shape_arm_before_end_s) {
-        std::vector<mpc::BasePlanSample> plan = PlanFromTrajectory();
-        approach_plan_end_s_ = plan.empty() ? t : plan.back().t_s;
-        motion_->Reach(ee_goal_, std::move(plan), t);
-        mode_ = Mode::kApproaching;
-        t_mode_ = t;
-        Log(t, "approach: end-effector tracking, tool " + Mm(tool_distance) + " from its pre-pose");
-      }
-    }
-    WriteMotion(t, est);
-    if (motion_->status() == MotionStatus::kFailed)
-      FinishTask(t, TaskStatus::kFailed, "whole-body motion failed: " + motion_->failure());
-    return;
+bool Manager::WatchEstimate(double t) {
+  // Wait for the first good estimate, ride out short losses standing still,
+  // give up on the task after the grace period. Not while paused, done or at
+  // the station (the base stands; HAL corrects the estimate there).
+  if (mode_ == Mode::kDone || mode_ == Mode::kPaused || mode_ == Mode::kStation) return true;
+  estimation::BaseEstimate probe;
+  std::string why;
+  if (EstimateOk(t, &probe, &why)) {
+    had_good_estimate_ = true;
+    t_estimate_bad_ = -1.0;
+    return true;
   }
+  if (t_estimate_bad_ < 0.0) t_estimate_bad_ = t;
+  const double allowed = had_good_estimate_ ? params_.estimator_grace_s : params_.estimator_startup_s;
+  if (t - t_estimate_bad_ <= allowed) {
+    WriteHold();
+    return false;
+  }
+  t_estimate_bad_ = t;   // the next task gets its own grace period
+  if (mode_ == Mode::kIdle || mode_ == Mode::kStopped) StartTask(t);
+  if (current_ >= 0 && current_ < static_cast<int>(tasks_.size()) && tasks_[current_].status == TaskStatus::kActive)
+    FinishTask(t, TaskStatus::kFailed, why);
+  return false;
+}
 
-  if (mode_ == Mode::kApproaching || mode_ == Mode::kHolding) {
-    WriteMotion(t, est);
-    const MotionStatus ms = motion_->status();
-    if (ms == MotionStatus::kFailed) {
-      FinishTask(t, TaskStatus::kFailed, "whole-body motion failed: " + motion_->failure());
-      return;
-    }
-    // The base plan's part of an approach is driving: bounded like navigation,
-    // so a plan clock held back for good (the yaw hold) cannot stop the limit.
-    const double t_clock = std::min(std::max(t_mode_, approach_plan_end_s_ + motion_->plan_delay_s()),
-                                    t_mode_ + params_.navigate_timeout_s);
-    const bool timed_out = mode_ == Mode::kApproaching && t - t_clock > params_.approach_timeout_s;
-    // A mark approach that creeps on (slower than the stall test) but is close:
-    // the station's IK finishes it, as after a stall.
-    const bool hand_over = timed_out && task.type == TaskType::kMark &&
-                           motion_->ee_error_m() <= params_.approach_timeout_handover_m;
-    if (timed_out && !hand_over) {
-      FinishTask(t, TaskStatus::kFailed, "approach timed out with the tool " + Mm(motion_->ee_error_m()) +
-                                             " from its pre-pose");
-      return;
-    }
-    if (mode_ == Mode::kApproaching && (ms == MotionStatus::kReached || ms == MotionStatus::kStalled || hand_over)) {
-      task.reach_error_m = motion_->ee_error_m();
-      task.reach_error_rad = motion_->ee_error_rad();
-      Log(t, std::string("approach ") + (hand_over ? "timed out" : ToString(ms)) + ": tool " + Mm(task.reach_error_m) +
-                 " from its pre-pose");
-      if (task.type == TaskType::kReach) {
-        mode_ = Mode::kHolding;
-        t_mode_ = t;
-        return;
-      }
-      // Station work from the estimate: HAL, marking by IK, stow.
-      motion_->Idle();
-      // Stow into the MPC's navigation posture (x_j's arm part) unless the
-      // configuration names one: the next drive starts from it.
-      StationParams station = params_.station;
-      if (station.stow_rad.empty()) {
-        const auto& q = motion_->mpc_params().default_joints_rad;
-        station.stow_rad.assign(q.data(), q.data() + q.size());
-      }
-      station_ = std::make_unique<StationExecutor>(station_robot_, model_, *as_planned_, station, head_calibration_);
-      station_->SetBasePose(est.T_building_base, Eigen::Matrix3d(est.covariance.topLeftCorner<3, 3>()));
-      if (task.hal) station_->QueueHal(task.geometry);
-      for (const auto& d : task.dots) station_->QueueMark(d);
-      station_->QueueStow();
-      mode_ = Mode::kStation;
+bool Manager::TickPlanning(double t, const estimation::BaseEstimate& est) {
+  const planning::NavStatus ns = navigator_->status();
+  if (ns == planning::NavStatus::kFollowing || ns == planning::NavStatus::kArrived) {
+    t_no_path_ = -1.0;
+    if (mode_ == Mode::kPlanning || navigator_->trajectory_id() != trajectory_id_) {
+      trajectory_id_ = navigator_->trajectory_id();
+      motion_->TrackBase(PlanFromTrajectory());
+      mode_ = Mode::kNavigating;
       t_mode_ = t;
-      return;
     }
-    if (mode_ == Mode::kHolding && t - t_mode_ >= params_.reach_hold_s) {
-      task.reach_error_m = motion_->ee_error_m();
-      task.reach_error_rad = motion_->ee_error_rad();
-      FinishTask(t, TaskStatus::kDone, "");
-    }
+    return true;
+  }
+  // No path (walled in, or a person in the way): stand still, the navigator
+  // retries on map updates; the manager retries planning every second.
+  if (t_no_path_ < 0.0) {
+    t_no_path_ = t;
+    const planning::Pose2 at = ToPose2(est.T_building_base);
+    std::ostringstream m;
+    m << "no path: " << planning::ToString(ns) << " from (" << at.x_m << ", " << at.y_m << ", "
+      << at.yaw_rad * 180.0 / M_PI << " deg)";
+    Log(t, m.str());
+  }
+  if (t - t_no_path_ > params_.no_path_timeout_s) {
+    t_no_path_ = -1.0;
+    FinishTask(t, TaskStatus::kFailed, std::string("no path to the approach pose: ") + planning::ToString(ns));
+    return false;
+  }
+  if (mode_ == Mode::kNavigating) {
+    motion_->Idle();
+    mode_ = Mode::kPlanning;
+  }
+  if (t - t_mode_ >= kReplanPeriod_s) EnterPlanning(t);
+  WriteHold();
+  return false;
+}
+
+void Manager::TickNavigating(double t, const estimation::BaseEstimate& est) {
+  const ManagedTask& task = tasks_[current_];
+  if (t - task.t_start_s > params_.navigate_timeout_s) {
+    FinishTask(t, TaskStatus::kFailed, "navigation timed out");
     return;
   }
-
-  if (mode_ == Mode::kStation) {
-    station_->Tick(t);
-    if (station_->state() == StationState::kDone || station_->state() == StationState::kFailed) {
-      if (!station_->hal_results().empty()) task.hal_result = station_->hal_results().back();
-      task.marks = station_->marks();
-      for (const auto& e : station_->events()) Log(e.t_s, e.what);
-      const bool ok = station_->state() == StationState::kDone;
-      const std::string failure = station_->failure();
-      station_.reset();
-      FinishTask(t, ok ? TaskStatus::kDone : TaskStatus::kFailed, ok ? "" : failure);
-      return;
-    }
-    if (t - t_mode_ > params_.station_timeout_s) FinishTask(t, TaskStatus::kFailed, "station work timed out");
+  const double plan_end = navigator_->trajectory().end_time_s() + motion_->plan_delay_s();
+  if (task.type == TaskType::kNavigate) {
+    if (CheckGoalReached(t, est, plan_end)) return;
+  } else {
+    MaybeStartApproach(t, est, plan_end);
   }
+  WriteMotionOrFail(t, est);
+}
+
+bool Manager::CheckGoalReached(double t, const estimation::BaseEstimate& est, double plan_end) {
+  const planning::Pose2 pose = ToPose2(est.T_building_base);
+  const planning::GoalRegion goal = GoalFor(tasks_[current_]);
+  const double speed = est.v_building_mps.norm();
+  if (t >= plan_end && goal.Contains(pose) && speed < kArrivedSpeed_mps) {
+    FinishTask(t, TaskStatus::kDone, "");
+    return true;
+  }
+  if (t >= plan_end + params_.motion.stall_window_s && speed < kStoppedSpeed_mps && !goal.Contains(pose)) {
+    EnterPlanning(t);   // stopped short of the goal: plan the rest
+    return true;
+  }
+  return false;
+}
+
+void Manager::MaybeStartApproach(double t, const estimation::BaseEstimate& est, double plan_end) {
+  // Tool-to-target distance, as the paper switches modes.
+  std::vector<double> q(arm_ ? 6 : 0);
+  if (arm_) for (int j = 0; j < 6; ++j) q[j] = arm_->position_rad[j];
+  double tool_distance = 1e9;
+  if (arm_) {
+    const common::Rigidd T_tool = est.T_building_base * T_base_armbase_ * chain_ee_.Pose<double>(q.data());
+    tool_distance = (T_tool.p - ee_goal_.p).norm();
+  }
+  const bool tool_close = tool_distance < params_.ee_tracking_switch_distance_m &&
+                          plan_end - t <= params_.approach_max_plan_left_s;
+  if (!tool_close && t < plan_end - params_.motion.shape_arm_before_end_s) return;
+  std::vector<mpc::BasePlanSample> plan = PlanFromTrajectory();
+  approach_plan_end_s_ = plan.empty() ? t : plan.back().t_s;
+  motion_->Reach(ee_goal_, std::move(plan), t);
+  mode_ = Mode::kApproaching;
+  t_mode_ = t;
+  Log(t, "approach: end-effector tracking, tool " + Mm(tool_distance) + " from its pre-pose");
+}
+
+bool Manager::WriteMotionOrFail(double t, const estimation::BaseEstimate& est) {
+  WriteMotion(t, est);
+  if (motion_->status() != MotionStatus::kFailed) return true;
+  FinishTask(t, TaskStatus::kFailed, "whole-body motion failed: " + motion_->failure());
+  return false;
+}
+
+void Manager::TickApproaching(double t, const estimation::BaseEstimate& est) {
+  if (!WriteMotionOrFail(t, est)) return;
+  ManagedTask& task = tasks_[current_];
+  const MotionStatus ms = motion_->status();
+  // The base plan's part of an approach is driving: bounded like navigation,
+  // so a plan clock held back for good (the yaw hold) cannot stop the limit.
+  const double t_clock = std::min(std::max(t_mode_, approach_plan_end_s_ + motion_->plan_delay_s()),
+                                  t_mode_ + params_.navigate_timeout_s);
+  const bool timed_out = t - t_clock > params_.approach_timeout_s;
+  // A mark approach that creeps on (slower than the stall test) but is close:
+  // the station's IK finishes it, as after a stall.
+  const bool hand_over =
+      timed_out && task.type == TaskType::kMark && motion_->ee_error_m() <= params_.approach_timeout_handover_m;
+  if (timed_out && !hand_over) {
+    FinishTask(t, TaskStatus::kFailed, "approach timed out with the tool " + Mm(motion_->ee_error_m()) +
+                                           " from its pre-pose");
+    return;
+  }
+  if (ms != MotionStatus::kReached && ms != MotionStatus::kStalled && !hand_over) return;
+  task.reach_error_m = motion_->ee_error_m();
+  task.reach_error_rad = motion_->ee_error_rad();
+  Log(t, std::string("approach ") + (hand_over ? "timed out" : ToString(ms)) + ": tool " + Mm(task.reach_error_m) +
+             " from its pre-pose");
+  if (task.type == TaskType::kReach) {
+    mode_ = Mode::kHolding;
+    t_mode_ = t;
+    return;
+  }
+  EnterStation(t, est);
+}
+
+void Manager::EnterStation(double t, const estimation::BaseEstimate& est) {
+  // Station work from the estimate: HAL, marking by IK, stow.
+  const ManagedTask& task = tasks_[current_];
+  motion_->Idle();
+  // Stow into the MPC's navigation posture (x_j's arm part) unless the
+  // configuration names one: the next drive starts from it.
+  StationParams station = params_.station;
+  if (station.stow_rad.empty()) {
+    const auto& q = motion_->mpc_params().default_joints_rad;
+    station.stow_rad.assign(q.data(), q.data() + q.size());
+  }
+  station_ = std::make_unique<StationExecutor>(station_robot_, model_, *as_planned_, station, head_calibration_);
+  station_->SetBasePose(est.T_building_base, Eigen::Matrix3d(est.covariance.topLeftCorner<3, 3>()));
+  if (task.hal) station_->QueueHal(task.geometry);
+  for (const auto& d : task.dots) station_->QueueMark(d);
+  station_->QueueStow();
+  mode_ = Mode::kStation;
+  t_mode_ = t;
+}
+
+void Manager::TickHolding(double t, const estimation::BaseEstimate& est) {
+  if (!WriteMotionOrFail(t, est)) return;
+  if (t - t_mode_ < params_.reach_hold_s) return;
+  ManagedTask& task = tasks_[current_];
+  task.reach_error_m = motion_->ee_error_m();
+  task.reach_error_rad = motion_->ee_error_rad();
+  FinishTask(t, TaskStatus::kDone, "");
+}
+
+void Manager::TickStation(double t) {
+  ManagedTask& task = tasks_[current_];
+  station_->Tick(t);
+  if (station_->state() == StationState::kDone || station_->state() == StationState::kFailed) {
+    if (!station_->hal_results().empty()) task.hal_result = station_->hal_results().back();
+    task.marks = station_->marks();
+    for (const auto& e : station_->events()) Log(e.t_s, e.what);
+    const bool ok = station_->state() == StationState::kDone;
+    const std::string failure = station_->failure();
+    station_.reset();
+    FinishTask(t, ok ? TaskStatus::kDone : TaskStatus::kFailed, ok ? "" : failure);
+    return;
+  }
+  if (t - t_mode_ > params_.station_timeout_s) FinishTask(t, TaskStatus::kFailed, "station work timed out");
 }
 
 }  // namespace waco::manager

@@ -26,7 +26,7 @@ void StationParams::Validate() const {
   ik.Validate();
   common::RequireNonNegative(settle_s, "settle_s");
   common::RequirePositive(measure_timeout_s, "measure_timeout_s");
-  common::RequireInRange(approach_distance_m, 0.01, 0.3, "approach_distance_m");
+  common::RequireInRange(mark_pre_pose_standoff_m, 0.01, 0.3, "mark_pre_pose_standoff_m");
   common::RequireInRange(press_depth_m, 0.0, 0.014, "press_depth_m");   // inside the spring's 15 mm
   common::RequireInRange(press_surface_max_angle_rad, 0.0, 0.5, "press_surface_max_angle_rad");
   common::RequireNonNegative(press_dwell_s, "press_dwell_s");
@@ -35,8 +35,8 @@ void StationParams::Validate() const {
   if (calibration_poses < 10) throw std::invalid_argument("calibration_poses must be at least 10");
   common::RequireInRange(calibration_tilt_rad, 0.0, 1.4, "calibration_tilt_rad");
   if (!stow_rad.empty() && stow_rad.size() != 6) throw std::invalid_argument("stow_rad needs 6 joint angles");
-  common::RequireInRange(wall_clearance_m, 0.0, approach_distance_m, "wall_clearance_m");   // the pre-pose must pass
-  common::RequireInRange(wall_standoff_m, approach_distance_m, 0.5, "wall_standoff_m");
+  common::RequireInRange(wall_clearance_m, 0.0, mark_pre_pose_standoff_m, "wall_clearance_m");   // the pre-pose must pass
+  common::RequireInRange(wall_standoff_m, mark_pre_pose_standoff_m, 0.5, "wall_standoff_m");
   common::RequireInRange(cartesian_speed_mps, 0.001, 0.5, "cartesian_speed_mps");
   common::RequirePositive(max_ik_step_rad, "max_ik_step_rad");
   if (max_retreats < 0 || max_retreats > 10) throw std::invalid_argument("max_retreats must be in [0, 10]");
@@ -201,133 +201,151 @@ StationExecutor::Track StationExecutor::TrackCartesian(CartesianTrack& c, double
   return c.s >= duration ? Track::kArrived : Track::kMoving;
 }
 
+// One joint move (AddJointMove): the joint segment under way and, when the
+// joint line passes the wall, the Cartesian retreat or replacement path.
+struct StationExecutor::JointMove {
+  std::string name;
+  std::function<std::optional<std::vector<double>>()> target;
+  std::optional<Plane> wall;
+  std::vector<double> q0, q1;
+  double t0 = 0, T = 1;
+  CartesianTrack cartesian;   // the replacement move, when the joint line is in the way
+  bool cartesian_active = false;
+  bool joint_after = false;   // the joint move follows the Cartesian retreat
+  int retreats = 0;           // further retreats after the first
+  std::optional<std::vector<double>> q_final;   // set while moving to a via point
+};
+
 void StationExecutor::AddJointMove(const std::string& name, std::function<std::optional<std::vector<double>>()> target,
                                    std::optional<Plane> wall) {
-  struct S {
-    std::vector<double> q0, q1;
-    double t0 = 0, T = 1;
-    CartesianTrack cartesian;   // the replacement move, when the joint line is in the way
-    bool cartesian_active = false;
-    bool joint_after = false;   // the joint move follows the Cartesian retreat
-    int retreats = 0;           // further retreats after the first
-    std::optional<std::vector<double>> q_final;   // set while moving to a via point
-  };
-  auto s = std::make_shared<S>();
-  auto start_joint = [this, s](double t) {
-    s->q0 = q_cmd_;
-    s->t0 = t;
-    double T = 0.3;
-    for (int j = 0; j < 6; ++j)
-      T = std::max(T, 15.0 / 8.0 * std::abs(s->q1[j] - s->q0[j]) / (params_.joint_speed_fraction * vel_limit_[j]));
-    s->T = T;
-  };
-  auto start_cartesian = [this, s](double t, const common::Rigidd& to) {
-    s->cartesian.Start(ToolPoseAt(q_cmd_), to, params_.cartesian_speed_mps, t);
-    s->cartesian_active = true;
-  };
-  steps_.push_back({name,
-                    [this, s, target, name, wall, start_joint, start_cartesian](double t) {
-                      auto q = target();
-                      if (!q) {
-                        Fail(t, name + ": no inverse-kinematics solution (target out of reach)");
-                        return;
-                      }
-                      s->q1 = *q;
-                      s->cartesian_active = s->joint_after = false;
-                      s->retreats = 0;
-                      s->q_final.reset();
-                      if (wall && WallClearance(*wall, q_cmd_, s->q1) < params_.wall_clearance_m) {
-                        // Via the standoff in front of the target, on the target's own
-                        // branch: two joint moves, each in front of the wall.
-                        common::Rigidd via = ToolPoseAt(s->q1);
-                        via.p += std::max(0.0, params_.wall_standoff_m - wall->normal.dot(via.p - wall->point_m)) *
-                                 wall->normal;
-                        const auto q_via = SolveIk(via, "ee", s->q1, /*track=*/true);
-                        if (q_via && WallClearance(*wall, q_cmd_, *q_via) >= params_.wall_clearance_m &&
-                            WallClearance(*wall, *q_via, s->q1) >= params_.wall_clearance_m) {
-                          s->q_final = s->q1;
-                          s->q1 = *q_via;
-                          Log(t, name + ": the joint path passes the wall, via the standoff in front of the target");
-                          start_joint(t);
-                          return;
-                        }
-                        // Out along the wall's normal first (then the joint move to
-                        // exactly this target: the IK solution chosen for it).
-                        common::Rigidd out = ToolPoseAt(q_cmd_);
-                        const double tip_now = wall->normal.dot(out.p - wall->point_m);
-                        out.p += std::max(0.0, params_.wall_standoff_m - tip_now) * wall->normal;
-                        start_cartesian(t, out);
-                        s->joint_after = true;
-                        std::ostringstream m;
-                        m << name << ": the joint path passes the wall, retreat " << params_.wall_standoff_m
-                          << " m out first";
-                        Log(t, m.str());
-                        return;
-                      }
-                      start_joint(t);
-                    },
-                    [this, s, name, wall, start_joint, start_cartesian](double t) {
-                      if (s->cartesian_active) {
-                        const Track tr = TrackCartesian(s->cartesian, t, "ee", name);
-                        if (tr == Track::kMoving) return false;
-                        const bool clear = s->joint_after && WallClearance(*wall, q_cmd_, s->q1) >= params_.wall_clearance_m;
-                        if (tr == Track::kLost) {
-                          // A retreat can reach the edge of the arm's workspace for the
-                          // tool's orientation before it is out; from where it got the
-                          // joint path may already be clear of the wall.
-                          if (!clear) {
-                            Fail(t, s->cartesian.lost);
-                            return false;
-                          }
-                          const double out_m = wall->normal.dot(ToolPoseAt(q_cmd_).p - wall->point_m);
-                          std::ostringstream m;
-                          m << s->cartesian.lost << "; the joint path is clear of the wall from here (tool "
-                            << out_m << " m out)";
-                          Log(t, m.str());
-                        }
-                        s->cartesian_active = false;
-                        if (!s->joint_after) return true;
-                        if (clear) {
-                          start_joint(t);
-                          return false;
-                        }
-                        // Still in the way: out by another standoff, a few times.
-                        if (++s->retreats <= params_.max_retreats) {
-                          common::Rigidd out = ToolPoseAt(q_cmd_);
-                          out.p += params_.wall_standoff_m * wall->normal;
-                          start_cartesian(t, out);
-                          return false;
-                        }
-                        // A target near the wall can still be reached along a straight
-                        // tool path (both ends in front of the wall), on the current branch.
-                        const common::Rigidd goal = ToolPoseAt(s->q1);
-                        if (wall->normal.dot(goal.p - wall->point_m) < params_.wall_standoff_m) {
-                          Log(t, name + ": no wall-safe joint path, straight tool path instead");
-                          start_cartesian(t, goal);
-                          s->joint_after = false;
-                          return false;
-                        }
-                        Fail(t, name + ": no wall-safe path (the joint path passes the wall even " +
-                                    std::to_string(params_.max_retreats + 1) + " standoffs out)");
-                        return false;
-                      }
-                      const double u = std::min(1.0, (t - s->t0) / s->T);
-                      const double p = arm_motion::SmoothProfile(u), dp = arm_motion::SmoothProfileRate(u) / s->T;
-                      std::vector<double> q(6), dq(6);
-                      for (int j = 0; j < 6; ++j) {
-                        q[j] = s->q0[j] + p * (s->q1[j] - s->q0[j]);
-                        dq[j] = dp * (s->q1[j] - s->q0[j]);
-                      }
-                      CommandJoints(q, dq);
-                      if (u < 1.0) return false;
-                      if (s->q_final) {   // the via point: now the target
-                        s->q1 = *s->q_final;
-                        s->q_final.reset();
-                        start_joint(t);
-                        return false;
-                      }
-                      return true;
-                    }});
+  auto m = std::make_shared<JointMove>();
+  m->name = name;
+  m->target = std::move(target);
+  m->wall = wall;
+  steps_.push_back({name, [this, m](double t) { StartJointMove(*m, t); },
+                    [this, m](double t) { return UpdateJointMove(*m, t); }});
+}
+
+void StationExecutor::StartJointSegment(JointMove& m, double t) {
+  m.q0 = q_cmd_;
+  m.t0 = t;
+  double T = 0.3;
+  for (int j = 0; j < 6; ++j)
+    T = std::max(T, 15.0 / 8.0 * std::abs(m.q1[j] - m.q0[j]) / (params_.joint_speed_fraction * vel_limit_[j]));
+  m.T = T;
+}
+
+void StationExecutor::StartCartesianSegment(JointMove& m, double t, const common::Rigidd& to) {
+  m.cartesian.Start(ToolPoseAt(q_cmd_), to, params_.cartesian_speed_mps, t);
+  m.cartesian_active = true;
+}
+
+void StationExecutor::StartJointMove(JointMove& m, double t) {
+  auto q = m.target();
+  if (!q) {
+    Fail(t, m.name + ": no inverse-kinematics solution (target out of reach)");
+    return;
+  }
+  m.q1 = *q;
+  m.cartesian_active = m.joint_after = false;
+  m.retreats = 0;
+  m.q_final.reset();
+  if (m.wall && WallClearance(*m.wall, q_cmd_, m.q1) < params_.wall_clearance_m) {
+    StartWallDetour(m, t);
+    return;
+  }
+  StartJointSegment(m, t);
+}
+
+void StationExecutor::StartWallDetour(JointMove& m, double t) {
+  const Plane& wall = *m.wall;
+  // Via the standoff in front of the target, on the target's own branch: two
+  // joint moves, each in front of the wall.
+  common::Rigidd via = ToolPoseAt(m.q1);
+  via.p += std::max(0.0, params_.wall_standoff_m - wall.normal.dot(via.p - wall.point_m)) * wall.normal;
+  const auto q_via = SolveIk(via, "ee", m.q1, /*track=*/true);
+  if (q_via && WallClearance(wall, q_cmd_, *q_via) >= params_.wall_clearance_m &&
+      WallClearance(wall, *q_via, m.q1) >= params_.wall_clearance_m) {
+    m.q_final = m.q1;
+    m.q1 = *q_via;
+    Log(t, m.name + ": the joint path passes the wall, via the standoff in front of the target");
+    StartJointSegment(m, t);
+    return;
+  }
+  // Out along the wall's normal first (then the joint move to exactly this
+  // target: the IK solution chosen for it).
+  common::Rigidd out = ToolPoseAt(q_cmd_);
+  const double tip_now = wall.normal.dot(out.p - wall.point_m);
+  out.p += std::max(0.0, params_.wall_standoff_m - tip_now) * wall.normal;
+  StartCartesianSegment(m, t, out);
+  m.joint_after = true;
+  std::ostringstream msg;
+  msg << m.name << ": the joint path passes the wall, retreat " << params_.wall_standoff_m << " m out first";
+  Log(t, msg.str());
+}
+
+bool StationExecutor::UpdateJointMove(JointMove& m, double t) {
+  if (m.cartesian_active) return UpdateCartesianSegment(m, t);
+  const double u = std::min(1.0, (t - m.t0) / m.T);
+  const double p = arm_motion::SmoothProfile(u), dp = arm_motion::SmoothProfileRate(u) / m.T;
+  std::vector<double> q(6), dq(6);
+  for (int j = 0; j < 6; ++j) {
+    q[j] = m.q0[j] + p * (m.q1[j] - m.q0[j]);
+    dq[j] = dp * (m.q1[j] - m.q0[j]);
+  }
+  CommandJoints(q, dq);
+  if (u < 1.0) return false;
+  if (m.q_final) {   // the via point: now the target
+    m.q1 = *m.q_final;
+    m.q_final.reset();
+    StartJointSegment(m, t);
+    return false;
+  }
+  return true;
+}
+
+bool StationExecutor::UpdateCartesianSegment(JointMove& m, double t) {
+  const Track tr = TrackCartesian(m.cartesian, t, "ee", m.name);
+  if (tr == Track::kMoving) return false;
+  const bool clear = m.joint_after && WallClearance(*m.wall, q_cmd_, m.q1) >= params_.wall_clearance_m;
+  if (tr == Track::kLost) {
+    // A retreat can reach the edge of the arm's workspace for the tool's
+    // orientation before it is out; from where it got the joint path may
+    // already be clear of the wall.
+    if (!clear) {
+      Fail(t, m.cartesian.lost);
+      return false;
+    }
+    const double out_m = m.wall->normal.dot(ToolPoseAt(q_cmd_).p - m.wall->point_m);
+    std::ostringstream msg;
+    msg << m.cartesian.lost << "; the joint path is clear of the wall from here (tool " << out_m << " m out)";
+    Log(t, msg.str());
+  }
+  m.cartesian_active = false;
+  if (!m.joint_after) return true;
+  if (clear) {
+    StartJointSegment(m, t);
+    return false;
+  }
+  // Still in the way: out by another standoff, a few times.
+  if (++m.retreats <= params_.max_retreats) {
+    common::Rigidd out = ToolPoseAt(q_cmd_);
+    out.p += params_.wall_standoff_m * m.wall->normal;
+    StartCartesianSegment(m, t, out);
+    return false;
+  }
+  // A target near the wall can still be reached along a straight tool path
+  // (both ends in front of the wall), on the current branch.
+  const common::Rigidd goal = ToolPoseAt(m.q1);
+  if (m.wall->normal.dot(goal.p - m.wall->point_m) < params_.wall_standoff_m) {
+    Log(t, m.name + ": no wall-safe joint path, straight tool path instead");
+    StartCartesianSegment(m, t, goal);
+    m.joint_after = false;
+    return false;
+  }
+  Fail(t, m.name + ": no wall-safe path (the joint path passes the wall even " +
+              std::to_string(params_.max_retreats + 1) + " standoffs out)");
+  return false;
 }
 
 void StationExecutor::AddWait(double seconds) {
@@ -596,7 +614,7 @@ void StationExecutor::QueueMark(const MarkJob& job) {
                     },
                     [](double) { return true; }});
   const TaskGeometry g = job.geometry;
-  const double approach = params_.approach_distance_m, depth = params_.press_depth_m;
+  const double approach = params_.mark_pre_pose_standoff_m, depth = params_.press_depth_m;
   AddJointMove("pre-pose " + job.id,
                [this, g, point, n, approach, depth]() { return PrePose(g, *point, n, approach, depth); }, wall);
   AddWait(0.3);

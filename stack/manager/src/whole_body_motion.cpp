@@ -92,12 +92,7 @@ void WholeBodyMotion::Idle() {
 }
 
 hal::Commands WholeBodyMotion::Step(double t_s, const BaseState& base, const hal::ArmJointState& arm) {
-  double dt = params_.mpc_period_s;
-  if (t_last_ >= 0.0 && t_s - t_last_ <= params_.max_step_gap_s)
-    dt = std::max(1e-4, t_s - t_last_);
-  else if (t_last_ >= 0.0)
-    controller_.Reset();
-  t_last_ = t_s;
+  const double dt = StepPeriod(t_s);
   hal::Commands hold;
   hold.wheels = hal::WheelVelocityCommand{};
   if (status_ == MotionStatus::kIdle || status_ == MotionStatus::kFailed) return hold;
@@ -110,63 +105,84 @@ hal::Commands WholeBodyMotion::Step(double t_s, const BaseState& base, const hal
     failure_ = "non-finite state from the estimator or the arm readings";
     return hold;
   }
+  AdvancePlanClock(t_s, dt, x);
+  if (status_ == MotionStatus::kReaching || status_ == MotionStatus::kReached || status_ == MotionStatus::kStalled)
+    ScheduleReach(t_s, x);
+  if (!SolveIfDue(t_s, x)) return hold;
+  const mpc::InputVector u = mpc_->InputAt(t_s, x);
+  hal::Commands cmd = Control(u, base, arm, dt);
+  if (reference_.ee_goal) UpdateReachStatus(t_s, x);
+  return cmd;
+}
 
+double WholeBodyMotion::StepPeriod(double t_s) {
+  double dt = params_.mpc_period_s;
+  if (t_last_ >= 0.0 && t_s - t_last_ <= params_.max_step_gap_s)
+    dt = std::max(1e-4, t_s - t_last_);
+  else if (t_last_ >= 0.0)
+    controller_.Reset();
+  t_last_ = t_s;
+  return dt;
+}
+
+void WholeBodyMotion::AdvancePlanClock(double t_s, double dt, const mpc::StateVector& x) {
   // The plan's clock: held back while the plan drives but the base's yaw still
   // lags it (a turn in place that ends late).
-  if (!reference_.base_plan.empty()) {
-    const double t_plan = t_s - reference_.base_plan_delay_s;
-    const Eigen::Vector3d now = mpc::InterpolateBasePlan(reference_.base_plan, t_plan);
-    const Eigen::Vector3d next = mpc::InterpolateBasePlan(reference_.base_plan, t_plan + dt);
-    const bool driving = (next.head<2>() - now.head<2>()).norm() > kDrivingEpsilon_m;
-    const double lag = std::abs(common::WrapAngle(x[mpc::kItheta] - now.z()));
-    const double rate =
-        std::clamp((params_.plan_stop_yaw_rad - lag) / (params_.plan_stop_yaw_rad - params_.plan_slow_yaw_rad), 0.0, 1.0);
-    if (driving) reference_.base_plan_delay_s += dt * (1.0 - rate);
-  }
+  if (reference_.base_plan.empty()) return;
+  const double t_plan = t_s - reference_.base_plan_delay_s;
+  const Eigen::Vector3d now = mpc::InterpolateBasePlan(reference_.base_plan, t_plan);
+  const Eigen::Vector3d next = mpc::InterpolateBasePlan(reference_.base_plan, t_plan + dt);
+  const bool driving = (next.head<2>() - now.head<2>()).norm() > kDrivingEpsilon_m;
+  const double lag = std::abs(common::WrapAngle(x[mpc::kItheta] - now.z()));
+  const double rate =
+      std::clamp((params_.plan_stop_yaw_rad - lag) / (params_.plan_stop_yaw_rad - params_.plan_slow_yaw_rad), 0.0, 1.0);
+  if (driving) reference_.base_plan_delay_s += dt * (1.0 - rate);
+}
 
+void WholeBodyMotion::ScheduleReach(double t_s, const mpc::StateVector& x) {
   // The schedule of a reach: shape the arm, then switch to end-effector tracking.
-  if (status_ == MotionStatus::kReaching || status_ == MotionStatus::kReached || status_ == MotionStatus::kStalled) {
-    const double t_end =
-        reference_.base_plan.empty() ? t_s : reference_.base_plan.back().t_s + reference_.base_plan_delay_s;
-    if (!shaped_ && t_s >= t_end - params_.shape_arm_before_end_s) {
-      reference_.plan_joints = mpc_params_.posture_joints_rad;
-      shaped_ = true;
-    }
-    bool arrived = reference_.base_plan.empty();
-    if (!arrived) {
-      const auto& e = reference_.base_plan.back();
-      arrived = std::hypot(x[mpc::kIx] - e.x_m, x[mpc::kIy] - e.y_m) <= params_.switch_position_tolerance_m &&
-                std::abs(common::WrapAngle(x[mpc::kItheta] - e.yaw_rad)) <= params_.switch_yaw_tolerance_rad;
-    }
-    // Without a base plan there is nothing to wait for: switch at once (with
-    // t_end = now, a negative switch_before_end_s would never be reached).
-    if (!switched_ && (reference_.base_plan.empty() || (t_s >= t_end - params_.switch_before_end_s &&
-                                                        (arrived || t_s >= t_end + params_.switch_timeout_s)))) {
-      reference_.alpha.SwitchTo(t_s, 1.0, params_.alpha_transition_s);
-      switched_ = true;
-    }
+  const double t_end =
+      reference_.base_plan.empty() ? t_s : reference_.base_plan.back().t_s + reference_.base_plan_delay_s;
+  if (!shaped_ && t_s >= t_end - params_.shape_arm_before_end_s) {
+    reference_.plan_joints = mpc_params_.posture_joints_rad;
+    shaped_ = true;
   }
-
-  if (t_s - t_last_solve_ >= params_.mpc_period_s - 1e-9 || !mpc_->has_solution()) {
-    t_last_solve_ = t_s;
-    const auto t0 = std::chrono::steady_clock::now();
-    const double cpu0 = common::ThreadCpuMs();
-    const mpc::SolveInfo info = mpc_->Solve(t_s, x, reference_);
-    solve_cpu_ms_.push_back(common::ThreadCpuMs() - cpu0);
-    const auto t1 = std::chrono::steady_clock::now();
-    solve_ms_.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    if (info.status == mpc::SolverStatus::kInvalidInput || info.status == mpc::SolverStatus::kNumericalFailure) {
-      if (++solve_failures_ >= params_.max_solve_failures) {
-        status_ = MotionStatus::kFailed;
-        failure_ = std::string("MPC solve failed: ") + mpc::ToString(info.status);
-        return hold;
-      }
-    } else {
-      solve_failures_ = 0;
-    }
+  bool arrived = reference_.base_plan.empty();
+  if (!arrived) {
+    const auto& e = reference_.base_plan.back();
+    arrived = std::hypot(x[mpc::kIx] - e.x_m, x[mpc::kIy] - e.y_m) <= params_.switch_position_tolerance_m &&
+              std::abs(common::WrapAngle(x[mpc::kItheta] - e.yaw_rad)) <= params_.switch_yaw_tolerance_rad;
   }
-  const mpc::InputVector u = mpc_->InputAt(t_s, x);
+  // Without a base plan there is nothing to wait for: switch at once (with
+  // t_end = now, a negative switch_before_end_s would never be reached).
+  if (!switched_ && (reference_.base_plan.empty() || (t_s >= t_end - params_.switch_before_end_s &&
+                                                      (arrived || t_s >= t_end + params_.switch_timeout_s)))) {
+    reference_.alpha.SwitchTo(t_s, 1.0, params_.alpha_transition_s);
+    switched_ = true;
+  }
+}
 
+bool WholeBodyMotion::SolveIfDue(double t_s, const mpc::StateVector& x) {
+  if (!(t_s - t_last_solve_ >= params_.mpc_period_s - 1e-9 || !mpc_->has_solution())) return true;
+  t_last_solve_ = t_s;
+  const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = common::ThreadCpuMs();
+  const mpc::SolveInfo info = mpc_->Solve(t_s, x, reference_);
+  solve_cpu_ms_.push_back(common::ThreadCpuMs() - cpu0);
+  const auto t1 = std::chrono::steady_clock::now();
+  solve_ms_.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  if (info.status != mpc::SolverStatus::kInvalidInput && info.status != mpc::SolverStatus::kNumericalFailure) {
+    solve_failures_ = 0;
+    return true;
+  }
+  if (++solve_failures_ < params_.max_solve_failures) return true;
+  status_ = MotionStatus::kFailed;
+  failure_ = std::string("MPC solve failed: ") + mpc::ToString(info.status);
+  return false;
+}
+
+hal::Commands WholeBodyMotion::Control(const mpc::InputVector& u, const BaseState& base,
+                                       const hal::ArmJointState& arm, double dt) {
   control::WholeBodyReference cref;
   cref.base = {u[mpc::kIv], u[mpc::kIomega]};
   for (int j = 0; j < mpc::kNq; ++j) cref.dq_radps[j] = u[mpc::kIdq + j];
@@ -178,35 +194,35 @@ hal::Commands WholeBodyMotion::Step(double t_s, const BaseState& base, const hal
   hal::Commands cmd = controller_.Step(cref, m, dt);
   controller_us_.push_back(
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t2).count());
-
-  if (reference_.ee_goal) {
-    const mpc::Pose at = mpc_->model().EePose(x, reference_.T_planar_base);
-    ee_error_m_ = (at.p - reference_.ee_goal->p).norm();
-    ee_error_rad_ = at.q.angularDistance(reference_.ee_goal->q);
-    const bool full = switched_ && reference_.alpha.At(t_s) > 0.999;
-    if (full) {
-      const bool within = ee_error_m_ <= params_.reached_position_m && ee_error_rad_ <= params_.reached_angle_rad;
-      if (within) {
-        if (t_within_ < 0.0) t_within_ = t_s;
-      } else {
-        t_within_ = -1.0;
-      }
-      const double pose_error = ee_error_m_ + params_.stall_angle_weight_m * ee_error_rad_;
-      if (pose_error < best_error_m_ - params_.stall_improvement_m) {
-        best_error_m_ = pose_error;
-        t_best_ = t_s;
-      }
-      if (t_within_ >= 0.0 && t_s - t_within_ >= params_.settle_s)
-        status_ = MotionStatus::kReached;
-      else if (!within && t_s - t_best_ > params_.stall_window_s)
-        status_ = MotionStatus::kStalled;
-      else
-        status_ = MotionStatus::kReaching;
-    } else {
-      t_best_ = t_s;
-    }
-  }
   return cmd;
+}
+
+void WholeBodyMotion::UpdateReachStatus(double t_s, const mpc::StateVector& x) {
+  const mpc::Pose at = mpc_->model().EePose(x, reference_.T_planar_base);
+  ee_error_m_ = (at.p - reference_.ee_goal->p).norm();
+  ee_error_rad_ = at.q.angularDistance(reference_.ee_goal->q);
+  const bool full = switched_ && reference_.alpha.At(t_s) > 0.999;
+  if (!full) {
+    t_best_ = t_s;
+    return;
+  }
+  const bool within = ee_error_m_ <= params_.reached_position_m && ee_error_rad_ <= params_.reached_angle_rad;
+  if (within) {
+    if (t_within_ < 0.0) t_within_ = t_s;
+  } else {
+    t_within_ = -1.0;
+  }
+  const double pose_error = ee_error_m_ + params_.stall_angle_weight_m * ee_error_rad_;
+  if (pose_error < best_error_m_ - params_.stall_improvement_m) {
+    best_error_m_ = pose_error;
+    t_best_ = t_s;
+  }
+  if (t_within_ >= 0.0 && t_s - t_within_ >= params_.settle_s)
+    status_ = MotionStatus::kReached;
+  else if (!within && t_s - t_best_ > params_.stall_window_s)
+    status_ = MotionStatus::kStalled;
+  else
+    status_ = MotionStatus::kReaching;
 }
 
 }  // namespace waco::manager

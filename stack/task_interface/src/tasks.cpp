@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <utility>
 #include <sstream>
 #include <stdexcept>
 
@@ -38,7 +39,27 @@ Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
+// The component's triangle nearest to p (-1 when it has none) and the nearest point on it.
+struct Face {
+  int triangle = -1;
+  Eigen::Vector3d point_m = Eigen::Vector3d::Zero();
+  double distance_m = 1e300;
+};
+Face NearestFace(const common::BuildingModel& model, int component, const Eigen::Vector3d& p) {
+  Face best;
+  const auto& V = model.vertices();
+  for (int t : model.components()[component].triangles) {
+    const Eigen::Vector3i& f = model.triangles()[t];
+    const Eigen::Vector3d q = ClosestOnTriangle(p, V[f[0]], V[f[1]], V[f[2]]);
+    const double d = (q - p).norm();
+    if (d < best.distance_m) best = {t, q, d};
+  }
+  return best;
+}
+
 }  // namespace
+
+
 
 void PatternSpec::Validate() const {
   if (rows < 1 || rows > 50) throw std::invalid_argument("rows must be in [1, 50], got " + std::to_string(rows));
@@ -49,10 +70,6 @@ void PatternSpec::Validate() const {
 
 void TaskSpec::Validate() const {
   if (id.empty()) throw std::invalid_argument("a task needs an id");
-  if (type != "mark" && type != "drill" && type != "reach")
-    throw std::invalid_argument("type must be one of mark, drill, reach; got '" + type + "'");
-  if (tool != "marker" && tool != "drill")
-    throw std::invalid_argument("tool must be one of marker, drill; got '" + tool + "'");
   if (!position_m.allFinite()) throw std::invalid_argument("position_m must be finite");
 }
 
@@ -107,46 +124,33 @@ Resolution TaskInterface::Resolve(const TaskSpec& spec, const ToolPoseCheck& rea
   const int comp = model_.FindComponent(spec.component);
   if (comp < 0) return reject("no component '" + spec.component + "' in the building model");
   // The face: the component's triangle nearest to the given position.
-  double best = 1e300;
-  int best_tri = -1;
-  Eigen::Vector3d best_point = Eigen::Vector3d::Zero();
-  const auto& V = model_.vertices();
-  for (int t : model_.components()[comp].triangles) {
-    const Eigen::Vector3i& f = model_.triangles()[t];
-    const Eigen::Vector3d q = ClosestOnTriangle(spec.position_m, V[f[0]], V[f[1]], V[f[2]]);
-    const double d = (q - spec.position_m).norm();
-    if (d < best) {
-      best = d;
-      best_tri = t;
-      best_point = q;
-    }
-  }
-  if (best_tri < 0) return reject("component '" + spec.component + "' has no triangles");
-  if (best > params_.max_face_distance_m) {
+  const Face face = NearestFace(model_, comp, spec.position_m);
+  if (face.triangle < 0) return reject("component '" + spec.component + "' has no triangles");
+  if (face.distance_m > params_.max_face_distance_m) {
     std::ostringstream m;
     m.precision(3);
-    m << "position " << Fmt(spec.position_m) << " is " << best << " m from the nearest face of '" << spec.component
-      << "' (at most " << params_.max_face_distance_m << " m): off the wall";
+    m << "position " << Fmt(spec.position_m) << " is " << face.distance_m << " m from the nearest face of '"
+      << spec.component << "' (at most " << params_.max_face_distance_m << " m): off the wall";
     return reject(m.str());
   }
-  Eigen::Vector3d n = model_.TriangleNormal(best_tri);
+  Eigen::Vector3d n = model_.TriangleNormal(face.triangle);
   // Outward: toward the side the position was given on (a point exactly on the
   // face keeps the winding's normal).
-  if ((spec.position_m - best_point).dot(n) < -1e-9) n = -n;
+  if ((spec.position_m - face.point_m).dot(n) < -1e-9) n = -n;
   if (std::abs(n.z()) > std::sin(params_.max_face_tilt_rad))
-    return reject("the face of '" + spec.component + "' at " + Fmt(best_point) +
+    return reject("the face of '" + spec.component + "' at " + Fmt(face.point_m) +
                   " is not a wall (normal " + Fmt(n) + "): the tools work on vertical surfaces");
   n.z() = 0.0;
   n.normalize();
 
   fine_localization::TaskGeometry g;
-  g.point_m = best_point;
+  g.point_m = face.point_m;
   g.wall_normal = n;
   Eigen::Vector3d along = Eigen::Vector3d::UnitZ().cross(n).normalized();
   if (!spec.lateral_reference.empty()) {
     const int lc = model_.FindComponent(spec.lateral_reference);
     if (lc < 0) return reject("no lateral reference component '" + spec.lateral_reference + "'");
-    if (along.dot(model_.ComponentCentroid(lc) - best_point) < 0) along = -along;
+    if (along.dot(model_.ComponentCentroid(lc) - face.point_m) < 0) along = -along;
   }
   g.lateral_direction = along;
 
@@ -160,29 +164,36 @@ Resolution TaskInterface::Resolve(const TaskSpec& spec, const ToolPoseCheck& rea
       Dot d;
       d.id = spec.id + "/" + std::to_string(r) + std::to_string(c);
       // Row 0 on top; columns toward the lateral reference.
-      d.p_building_m = best_point + (c - c0) * spec.pattern.spacing_m * along +
+      d.p_building_m = face.point_m + (c - c0) * spec.pattern.spacing_m * along +
                        (r0 - r) * spec.pattern.spacing_m * Eigen::Vector3d::UnitZ();
-      // On the face: a ray from just in front of the dot hits this component.
-      const auto hit = caster_->Cast(d.p_building_m + params_.face_probe_m * n, -n, 0.0, 3 * params_.face_probe_m);
-      if (!hit || model_.triangle_component()[hit->triangle] != comp)
-        return reject("dot " + d.id + " at " + Fmt(d.p_building_m) + " is off the face of '" + spec.component + "'");
-      // Nothing in front of it: the tool approaches along the normal.
-      const Eigen::Vector3d front = d.p_building_m + params_.approach_clearance_m * n;
-      const auto block = caster_->Cast(front, -n, 0.0, params_.approach_clearance_m - params_.face_probe_m);
-      if (block)
-        return reject("dot " + d.id + " is hidden behind '" +
-                      model_.components()[model_.triangle_component()[block->triangle]].name + "' (" +
-                      std::to_string(block->range_m) + " m in front of the approach pose)");
       d.T_building_tool.R = R_tool;
       d.T_building_tool.p = d.p_building_m;
-      if (reach) {
-        const std::string why = reach(d.T_building_tool);
-        if (!why.empty()) return reject("dot " + d.id + ": " + why);
-      }
+      const std::string why = CheckDot(d, spec.component, comp, n, reach);
+      if (!why.empty()) return reject(why);
       out.dots.push_back(d);
     }
   res.task = std::move(out);
   return res;
+}
+
+std::string TaskInterface::CheckDot(const Dot& d, const std::string& component_name, int component,
+                                    const Eigen::Vector3d& n, const ToolPoseCheck& reach) const {
+  // On the face: a ray from just in front of the dot hits this component.
+  const auto hit = caster_->Cast(d.p_building_m + params_.face_probe_m * n, -n, 0.0, 3 * params_.face_probe_m);
+  if (!hit || model_.triangle_component()[hit->triangle] != component)
+    return "dot " + d.id + " at " + Fmt(d.p_building_m) + " is off the face of '" + component_name + "'";
+  // Nothing in front of it: the tool approaches along the normal.
+  const Eigen::Vector3d front = d.p_building_m + params_.approach_clearance_m * n;
+  const auto block = caster_->Cast(front, -n, 0.0, params_.approach_clearance_m - params_.face_probe_m);
+  if (block)
+    return "dot " + d.id + " is hidden behind '" +
+           model_.components()[model_.triangle_component()[block->triangle]].name + "' (" +
+           std::to_string(block->range_m) + " m in front of the approach pose)";
+  if (reach) {
+    const std::string why = reach(d.T_building_tool);
+    if (!why.empty()) return "dot " + d.id + ": " + why;
+  }
+  return "";
 }
 
 const char* ToString(TaskState s) {

@@ -2,7 +2,8 @@
 // The hardware-abstraction seam: the only view the stack has of a robot.
 //
 // Lifecycle (as ros2_control's SystemInterface): Configure -> Activate -> (Read/Write)*
-// -> Deactivate. Read and Write never throw; they return a status, and the caller
+// -> Deactivate (no finalized state: an implementation releases its devices in
+// its destructor). Read and Write never throw; they return a status, and the caller
 // decides what a failure means. An implementation owns its device (a simulator, a
 // socket, a serial port); the stack owns nothing of it and holds it by reference.
 //
@@ -26,12 +27,11 @@ enum class Status {
   kNotActive,
   kInvalidCommand,    // NaN/Inf or out-of-range set-point: rejected, previous command kept
   kDeviceError,       // the device reported a fault; see LastError()
-  kTimeout,           // a device did not answer in time
 };
 
 const char* ToString(Status status);
 
-enum class LifecycleState { kUnconfigured, kInactive, kActive, kFinalized };
+enum class LifecycleState { kUnconfigured, kInactive, kActive };
 
 class RobotInterface {
  public:

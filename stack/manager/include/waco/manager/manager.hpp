@@ -7,9 +7,10 @@
 //                 pose (the MPC's rest state for the tool's pre-pose);
 //   kNavigating   far away: the navigator's base trajectory is the MPC's base
 //                 plan (alpha = 0, arm in the default posture);
-//   kApproaching  close (the tool within `approach_distance_m` of its target,
-//                 or the plan about to end): the MPC tracks the end-effector
-//                 pre-pose (alpha -> 1), base and arm together;
+//   kApproaching  close (the tool within `ee_tracking_switch_distance_m` of its
+//                 target, or the plan about to end): the MPC tracks the
+//                 end-effector pre-pose (alpha -> 1), base and arm together;
+//   kHolding      a reach task holds the reached pose for `reach_hold_s`;
 //   kStation      base stopped: HAL, final positioning from the HAL-corrected
 //                 pose by IK in joint-position mode, the task (marking dots),
 //                 retract and stow (StationExecutor);
@@ -46,61 +47,41 @@
 namespace waco::manager {
 
 struct ManagerParams {
-  WholeBodyMotionParams motion;
-  StationParams station;
-  // The map insertion runs beside the control cycle, on the second core
-  // (NavigatorParams::pipeline_map_updates): re-plans come one sweep later.
-  // The footprint margin is 10 cm, not the planner's 5: the whole-body MPC
-  // tracks the plan as a cost, and in paper_experiment it cut the corner of a
-  // turn by 8 cm (a wheel clipped wall_partition with the 5 cm margin).
+  WholeBodyMotionParams motion;   // the MPC + controller loop and the reach schedule
+  StationParams station;          // the work at a standstill: HAL, marking, stow
+  // The navigator, here with pipelined map updates (the insertion runs on the
+  // second core; re-plans come one sweep later) and a 0.10 m footprint margin.
   planning::NavigatorParams navigation = [] {
     planning::NavigatorParams n;
     n.pipeline_map_updates = true;
     n.planner.footprint.margin_m = 0.10;
     return n;
   }();
-  bool seed_map_from_model = true;         // false: the navigator maps from scratch (HAL still uses the model)
-  double pre_pose_standoff_m = 0.10;       // the MPC's tool target: this far off the wall at the task point
-  double rest_base_distance_m = 0.9;       // guess of the base's distance from the wall for the rest state
-  // The last stretch to a task's rest pose is a straight drive along its
-  // heading: the navigator plans to a pose this far behind it. A skid-steer base
-  // corrects a sideways offset only while driving, and the MPC (1 s horizon) does
-  // not plan a parking manoeuvre.
-  double final_straight_m = 0.6;
-  // Margin of the footprint for the rest pose and the final straight to it:
-  // slow and straight toward the wall, tracked to millimetres, so the planner's
-  // 5 cm rather than the navigation's 10 (a diagonal rest pose at B is 0.77 m
-  // from wall B at the corner).
-  double rest_pose_margin_m = 0.05;
-  double approach_distance_m = 1.5;        // tool this close to its target: end-effector tracking
-  // ... and no more than this much of the base plan left: the tool's distance
-  // is a straight line, and a re-plan round a wall can pass within 1.5 m of the
-  // target a minute before it arrives (paper_simplified_model, run26/C).
-  double approach_max_plan_left_s = 10.0;
-  double goal_position_tolerance_m = 0.05; // navigator goal region around the approach pose
-  double goal_yaw_tolerance_rad = 0.05;
-  double no_path_timeout_s = 10.0;
-  double navigate_timeout_s = 180.0;
-  // The approach's time limit counts from the later of the switch and the end
-  // of the base plan it follows (an approach that starts early is not cut short
-  // while the base is still on its way), that end at most `navigate_timeout_s`
-  // after the switch.
+  bool seed_map_from_model = true;              // false: the navigator maps from scratch (HAL still uses the model)
+  double pre_pose_standoff_m = 0.10;            // m; the MPC's tool target (pre-pose): this far off the wall
+                                                //    at the task point
+  double rest_base_distance_m = 0.9;            // m; the rest-state solve's first guess of the base-wall distance
+  double final_straight_m = 0.6;                // m; the last stretch to the rest pose: straight, along its heading
+  double rest_pose_margin_m = 0.05;             // m; footprint margin of the rest pose and the final straight
+  double ee_tracking_switch_distance_m = 1.5;   // m; the tool this close to its pre-pose (straight line) ...
+  double approach_max_plan_left_s = 10.0;       // s; ... with at most this much base plan left: end-effector tracking
+  double goal_position_tolerance_m = 0.05;      // m; navigator goal region around the approach pose
+  double goal_yaw_tolerance_rad = 0.05;         // rad; ... and in yaw
+  double no_path_timeout_s = 10.0;              // s; no path for longer: the task fails
+  double navigate_timeout_s = 180.0;            // s; navigation, from the task's start; also caps the approach's clock
+  // s; the approach's limit, from the later of the switch and the end of the base
+  // plan it follows (that end at most navigate_timeout_s after the switch).
   double approach_timeout_s = 40.0;
-  // A mark approach that times out with the tool this close to its pre-pose
-  // goes on to the station (whose IK finishes it, as after a stall).
-  double approach_timeout_handover_m = 0.02;
-  double station_timeout_s = 400.0;
-  double estimator_max_sigma_m = 0.10;
-  double estimator_startup_s = 15.0;       // wait this long for the first good estimate
-  double estimator_grace_s = 3.0;          // a bad estimate (a LiDAR dropout) for longer: lost
-  double reach_hold_s = 1.0;               // a reach task holds the pose this long before it is done
-  double cycle_s = 0.01;                   // the MPC / controller period
-  double stop_settle_s = 1.0;              // after a safe stop, before the next phase
-  // LiDAR returns this close to the arm's links (the segments between its
-  // joint frames, from the encoders) are the robot itself: they are dropped
-  // before the map update, or the arm in front of the mast would leave
-  // obstacles inside the footprint (and every later start pose invalid).
-  double self_filter_radius_m = 0.15;
+  double approach_timeout_handover_m = 0.02;    // m; a mark approach timing out this close to its pre-pose
+                                                //    goes on to the station
+  double station_timeout_s = 400.0;             // s; station work (HAL, dots, stow)
+  double estimator_max_sigma_m = 0.10;          // m; largest position sigma of a usable estimate
+  double estimator_startup_s = 15.0;            // s; wait this long for the first good estimate
+  double estimator_grace_s = 3.0;               // s; a bad estimate for longer: lost
+  double reach_hold_s = 1.0;                    // s; a reach task holds the pose this long before it is done
+  double cycle_s = 0.01;                        // s; the manager / MPC / controller period
+  double stop_settle_s = 1.0;                   // s; after a stop, before the next task
+  double self_filter_radius_m = 0.15;           // m; LiDAR returns this close to the arm's links are dropped (0: off)
   template <class V>
   void VisitFields(V& v) {
     v("motion", motion);
@@ -111,7 +92,7 @@ struct ManagerParams {
     v("rest_base_distance_m", rest_base_distance_m);
     v("final_straight_m", final_straight_m);
     v("rest_pose_margin_m", rest_pose_margin_m);
-    v("approach_distance_m", approach_distance_m);
+    v("ee_tracking_switch_distance_m", ee_tracking_switch_distance_m);
     v("approach_max_plan_left_s", approach_max_plan_left_s);
     v("goal_position_tolerance_m", goal_position_tolerance_m);
     v("goal_yaw_tolerance_rad", goal_yaw_tolerance_rad);
@@ -219,6 +200,23 @@ class Manager {
 
  private:
   void StartTask(double t);
+  // A reach or mark task's tool pre-pose, the MPC's rest state for it, the rest
+  // and approach poses; false (the task failed) when out of reach or blocked.
+  bool PlanRestPose(double t, ManagedTask& task);
+  bool FinalStraightFree(double t);   // the approach pose -> rest pose drive; else fails the task
+  // The mode handlers of Tick. WatchEstimate: false when this tick is over (a
+  // hold while the estimate is bad, or the task failed). TickPlanning: true
+  // when a plan is being followed (then TickNavigating runs in the same tick).
+  bool WatchEstimate(double t);
+  bool TickPlanning(double t, const estimation::BaseEstimate& est);
+  void TickNavigating(double t, const estimation::BaseEstimate& est);
+  bool CheckGoalReached(double t, const estimation::BaseEstimate& est, double plan_end_s);   // navigate tasks
+  void MaybeStartApproach(double t, const estimation::BaseEstimate& est, double plan_end_s); // reach, mark tasks
+  void TickApproaching(double t, const estimation::BaseEstimate& est);
+  void EnterStation(double t, const estimation::BaseEstimate& est);
+  void TickHolding(double t, const estimation::BaseEstimate& est);
+  void TickStation(double t);
+  bool WriteMotionOrFail(double t, const estimation::BaseEstimate& est);   // false: motion failed, task failed
   void FinishTask(double t, TaskStatus status, const std::string& reason);
   void SafeStop(double t, const std::string& why);
   void EnterPlanning(double t);

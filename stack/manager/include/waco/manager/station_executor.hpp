@@ -12,12 +12,12 @@
 // as in the paper.
 //
 // Near the wall. A joint-space move is a straight line in joint space, not in
-// the workspace: from a HAL pose to a pre-pose 5 cm from the wall, or from there
-// to the stowed posture, the tool can swing through the wall (the twin saw a
-// dot dragged 22 cm and a second touch while stowing). So every move of a
-// station is checked before it starts: the marker tip, the flange and the three
-// laser sensors, sampled along the joint path, must stay `wall_clearance_m`
-// in front of the task's wall plane. A move that does not goes via the
+// the workspace: from a HAL pose to a dot's pre-pose near the wall, or from
+// there to the stowed posture, the tool can swing through the wall
+// (docs/tasks_and_manager.md). So every move of a station is checked before it
+// starts: the marker tip, the flange and the three laser sensors, sampled
+// along the joint path, must stay `wall_clearance_m` in front of the task's
+// wall plane. A move that does not goes via the
 // standoff in front of its target on the target's own IK branch (two joint
 // moves, each checked), else retreats along the wall's normal to
 // `wall_standoff_m` and then makes the joint move (checked again; still in the
@@ -48,50 +48,44 @@
 namespace waco::manager {
 
 struct StationParams {
-  fine_localization::HalParams hal;
-  fine_localization::HalPoseParams hal_poses;
-  fine_localization::CalibrationParams calibration;
-  arm_motion::IkParams ik;
-  double settle_s = 0.6;               // after a move, before measuring: the arm comes to rest
-  double measure_timeout_s = 0.5;
-  double approach_distance_m = 0.05;   // pre-pose: marker tip this far in front of the surface
-  double press_depth_m = 0.006;        // tip commanded this far behind the planned surface (spring travel 15 mm)
-  double press_dwell_s = 0.4;
-  double approach_speed_mps = 0.02;
-  double joint_speed_fraction = 0.6;   // of the joint velocity limits, for joint-space moves
-  int calibration_poses = 60;          // head poses of a self-calibration scan (D-optimal)
-  double calibration_tilt_rad = 1.0;   // how far candidates turn from facing the corner
-  std::uint64_t seed = 3;
-  std::vector<double> stow_rad;        // the arm's stowed posture (empty: where it starts)
+  fine_localization::HalParams hal;                  // the HAL solve
+  fine_localization::HalPoseParams hal_poses;        // the sensor head's poses of a HAL scan
+  fine_localization::CalibrationParams calibration;  // the head's self-calibration solve
+  arm_motion::IkParams ik;                           // inverse kinematics of joint-move targets
+  double settle_s = 0.6;                 // s; after a move, before measuring: the arm comes to rest
+  double measure_timeout_s = 0.5;        // s; the laser head must answer a trigger within this
+  double mark_pre_pose_standoff_m = 0.05;   // m; a dot's pre-pose: marker tip this far in front of the surface
+  double press_depth_m = 0.006;          // m; tip commanded this far behind the planned surface (spring travel 15 mm)
+  double press_dwell_s = 0.4;            // s; the tip held pressed
+  double approach_speed_mps = 0.02;      // m/s; the straight approach from the pre-pose (the retract: twice this)
+  double joint_speed_fraction = 0.6;     // of the joint velocity limits, for joint-space moves
+  int calibration_poses = 60;            // head poses of a self-calibration scan (D-optimal)
+  double calibration_tilt_rad = 1.0;     // rad; how far calibration candidates turn from facing the corner
+  std::uint64_t seed = 3;                // of the random IK starts and calibration candidates
+  std::vector<double> stow_rad;          // rad; the arm's stowed posture, 6 angles (empty: where it starts)
   // Moves near the wall (see the header comment).
-  double wall_clearance_m = 0.02;      // tip, flange and sensors in front of the wall plane on joint moves
-  double wall_standoff_m = 0.15;       // tip distance a retreat goes out to
-  double cartesian_speed_mps = 0.1;    // of the tool on those replacement moves
-  double max_ik_step_rad = 0.1;        // per tick on Cartesian moves; more is a jump to another IK branch
-  int max_retreats = 2;                // further standoffs out when the joint path still passes the wall
+  double wall_clearance_m = 0.02;        // m; tip, flange and sensors in front of the wall plane on joint moves
+  double wall_standoff_m = 0.15;         // m; tip distance from the wall a retreat goes out to
+  double cartesian_speed_mps = 0.1;      // m/s; of the tool on those replacement moves
+  double max_ik_step_rad = 0.1;          // rad; per tick on Cartesian moves; more is a jump to another IK branch
+  int max_retreats = 2;                  // further standoffs out when the joint path still passes the wall
   // A Cartesian tick whose IK step exceeds max_ik_step_rad, or asks a joint
   // faster than cartesian_joint_speed_fraction of its limit, advances the path
-  // by half as much, up to this many times (near a singularity the joints must
-  // move faster for the same tool motion); a jump that remains at the smallest
-  // advance is another IK branch and fails the move.
+  // by half as much, up to max_step_halvings times; a jump that remains at the
+  // smallest advance is another IK branch and fails the move.
   int max_step_halvings = 4;
-  double cartesian_joint_speed_fraction = 0.9;   // margin for the position loop's overshoot (limit checks at 1.05)
-  // A pre-pose IK solution from which the straight approach cannot be tracked
-  // (a joint limit, a branch change on the way) is replaced by one of up to
-  // this many other solutions (seeded random starts) that can.
-  int pre_pose_candidates = 40;
-  // HAL fuses the base pose's prior (the estimator's covariance, given with
-  // SetBasePose) with the beams, surfaces allowed their as-built tolerance (see
-  // fine_localization/hal.hpp); false: the paper's HAL alone.
+  double cartesian_joint_speed_fraction = 0.9;   // of the joint velocity limits, on Cartesian moves
+  int pre_pose_candidates = 40;          // other IK solutions tried for a pre-pose whose approach is not trackable
+  // true: HAL fuses the base pose's prior (SetBasePose's covariance) with the
+  // beams, surfaces allowed their as-built tolerance (fine_localization/hal.hpp);
+  // false: the paper's HAL, beams alone.
   bool hal_uses_prior = true;
-  // The press follows the task wall where HAL put it: the planned point moves
-  // along the wall's normal by HAL's offset of the surface its beams saw facing
-  // that normal (within press_surface_max_angle_rad). Laterally and vertically
-  // the dot stays where the model has it. Without this a wall 18 mm behind its
-  // model took the 6 mm press depth and the marker's play to reach, and one dot
-  // in 30 missed it (the simplified-model variant).
+  // true: the press follows the task wall where HAL put it: the planned point
+  // moves along the wall's normal by HAL's offset of the surface its beams saw
+  // facing that normal (within press_surface_max_angle_rad); laterally and
+  // vertically the dot stays where the model has it.
   bool press_follows_hal_surface = true;
-  double press_surface_max_angle_rad = 0.1;
+  double press_surface_max_angle_rad = 0.1;   // rad
   template <class V>
   void VisitFields(V& v) {
     v("hal", hal);
@@ -100,7 +94,7 @@ struct StationParams {
     v("ik", ik);
     v("settle_s", settle_s);
     v("measure_timeout_s", measure_timeout_s);
-    v("approach_distance_m", approach_distance_m);
+    v("mark_pre_pose_standoff_m", mark_pre_pose_standoff_m);
     v("press_depth_m", press_depth_m);
     v("press_dwell_s", press_dwell_s);
     v("approach_speed_mps", approach_speed_mps);
@@ -191,8 +185,9 @@ class StationExecutor {
   };
   void Fail(double t, const std::string& why);
   void Log(double t, const std::string& what) { events_.push_back({t, what}); }
+  // track: the seed's branch only; else the nearest solution (IK SolveNearest).
   std::optional<std::vector<double>> SolveIk(const common::Rigidd& T_building_tool, const std::string& tool,
-                                             const std::vector<double>& seed, bool track = false) const;   // track: the seed's branch only; else the nearest solution (IK SolveNearest)
+                                             const std::vector<double>& seed, bool track = false) const;
   common::Rigidd ToolPose(const fine_localization::TaskGeometry& g, const Eigen::Vector3d& tip_point) const;
   // The wall plane a move must stay in front of: a point on it and its outward normal.
   struct Plane {
@@ -217,6 +212,16 @@ class StationExecutor {
   };
   enum class Track { kMoving, kArrived, kLost };
   Track TrackCartesian(CartesianTrack& c, double t, const std::string& tool, const std::string& name);
+  // A joint move's state and its phases (AddJointMove's step): the quintic
+  // joint segment, and when that passes the wall the detour (via the standoff,
+  // or a Cartesian retreat, then the joint segment; see the header comment).
+  struct JointMove;
+  void StartJointMove(JointMove& m, double t);
+  void StartWallDetour(JointMove& m, double t);
+  void StartJointSegment(JointMove& m, double t);
+  void StartCartesianSegment(JointMove& m, double t, const common::Rigidd& to);
+  bool UpdateJointMove(JointMove& m, double t);          // true when the move is done
+  bool UpdateCartesianSegment(JointMove& m, double t);
   // The joint angles of a dot's pre-pose from which its straight approach is trackable.
   std::optional<std::vector<double>> PrePose(const fine_localization::TaskGeometry& g, const Eigen::Vector3d& p,
                                              const Eigen::Vector3d& n, double approach, double depth);
@@ -239,7 +244,7 @@ class StationExecutor {
   std::array<common::KinematicChain, 3> chain_lds_;   // base_link -> lds_i
   arm_motion::InverseKinematics ik_ee_, ik_flange_;
   // Seed-only IK for Cartesian tracking: a local descent from the last command
-  // cannot switch branches (random restarts can: a 3 rad wrist flip in a tick).
+  // stays on its branch (random restarts can switch it).
   arm_motion::InverseKinematics track_ee_, track_flange_;
   common::Rigidd T_base_armbase_;
   std::array<common::Rigidd, 3> T_flange_lds_;
@@ -264,8 +269,8 @@ class StationExecutor {
   std::vector<hal::LaserDistanceReading> laser_;
   std::vector<fine_localization::LaserMeasurement> hal_beams_;          // with the calibrated head
   std::vector<fine_localization::LaserMeasurement> calibration_beams_;  // with the nominal head
-  std::optional<Plane> last_wall_;
-  double t_now_ = 0.0;               // of the current Tick (for the log of steps that start in it)   // of the last queued HAL scan or mark: the stow keeps clear of it
+  std::optional<Plane> last_wall_;   // of the last queued HAL scan or mark: the stow keeps clear of it
+  double t_now_ = 0.0;               // of the current Tick (for the log of steps that start in it)
 };
 
 }  // namespace waco::manager

@@ -31,40 +31,30 @@
 namespace waco::manager {
 
 struct WholeBodyMotionParams {
-  double mpc_period_s = 0.01;              // the paper's 100 Hz; the controller runs at every Step
-  double shape_arm_before_end_s = 3.0;
-  // The switch starts this long before the base plan ends (negative: after). The
-  // MPC's base lags its plan (about speed x horizon with R = 1); switching after
-  // the end lets it arrive, so the arm does not have to make up a sideways offset
-  // the base cannot drive.
-  double switch_before_end_s = -0.5;
-  // ... and not before the base is this close to the plan's end (or this long
-  // after the end has passed).
-  double switch_position_tolerance_m = 0.02;
-  double switch_yaw_tolerance_rad = 0.026;   // 1.5 deg
-  double switch_timeout_s = 5.0;
-  double alpha_transition_s = 2.0;
-  double reached_position_m = 0.005;       // half the 1 cm ...
-  double reached_angle_rad = 0.00873;      // ... and 1 deg: margin for the estimate's error
-  double settle_s = 0.5;
-  // Stalled: the pose error (position + stall_angle_weight_m x angle) has not
+  double mpc_period_s = 0.01;              // s; MPC solve period (the paper's 100 Hz); the controller runs at every Step
+  double shape_arm_before_end_s = 3.0;     // s; the arm turns to the working posture this long before the plan ends
+  double switch_before_end_s = -0.5;       // s; the switch to alpha = 1 starts this long before the plan ends
+                                           //    (negative: after) ...
+  double switch_position_tolerance_m = 0.02;   // m; ... once the base is this close to the plan's end ...
+  double switch_yaw_tolerance_rad = 0.026;     // rad (1.5 deg); ... and this close in yaw ...
+  double switch_timeout_s = 5.0;               // s; ... or this long after the plan's end
+  double alpha_transition_s = 2.0;         // s; alpha ramps from its value to 1 over this
+  double reached_position_m = 0.005;       // m; kReached: the end-effector error within this ...
+  double reached_angle_rad = 0.00873;      // rad (0.5 deg); ... and this ...
+  double settle_s = 0.5;                   // s; ... for this long
+  // kStalled: the pose error (position + stall_angle_weight_m x angle) has not
   // improved by stall_improvement_m within stall_window_s.
-  double stall_window_s = 5.0;
-  double stall_improvement_m = 0.0005;
-  double stall_angle_weight_m = 0.2;       // metres per radian
-  int max_solve_failures = 5;              // consecutive failed solves: fail
-  // A gap between two Steps longer than this (the station drove the arm in
-  // position mode meanwhile) restarts the controller from the measurement and
-  // steps it by mpc_period_s: integrating the MPC's rates over the whole gap
-  // would throw the torque loop's position reference 0.2 rad ahead.
+  double stall_window_s = 5.0;             // s
+  double stall_improvement_m = 0.0005;     // m
+  double stall_angle_weight_m = 0.2;       // m/rad
+  int max_solve_failures = 5;              // consecutive failed MPC solves: kFailed
+  // s; a longer gap between two Steps (the station drove the arm in position
+  // mode meanwhile) restarts the controller from the measurement and steps it
+  // by mpc_period_s.
   double max_step_gap_s = 0.1;
-  // While the base plan drives, its clock slows when the base's yaw lags the
-  // plan by more than plan_slow_yaw_rad and stops at plan_stop_yaw_rad. A
-  // skid-steer base cannot move sideways: when a turn in place ends late and
-  // the plan's drive has already started, the MPC drives off at the wrong
-  // heading to catch up (the twin saw 0.3 rad at the start of a drive, 8 cm of
-  // corner cut and a wheel on a partition's end that the plan cleared by 5 cm).
-  // Turns themselves are not held: the MPC lags them by design.
+  // rad; while the base plan drives, its clock slows when the base's yaw lags
+  // the plan by more than plan_slow_yaw_rad and stops at plan_stop_yaw_rad.
+  // Turns in place are not held (the MPC lags them by design).
   double plan_slow_yaw_rad = 0.05;
   double plan_stop_yaw_rad = 0.15;
   template <class V>
@@ -137,6 +127,14 @@ class WholeBodyMotion {
   double plan_delay_s() const { return reference_.base_plan_delay_s; }
 
  private:
+  // The parts of Step, in order.
+  double StepPeriod(double t_s);   // dt of this Step; a long gap restarts the controller
+  void AdvancePlanClock(double t_s, double dt, const mpc::StateVector& x);   // the yaw-lag hold
+  void ScheduleReach(double t_s, const mpc::StateVector& x);   // shape the arm, then switch alpha
+  bool SolveIfDue(double t_s, const mpc::StateVector& x);      // false: too many failed solves (kFailed)
+  hal::Commands Control(const mpc::InputVector& u, const BaseState& base, const hal::ArmJointState& arm, double dt);
+  void UpdateReachStatus(double t_s, const mpc::StateVector& x);   // kReaching | kReached | kStalled
+
   mpc::MpcParams mpc_params_;
   WholeBodyMotionParams params_;
   std::unique_ptr<mpc::WholeBodyMpc> mpc_;

@@ -5,16 +5,23 @@
 //
 // Protocol subset (text frames, one JSON object per frame):
 //   client -> server   advertise, unadvertise, publish, subscribe, unsubscribe,
-//                      call_service, set_level (accepted, ignored)
+//                      call_service, set_level
 //   server -> client   publish (to subscribers), service_response, status
 // Anything else - malformed JSON, a missing or unknown op, an unknown topic or
-// service, a field of the wrong type, an unsupported compression - is answered
-// with {"op":"status","level":"error","msg":<what was wrong>,"id":<echoed>} and
-// otherwise ignored; a failed call_service is additionally answered with a
-// service_response whose result is false and whose values is the reason (as
-// rosbridge does), so that a client's callback never hangs. Bad input never
-// throws out of, or stops, the network thread. A frame larger than
-// `max_message_bytes` closes that connection (WebSocket code 1009).
+// service, a field of the wrong type, an unsupported compression, a bad
+// set_level level - is answered with {"op":"status","level":"error","msg":<what
+// was wrong>,"id":<echoed>} and otherwise ignored; a failed call_service is
+// additionally answered with a service_response whose result is false and whose
+// values is the reason (as rosbridge does), so that a client's callback never
+// hangs. Bad input never throws out of, or stops, the network thread. A frame
+// larger than `max_message_bytes` closes that connection (WebSocket code 1009).
+//
+// Status levels (set_level, per client): "info" < "warning" < "error" <
+// "none". A status message below the client's level is not sent to it; the
+// level starts at "error" (the protocol's default), so warnings (unsubscribing
+// what was not subscribed, unadvertising what was not advertised) reach only
+// clients that set "warning" or "info", and "none" silences every status
+// (service responses are still sent). This server sends no info statuses.
 // Not supported: compression other than "none", fragment, png, cbor, auth,
 // advertise_service (clients cannot offer services), call_service timeouts.
 //
@@ -110,7 +117,7 @@ struct ServerStats {
   int clients = 0;                   // currently connected
   std::uint64_t connections = 0;     // accepted, in total
   std::uint64_t requests = 0;        // queued for the owner
-  std::uint64_t errors = 0;          // status errors sent
+  std::uint64_t errors = 0;          // requests refused with a status error (sent or not: set_level), internal errors
   std::uint64_t published = 0;       // publish frames written to clients
   std::uint64_t dropped = 0;         // publish frames dropped (send buffer full)
 };

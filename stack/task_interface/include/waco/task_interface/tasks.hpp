@@ -9,12 +9,12 @@
 //
 //   tasks:
 //     - id: B_grid
-//       type: mark                 # mark | drill | reach
+//       type: mark                 # mark | reach
 //       component: wall_B          # the surface the task is on
 //       position_m: [12.5, 16.0, 1.0]   # a point on (or within 5 cm of) its face
 //       lateral_reference: wall_east    # optional: the wall HAL measures along the face
 //       pattern: {rows: 3, cols: 3, spacing_m: 0.05}
-//       tool: marker               # marker | drill
+//       tool: marker               # marker (the only tool)
 //
 // Resolution: the face is the component's triangle nearest to position_m; the
 // point is projected onto it; the pattern's columns run horizontally along the
@@ -32,10 +32,12 @@
 //
 // Frames: building (z up, metres); the tool frame is the model's `ee`.
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "waco/common/building_model.hpp"
@@ -47,9 +49,9 @@
 namespace waco::task_interface {
 
 struct PatternSpec {
-  int rows = 1;
-  int cols = 1;
-  double spacing_m = 0.05;
+  int rows = 1;              // dot rows, 1..50 (vertical, row 0 on top)
+  int cols = 1;              // dot columns, 1..50 (along the face, toward the lateral reference)
+  double spacing_m = 0.05;   // m; between neighbouring dots, (0, 1]
   template <class V>
   void VisitFields(V& v) {
     v("rows", rows);
@@ -59,20 +61,34 @@ struct PatternSpec {
   void Validate() const;
 };
 
+// What the manager does at the task point: mark the pattern's dots, or bring
+// the tool to its pre-pose in front of the point and hold it.
+enum class TaskType { kMark, kReach };
+constexpr std::array<std::pair<TaskType, const char*>, 2> EnumValues(TaskType) {
+  return {{{TaskType::kMark, "mark"}, {TaskType::kReach, "reach"}}};
+}
+// The tool on the arm; the marker is the only one.
+enum class Tool { kMarker };
+constexpr std::array<std::pair<Tool, const char*>, 1> EnumValues(Tool) { return {{{Tool::kMarker, "marker"}}}; }
+// The spellings above (common/config.hpp reads the YAML fields with them).
+inline const char* ToString(TaskType t) { return common::EnumName(t); }
+inline const char* ToString(Tool t) { return common::EnumName(t); }
+// Throw std::invalid_argument naming the value and the allowed names.
+inline TaskType ParseTaskType(const std::string& name) { return common::ParseEnum<TaskType>(name, "task type"); }
+inline Tool ParseTool(const std::string& name) { return common::ParseEnum<Tool>(name, "tool"); }
+
 struct TaskSpec {
-  std::string id;
-  std::string type = "mark";        // mark | drill | reach
-  std::string component;
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  std::string lateral_reference;    // optional component name
+  std::string id;                     // unique within a task list
+  TaskType type = TaskType::kMark;
+  std::string component;              // the building component the task is on
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();   // m, building frame; on (or near) the component's face
+  std::string lateral_reference;      // optional component HAL measures along the face; orients the columns
   PatternSpec pattern;
-  std::string tool = "marker";      // marker | drill
-  bool hal = true;                  // refine the base pose by HAL before the task
-  // Labels for the report: the site location the task is at (a reference point
-  // name, whose component, point and lateral reference are the defaults) and a
-  // group (summaries are per group and location).
-  std::string location;
-  std::string group;
+  Tool tool = Tool::kMarker;
+  bool hal = true;                    // refine the base pose by HAL before the task
+  std::string location;               // optional site reference point (its component, point and reference are
+                                      // the defaults); the report's location label
+  std::string group;                  // report label: summaries are per group and location
   template <class V>
   void VisitFields(V& v) {
     v("id", id);
@@ -86,20 +102,21 @@ struct TaskSpec {
     v("tool", tool);
     v("hal", hal);
   }
-  void Validate() const;
+  void Validate() const;   // id and position; type and tool are checked when parsed
 };
 
 // Reads `tasks:` of a task file; throws common::ConfigError naming file, line,
-// field and value for malformed entries (unknown keys, bad types, duplicate ids).
+// field and value for malformed entries (unknown keys, bad types, an unknown
+// type or tool, duplicate ids).
 std::vector<TaskSpec> LoadTaskFile(const std::string& path);
 // The same from a YAML sequence (a scenario's `tasks:`).
 std::vector<TaskSpec> LoadTaskList(const YAML::Node& node, const common::ConfigContext& ctx);
 
 struct TaskInterfaceParams {
-  double max_face_distance_m = 0.05;   // position_m this close to the component's face
-  double max_face_tilt_rad = 0.35;     // the face's normal within this of horizontal (wall tools)
-  double approach_clearance_m = 0.30;  // the line from this far in front of a dot to the dot must be free
-  double face_probe_m = 0.01;          // a dot is on the face if a ray from this far in front hits the component
+  double max_face_distance_m = 0.05;   // m; position_m this close to the component's face
+  double max_face_tilt_rad = 0.35;     // rad; the face's normal within this of horizontal (wall tools)
+  double approach_clearance_m = 0.30;  // m; the line from this far in front of a dot to the dot must be free
+  double face_probe_m = 0.01;          // m; a dot is on the face if a ray from this far in front hits the component
   template <class V>
   void VisitFields(V& v) {
     v("max_face_distance_m", max_face_distance_m);
@@ -142,6 +159,11 @@ class TaskInterface {
   Resolution Resolve(const TaskSpec& spec, const ToolPoseCheck& reach = {}) const;
 
  private:
+  // Why the dot cannot be placed (off the face, hidden behind another
+  // component, the caller's check); empty when it can. n: the face's outward normal.
+  std::string CheckDot(const Dot& d, const std::string& component_name, int component, const Eigen::Vector3d& n,
+                       const ToolPoseCheck& reach) const;
+
   const common::BuildingModel& model_;
   std::array<Eigen::Matrix3d, 3> R_flange_lds_;
   TaskInterfaceParams params_;
