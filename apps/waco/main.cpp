@@ -22,10 +22,12 @@
 #include "waco/sim/drives.hpp"
 #include "waco/common/io.hpp"
 #include "waco/runner/bench.hpp"
+#include "waco/common/data_path.hpp"
 #include "waco/runner/check.hpp"
 #include "waco/runner/report.hpp"
 #include "waco/runner/run.hpp"
 #include "waco/runner/scenario.hpp"
+#include "waco/runner/world.hpp"
 #include "waco/sim/mjcf_builder.hpp"
 
 namespace {
@@ -63,9 +65,9 @@ int CmdRun(const std::string& scenario_path, const std::string& out, bool no_ren
 
 int CmdValidate(const std::string& scenario_path) {
   const waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path);
-  std::printf("%s: ok (site %s with %zu components, %zu driver steps, %.1f s, seed %llu)\n", scenario_path.c_str(),
-              s.site.name.c_str(), s.site.model.components().size(), s.driver.size(), s.duration_s,
-              static_cast<unsigned long long>(s.seed));
+  std::printf("%s: ok (site %s with %zu components, %zu driver steps, %.1f s, seed %llu; data from %s)\n",
+              scenario_path.c_str(), s.site.name.c_str(), s.site.model.components().size(), s.driver.size(),
+              s.duration_s, static_cast<unsigned long long>(s.seed), waco::common::DataRoot().c_str());
   return 0;
 }
 
@@ -95,11 +97,21 @@ int CmdCheck(const std::string& results_path, const std::string& reference_path)
 
 int CmdExportMjcf(const std::string& scenario_path, const std::string& out) {
   const waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path);
-  const auto robot = waco::common::RobotModel::LoadUrdf(waco::common::DefaultUrdfPath());
-  const auto drives = waco::sim::LoadDriveParams(waco::sim::DefaultDrivesPath());
-  waco::sim::AsBuiltWorld world(s.site, s.as_built, 1);
-  waco::common::WriteFileAtomic(out, waco::sim::BuildMjcf(robot, drives, world, s.sim.physics).xml);
+  const waco::runner::World w = waco::runner::LoadWorld(s.site, s.as_built, 1);
+  waco::common::WriteFileAtomic(out, waco::sim::BuildMjcf(w.robot, w.drives, *w.as_built, s.sim.physics).xml);
   std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+int CmdBench(const std::string& what, const waco::runner::BenchOptions& opt, bool json) {
+  if (json) spdlog::set_level(spdlog::level::warn);
+  const auto r = what == "sim"            ? waco::runner::BenchSim(opt)
+                 : what == "localization" ? waco::runner::BenchLocalization(opt)
+                 : what == "planning"     ? waco::runner::BenchPlanning(opt)
+                 : what == "mpc"          ? waco::runner::BenchMpc(opt)
+                                          : waco::runner::BenchHal(opt);
+  if (json) std::cout << r.dump() << std::endl;
+  else std::cout << r.dump(2) << std::endl;
   return 0;
 }
 
@@ -166,19 +178,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*bench) {
-      if (json) spdlog::set_level(spdlog::level::warn);
       waco::runner::BenchOptions opt;
       opt.sim_seconds = sim_seconds;
       opt.planning_queries = queries;
       opt.mpc_ipopt_samples = ipopt_samples;
-      const auto r = what == "sim"            ? waco::runner::BenchSim(opt)
-                     : what == "localization" ? waco::runner::BenchLocalization(opt)
-                     : what == "planning"     ? waco::runner::BenchPlanning(opt)
-                     : what == "mpc"          ? waco::runner::BenchMpc(opt)
-                                              : waco::runner::BenchHal(opt);
-      if (json) std::cout << r.dump() << std::endl;
-      else std::cout << r.dump(2) << std::endl;
-      return 0;
+      return CmdBench(what, opt, json);
     }
   } catch (const waco::common::ConfigError& e) {
     std::fprintf(stderr, "waco: configuration error: %s\n", e.what());

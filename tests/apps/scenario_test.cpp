@@ -73,6 +73,23 @@ TEST(Scenario, MalformedScenariosNameFileFieldAndValue) {
   EXPECT_TRUE(Mentions(ErrorOf("name: [x\n"), {"scenario_under_test.yaml", "YAML syntax error"}));
 }
 
+TEST(Scenario, EnumsAreParsedOnceWithTheAllowedNames) {
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "driver:\n  - {duration_s: 1}\n"),
+                       {"scenario_under_test.yaml:4", "driver[0]", "needs an action", "drive, turn, arc"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "stack: {localization: gps}\n"),
+                       {"scenario_under_test.yaml:3", "stack.localization", "'gps'", "estimator, truth"}));
+  const Scenario s = LoadScenario(Write("scenario_under_test.yaml", "name: x\n" + kSite +
+                                                                        "stack: {localization: truth}\n"
+                                                                        "driver: [{action: lds, count: 3}]\n"));
+  EXPECT_EQ(s.stack.localization, LocalizationSource::kTruth);
+  ASSERT_EQ(s.driver.size(), 1u);
+  EXPECT_EQ(s.driver[0].action, DriverAction::kLds);
+  for (DriverAction a : {DriverAction::kDrive, DriverAction::kTurn, DriverAction::kArc, DriverAction::kStop,
+                         DriverAction::kArm, DriverAction::kTouch, DriverAction::kLds})
+    EXPECT_EQ(ParseDriverAction(ToString(a)), a);
+  EXPECT_THROW(ParseDriverAction("fly"), std::invalid_argument);
+}
+
 TEST(Scenario, BrokenMeshInTheSiteIsNamed) {
   const std::string mesh = Write("broken.obj", "o wall_a\nv 0 0 0\nv nan 1 0\nv 0 1 1\nf 1 2 3\n");
   const std::string site = Write("broken_site.yaml", "name: broken\nmesh: broken.obj\n");

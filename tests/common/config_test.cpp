@@ -137,6 +137,13 @@ TEST(ConfigEnum, ReadsTheSpellingOnceAndWritesItBack) {
   EXPECT_EQ(ParamsToYaml(b)["fruit"].as<std::string>(), "pear");
   EXPECT_EQ(EnumName(Fruit::kApple), "apple");
   EXPECT_EQ(EnumFromName<Fruit>("plum"), std::nullopt);
+  EXPECT_EQ(ParseEnum<Fruit>("pear", "fruit"), Fruit::kPear);
+  try {
+    ParseEnum<Fruit>("plum", "fruit");
+    FAIL() << "parsed 'plum'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "fruit 'plum' is not one of: apple, pear");
+  }
 }
 
 TEST(ConfigEnum, AnUnknownValueNamesFileFieldValueAndTheAllowedOnes) {
@@ -149,7 +156,7 @@ TEST(ConfigEnum, AnUnknownValueNamesFileFieldValueAndTheAllowedOnes) {
     EXPECT_NE(m.find("basket.yaml:2"), std::string::npos) << m;
     EXPECT_NE(m.find("fruit"), std::string::npos) << m;
     EXPECT_NE(m.find("'plum'"), std::string::npos) << m;
-    EXPECT_NE(m.find("'apple', 'pear'"), std::string::npos) << m;
+    EXPECT_NE(m.find("'plum' is not one of: apple, pear"), std::string::npos) << m;
   }
 }
 

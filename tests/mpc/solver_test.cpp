@@ -12,6 +12,7 @@
 
 #include "mpc_fixtures.hpp"
 #include "waco/common/random.hpp"
+#include "waco/common/stats.hpp"
 #include "waco/mpc/ipopt_reference.hpp"
 
 namespace waco::mpc {
@@ -23,10 +24,8 @@ using testing::RunClosedLoop;
 using testing::SinglePostureParams;
 using testing::StartState;
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+using common::Max;
+using common::Median;
 
 void ExpectMonotonic(const SolveInfo& info) {
   ASSERT_GE(info.cost_history.size(), 2u);
@@ -309,7 +308,7 @@ TEST(MpcRealTime, OneIterationPerCycleStaysNearTheOptimum) {
   RunClosedLoop(mpc, x0, 6.0, [&](double) { return EeReference(goal); }, watch);
   ASSERT_FALSE(ratio_ilqr.empty());
   std::printf("real-time cost / converged iLQR - 1: median %.3e max %.3e over %zu cycles\n", Median(ratio_ilqr) - 1,
-              *std::max_element(ratio_ilqr.begin(), ratio_ilqr.end()) - 1, ratio_ilqr.size());
+              Max(ratio_ilqr) - 1, ratio_ilqr.size());
   EXPECT_LT(Median(ratio_ilqr), 1.05);
   for (double r : ratio_ilqr) EXPECT_GE(r, 1.0 - 1e-12);
   if (!IpoptAvailable()) {
@@ -319,9 +318,9 @@ TEST(MpcRealTime, OneIterationPerCycleStaysNearTheOptimum) {
   ASSERT_FALSE(ratio_ipopt.empty());
   std::printf("real-time cost / IPOPT - 1: median %.3e max %.3e; converged iLQR / IPOPT - 1: median %.3e min %.3e "
               "max %.3e; IPOPT from zero inputs, median %.0f iterations\n",
-              Median(ratio_ipopt) - 1, *std::max_element(ratio_ipopt.begin(), ratio_ipopt.end()) - 1,
+              Median(ratio_ipopt) - 1, Max(ratio_ipopt) - 1,
               Median(ipopt_vs_ilqr) - 1, *std::min_element(ipopt_vs_ilqr.begin(), ipopt_vs_ilqr.end()) - 1,
-              *std::max_element(ipopt_vs_ilqr.begin(), ipopt_vs_ilqr.end()) - 1, Median(ipopt_iterations));
+              Max(ipopt_vs_ilqr) - 1, Median(ipopt_iterations));
   for (double r : ipopt_vs_ilqr) EXPECT_NEAR(r, 1.0, 1e-4) << "both solve the same problem to its optimum";
   for (double r : ratio_ipopt) EXPECT_GE(r, 1.0 - 1e-4);
 }

@@ -1,46 +1,39 @@
 #include "waco/runner/bench.hpp"
 
-#include "waco/common/data_path.hpp"
 #include <algorithm>
 #include <chrono>
 
+#include "support/sim_sweeps.hpp"
 #include "waco/common/base_geometry.hpp"
-#include "waco/sim/drives.hpp"
+#include "waco/common/data_path.hpp"
+#include "waco/common/random.hpp"
+#include "waco/common/stats.hpp"
+#include "waco/fine_localization/calibration.hpp"
+#include "waco/fine_localization/hal_poses.hpp"
 #include "waco/localization/deskew.hpp"
+#include "waco/localization/icp.hpp"
+#include "waco/planning/bench.hpp"
+#include "waco/runner/bench_mpc.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/peer_icp.hpp"
 #include "waco/runner/run.hpp"
 #include "waco/runner/scripted_driver.hpp"
-#include "waco/sim/sim_robot.hpp"
-
-namespace waco::runner {
-
-using Clock = std::chrono::steady_clock;
-}  // namespace waco::runner
-
-#include "waco/common/random.hpp"
-#include "waco/localization/icp.hpp"
-#include "waco/sim/sensors/vlp16_model.hpp"
-#include "waco/sim/sensors/laser_distance_model.hpp"
-#include "waco/fine_localization/calibration.hpp"
-#include "waco/fine_localization/hal_poses.hpp"
 #include "waco/runner/stations.hpp"
-#include "support/sim_sweeps.hpp"
-#include "waco/runner/bench_mpc.hpp"
-#include "waco/planning/bench.hpp"
+#include "waco/runner/world.hpp"
+#include "waco/sim/sensors/laser_distance_model.hpp"
+#include "waco/sim/sensors/vlp16_model.hpp"
+#include "waco/sim/sim_robot.hpp"
 
 namespace waco::runner {
 
 namespace {
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using Clock = std::chrono::steady_clock;
+using common::Max;
+using common::Median;
 
 std::vector<DriverStep> BenchDrive() {
-  auto step = [](const char* a, double dur, double v, double w) {
+  auto step = [](DriverAction a, double dur, double v, double w) {
     DriverStep s;
     s.action = a;
     s.duration_s = dur;
@@ -49,25 +42,26 @@ std::vector<DriverStep> BenchDrive() {
     return s;
   };
   DriverStep arm;
-  arm.action = "arm";
+  arm.action = DriverAction::kArm;
   arm.duration_s = 3.0;
   arm.q_rad = {4.2, 2.2, 1.2, 4.0, 1.8, 3.0};
   DriverStep lds;
-  lds.action = "lds";
+  lds.action = DriverAction::kLds;
   lds.count = 20;
   lds.trigger_hz = 10.0;
-  std::vector<DriverStep> steps = {step("drive", 3.0, 0.5, 0.0), step("arc", 3.0, 0.3, 0.4), arm,
-                                   step("turn", 3.0, 0.0, -0.6), lds, step("drive", 3.0, -0.3, 0.0)};
+  std::vector<DriverStep> steps = {step(DriverAction::kDrive, 3.0, 0.5, 0.0), step(DriverAction::kArc, 3.0, 0.3, 0.4),
+                                   arm, step(DriverAction::kTurn, 3.0, 0.0, -0.6), lds,
+                                   step(DriverAction::kDrive, 3.0, -0.3, 0.0)};
   return steps;
 }
 
 }  // namespace
 
 nlohmann::json BenchSim(const BenchOptions& opt) {
-  const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
-  const sim::DriveParams drives = sim::LoadDriveParams(sim::DefaultDrivesPath());
   const sim::Site site = sim::LoadSite(common::DataPath("scenes/hall/site.yaml"));
-  auto world = std::make_shared<const sim::AsBuiltWorld>(site, sim::AsBuiltSpec{}, 1);
+  const World w = LoadWorld(site, sim::AsBuiltSpec{}, 1);
+  const common::RobotModel& robot = w.robot;
+  const auto& world = w.as_built;
   sim::StartPose start;
   start.x_m = 4.0;
   start.y_m = 3.0;
@@ -88,7 +82,7 @@ nlohmann::json BenchSim(const BenchOptions& opt) {
   // 2. Physics alone.
   sim::SimParams quiet;
   quiet.sensors.lidar_enabled = false;
-  sim::SimRobot phys(robot, drives, world, quiet, start, 3);
+  sim::SimRobot phys(robot, w.drives, world, quiet, start, 3);
   phys.Configure();
   phys.Activate();
   const int n_steps = 5000;
@@ -98,7 +92,7 @@ nlohmann::json BenchSim(const BenchOptions& opt) {
 
   // 3. Everything: driving, arm, laser head, every sensor at its rate.
   sim::SimParams all;
-  sim::SimRobot sim(robot, drives, world, all, start, 5);
+  sim::SimRobot sim(robot, w.drives, world, all, start, 5);
   sim.Configure();
   sim.Activate();
   ScriptedDriver driver(sim, common::BaseGeometryFromModel(robot), BenchDrive());
@@ -121,40 +115,44 @@ nlohmann::json BenchSim(const BenchOptions& opt) {
           {"mujoco_warnings", sim.mujoco_warnings()}};
 }
 
-nlohmann::json BenchLocalization(const BenchOptions& opt) {
-  const sim::Site site = sim::LoadSite(common::DataPath("scenes/hall/site.yaml"));
-  const Scenario drive = LoadScenario(common::DataPath("scenarios/estimation_drive.yaml"));
-  auto world = std::make_shared<const sim::AsBuiltWorld>(site, drive.as_built, 1);
-  const estimation::EstimatorNodeParams params = drive.stack.estimator_params;
-  const localization::ModelMap map(site.model, params.map);
-  const localization::Icp icp(map, params.icp);
+namespace {
 
-  // 1. ICP per sweep, at poses across the hall, from a guess 2 cm and 0.3 deg off
-  //    (what the estimator's prediction gives), including de-skew.
+using Ms = std::vector<double>;
+
+double MsBetween(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// One VLP-16 sweep for the ICP benchmark: its de-skewed points, the true pose
+// and the guess ICP starts from.
+struct IcpCase {
+  std::vector<Eigen::Vector3f> points;
+  common::Rigidd truth, guess;
+};
+
+// ICP as the estimator runs it, per sweep: times of its stages and results.
+struct IcpTimes {
+  Ms total_ms, err_m, deskew_ms, filter_ms, align_ms, iterations, points, nn_queries;
+  std::vector<IcpCase> cases;
+};
+
+// `n` sweeps at poses across the hall, each from a guess about 2 cm and 0.3 deg
+// off (what the estimator's prediction gives): filter the raw sweep, de-skew
+// what is left, align.
+IcpTimes TimeIcp(const localization::Icp& icp, const sim::AsBuiltWorld& world, int n) {
   sim::Vlp16Model lidar(sim::Vlp16Params{});
   common::Rng rng(21);
-  std::vector<double> ours_ms, ours_err, peer_ms, peer_err, deskew_ms, filter_ms, align_ms, iterations, points,
-      nn_per_sweep;
-  auto ms = [](Clock::time_point a, Clock::time_point b) {
-    return std::chrono::duration<double, std::milli>(b - a).count();
-  };
-  struct Case {
-    std::vector<Eigen::Vector3f> points;
-    common::Rigidd truth, guess;
-  };
-  std::vector<Case> cases;
-  const int n = std::max(10, opt.revolutions);
+  IcpTimes out;
   for (int i = 0; i < n; ++i) {
     common::Rigidd truth;
     truth.R = common::RotZ(rng.Uniform(-M_PI, M_PI));
     // Free spots in the south-east and north lanes of the hall.
     truth.p = i % 2 ? Eigen::Vector3d(rng.Uniform(13.5, 21.5), rng.Uniform(1.5, 6.5), 1.1)
                     : Eigen::Vector3d(rng.Uniform(3.0, 21.0), rng.Uniform(13.5, 14.8), 1.1);
-    const hal::LidarScan scan = lidar.Revolution(0.0, common::ToIsometry(truth), *world, &rng);
+    const hal::LidarScan scan = lidar.Revolution(0.0, common::ToIsometry(truth), world, &rng);
     common::Rigidd guess = truth;
     guess.p += Eigen::Vector3d(rng.Normal(0, 0.014), rng.Normal(0, 0.014), rng.Normal(0, 0.005));
     guess.R = common::RotZ(rng.Normal(0, 0.005)) * guess.R;
-    // As the estimator does it: filter the raw sweep, de-skew what is left.
     const auto t0 = Clock::now();
     const hal::LidarScan filtered = icp.FilterScan(scan);
     const auto t1 = Clock::now();
@@ -162,18 +160,26 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
     const auto t2 = Clock::now();
     const auto res = icp.Align(pts, guess, 0.02);
     const auto t3 = Clock::now();
-    ours_ms.push_back(ms(t0, t3));
-    filter_ms.push_back(ms(t0, t1));
-    deskew_ms.push_back(ms(t1, t2));
-    align_ms.push_back(ms(t2, t3));
-    iterations.push_back(res.iterations);
-    points.push_back(res.points);
-    nn_per_sweep.push_back(res.nearest_neighbour_queries);
-    ours_err.push_back((res.T_building_lidar.p - truth.p).norm());
-    cases.push_back({pts, truth, guess});
+    out.total_ms.push_back(MsBetween(t0, t3));
+    out.filter_ms.push_back(MsBetween(t0, t1));
+    out.deskew_ms.push_back(MsBetween(t1, t2));
+    out.align_ms.push_back(MsBetween(t2, t3));
+    out.iterations.push_back(res.iterations);
+    out.points.push_back(res.points);
+    out.nn_queries.push_back(res.nearest_neighbour_queries);
+    out.err_m.push_back((res.T_building_lidar.p - truth.p).norm());
+    out.cases.push_back({pts, truth, guess});
   }
-  // Nearest-neighbour queries as ICP makes them (the filtered sweeps at their
-  // guesses): the lookup grid against the k-d tree alone.
+  return out;
+}
+
+// Nearest-neighbour queries as ICP makes them (the filtered sweeps at their
+// guesses): ns per query with the lookup grid and with the k-d tree alone.
+struct NnTimes {
+  double grid_ns = 0.0, tree_ns = 0.0;
+  std::size_t queries = 0;
+};
+NnTimes TimeNearestNeighbours(const localization::ModelMap& map, const std::vector<IcpCase>& cases) {
   std::vector<Eigen::Vector3f> queries;
   for (const auto& c : cases) {
     const Eigen::Matrix3f R = c.guess.R.cast<float>();
@@ -191,16 +197,41 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
     const double ns = std::chrono::duration<double, std::nano>(Clock::now() - t0).count() / queries.size();
     return sink >= 0.0 ? ns : -1.0;   // keeps the loop
   };
-  const double nn_grid_ns = time_ns(false), nn_tree_ns = time_ns(true);
-  auto peer = MakePeerIcp(map.points(), map.normals());
-  if (peer) {
-    for (const auto& c : cases) {
-      const auto t0 = Clock::now();
-      const common::Rigidd T = peer->Align(c.points, c.guess, params.icp.outlier_rejection.final_max_distance_m, 30);
-      peer_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      peer_err.push_back((T.p - c.truth.p).norm());
-    }
+  NnTimes out;
+  out.grid_ns = time_ns(false);
+  out.tree_ns = time_ns(true);
+  out.queries = queries.size();
+  return out;
+}
+
+// The peer's ICP on the same sweeps from the same guesses: {time, error} per sweep.
+std::pair<Ms, Ms> TimePeerIcp(PeerIcp& peer, const std::vector<IcpCase>& cases, double max_correspondence_m) {
+  Ms ms, err;
+  for (const auto& c : cases) {
+    const auto t0 = Clock::now();
+    const common::Rigidd T = peer.Align(c.points, c.guess, max_correspondence_m, 30);
+    ms.push_back(MsBetween(t0, Clock::now()));
+    err.push_back((T.p - c.truth.p).norm());
   }
+  return {ms, err};
+}
+
+}  // namespace
+
+nlohmann::json BenchLocalization(const BenchOptions& opt) {
+  const sim::Site site = sim::LoadSite(common::DataPath("scenes/hall/site.yaml"));
+  const Scenario drive = LoadScenario(common::DataPath("scenarios/estimation_drive.yaml"));
+  const auto world = LoadWorld(site, drive.as_built, 1).as_built;
+  const estimation::EstimatorNodeParams params = drive.stack.estimator_params;
+  const localization::ModelMap map(site.model, params.map);
+  const localization::Icp icp(map, params.icp);
+
+  // 1. ICP per sweep, including de-skew; nearest-neighbour queries; the peer.
+  const IcpTimes ours = TimeIcp(icp, *world, std::max(10, opt.revolutions));
+  const NnTimes nn = TimeNearestNeighbours(map, ours.cases);
+  auto peer = MakePeerIcp(map.points(), map.normals());
+  std::pair<Ms, Ms> peer_times;   // {ms, error_m} per sweep
+  if (peer) peer_times = TimePeerIcp(*peer, ours.cases, params.icp.outlier_rejection.final_max_distance_m);
 
   // 2. The estimator in a 30 s stretch of the acceptance drive (update = solve +
   //    covariance), and the ICP as it runs in the loop.
@@ -215,19 +246,19 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
   const nlohmann::json r = RunScenario(s, ro);
   const auto& e = r["estimator"];
 
-  nlohmann::json out = {{"icp_ms_median", Median(ours_ms)},
-                        {"icp_ms_max", *std::max_element(ours_ms.begin(), ours_ms.end())},
-                        {"icp_deskew_ms_median", Median(deskew_ms)},
-                        {"icp_filter_ms_median", Median(filter_ms)},
-                        {"icp_align_ms_median", Median(align_ms)},
-                        {"icp_iterations_median", Median(iterations)},
-                        {"icp_points_median", Median(points)},
-                        {"icp_nn_queries_median", Median(nn_per_sweep)},
-                        {"icp_error_mm_median", 1000 * Median(ours_err)},
-                        {"icp_sweeps", ours_ms.size()},
-                        {"nn_query_ns_grid", nn_grid_ns},
-                        {"nn_query_ns_tree", nn_tree_ns},
-                        {"nn_queries", queries.size()},
+  nlohmann::json out = {{"icp_ms_median", Median(ours.total_ms)},
+                        {"icp_ms_max", Max(ours.total_ms)},
+                        {"icp_deskew_ms_median", Median(ours.deskew_ms)},
+                        {"icp_filter_ms_median", Median(ours.filter_ms)},
+                        {"icp_align_ms_median", Median(ours.align_ms)},
+                        {"icp_iterations_median", Median(ours.iterations)},
+                        {"icp_points_median", Median(ours.points)},
+                        {"icp_nn_queries_median", Median(ours.nn_queries)},
+                        {"icp_error_mm_median", 1000 * Median(ours.err_m)},
+                        {"icp_sweeps", ours.total_ms.size()},
+                        {"nn_query_ns_grid", nn.grid_ns},
+                        {"nn_query_ns_tree", nn.tree_ns},
+                        {"nn_queries", nn.queries},
                         {"icp_in_loop_ms_median", e["icp"]["ms_median"]},
                         {"mhe_update_ms_median", e["update_ms_median"]},
                         {"mhe_update_ms_p95", e["update_ms_p95"]},
@@ -236,11 +267,12 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
                         {"drive_sim_s", r["sim_time_s"]},
                         {"drive_position_rmse_m", e["position_rmse_m"]}};
   if (peer) {
+    const auto& [peer_ms, peer_err] = peer_times;
     out["peer"] = peer->name();
     out["peer_icp_ms_median"] = Median(peer_ms);
     out["peer_icp_error_mm_median"] = 1000 * Median(peer_err);
-    out["peer_time_ratio"] = Median(peer_ms) / Median(ours_ms);
-    out["peer_error_ratio"] = Median(peer_err) / std::max(1e-9, Median(ours_err));
+    out["peer_time_ratio"] = Median(peer_ms) / Median(ours.total_ms);
+    out["peer_error_ratio"] = Median(peer_err) / std::max(1e-9, Median(ours.err_m));
   } else {
     out["peer"] = "none (install libopen3d-dev and rebuild to compare)";
   }
@@ -249,8 +281,9 @@ nlohmann::json BenchLocalization(const BenchOptions& opt) {
 
 nlohmann::json BenchHal(const BenchOptions& opt) {
   const sim::Site site = sim::LoadSite(common::DataPath("scenes/hall/site.yaml"));
-  const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
-  const sim::AsBuiltWorld world(site, {}, 1);
+  const World w = LoadWorld(site, {}, 1);
+  const common::RobotModel& robot = w.robot;
+  const sim::AsBuiltWorld& world = *w.as_built;
   const sim::LaserDistanceModel lds(sim::LaserDistanceParams{});
   const fine_localization::TaskGeometry task = ReferenceGeometry(site, "A");
   std::array<Eigen::Matrix3d, 3> R;
@@ -302,7 +335,7 @@ nlohmann::json BenchHal(const BenchOptions& opt) {
   const auto c = cal.Calibrate(guess, cal_beams);
   const double cal_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return {{"hal_solve_ms_median", Median(ms)},
-          {"hal_solve_ms_max", *std::max_element(ms.begin(), ms.end())},
+          {"hal_solve_ms_max", Max(ms)},
           {"hal_beams", beams.size()},
           {"hal_position_error_mm", 1000 * Median(err)},
           {"calibration_pose_selection_ms", select_ms},

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "waco/common/cpu_time.hpp"
+#include "waco/common/stats.hpp"
 #include "waco/control/whole_body_controller.hpp"
 #include "waco/mpc/ipopt_reference.hpp"
 #include "waco/mpc/mpc.hpp"
@@ -20,18 +21,10 @@ using Clock = std::chrono::steady_clock;
 
 using common::ThreadCpuMs;
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * (v.size() - 1))));
-  return v[i];
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / v.size();
-}
+using common::Max;
+using common::Mean;
+using common::Median;
+using common::Percentile;
 
 // The benchmark's references as functions of time: a base plan at 0.3 m/s for
 // 3 s; alpha 0 -> 1 over 3-4 s toward a goal 1.7 m away; from 12 s the goal moves
@@ -77,6 +70,75 @@ struct RunStats {
   nlohmann::json ipopt;
 };
 
+// One WholeBodyController::Step fed the MPC's input u and a measurement of the
+// plant at x; its wall time in us.
+double TimeController(control::WholeBodyController& controller, const InputVector& u, const StateVector& x, double t,
+                      double cycle_s) {
+  control::WholeBodyReference cref;
+  cref.base = {u[kIv], u[kIomega]};
+  control::WholeBodyMeasurement meas;
+  meas.base = {u[kIv], u[kIomega]};
+  meas.arm.t_s = t;
+  for (int j = 0; j < kNq; ++j) {
+    cref.dq_radps[j] = u[kIdq + j];
+    meas.arm.position_rad[j] = x[kIq + j];
+    meas.arm.velocity_radps[j] = u[kIdq + j];
+  }
+  const auto c0 = Clock::now();
+  const hal::Commands cmd = controller.Step(cref, meas, cycle_s);
+  const auto c1 = Clock::now();
+  (void)cmd;
+  return std::chrono::duration<double, std::micro>(c1 - c0).count();
+}
+
+// The real-time solution's cost against IPOPT's optimum of the same problem
+// (and against iLQR run to convergence), at sampled cycles.
+class IpoptComparison {
+ public:
+  IpoptComparison(const WholeBodyMpc& mpc, const MpcParams& params) : mpc_(mpc), converged_(mpc.problem(), params.solver) {}
+  // The cycle just solved from x at cost `cost`; `after_goal_jump` keeps it apart.
+  void Sample(const StateVector& x, double cost, bool after_goal_jump) {
+    Trajectory best = mpc_.solution();
+    converged_.ResetRegularization();
+    const SolveInfo ci = converged_.Iterate(x, mpc_.stage_references(), best, 500);
+    Trajectory zero = mpc_.solution();
+    for (auto& uu : zero.u) uu.setZero();
+    const IpoptResult ip = SolveWithIpopt(mpc_.problem(), x, mpc_.stage_references(), zero);
+    if (ip.success && after_goal_jump) {
+      ratio_jump_.push_back(cost / ip.cost);
+    } else if (ip.success) {
+      ratio_rt_.push_back(cost / ip.cost);
+      ratio_conv_.push_back(ci.cost / ip.cost);
+      ipopt_ms_.push_back(ip.solve_time_ms);
+      ipopt_it_.push_back(ip.iterations);
+    } else {
+      ++failures_;
+    }
+  }
+  nlohmann::json Json() const {
+    nlohmann::json j;
+    j["available"] = IpoptAvailable();
+    if (!IpoptAvailable()) return j;
+    j["samples"] = ratio_rt_.size();
+    j["failures"] = failures_;
+    j["cost_ratio_realtime_over_optimum_median"] = Median(ratio_rt_);
+    j["cost_ratio_realtime_over_optimum_max"] = Max(ratio_rt_);
+    j["cost_ratio_realtime_over_optimum_after_goal_jump"] = ratio_jump_;
+    j["cost_ratio_converged_ilqr_over_optimum_median"] = Median(ratio_conv_);
+    j["cost_ratio_converged_ilqr_over_optimum_max"] = Max(ratio_conv_);
+    j["ipopt_solve_ms_median"] = Median(ipopt_ms_);
+    j["ipopt_iterations_median"] = Median(ipopt_it_);
+    j["method"] = "IPOPT 3.11, single shooting over the inputs, exact adjoint gradient, L-BFGS Hessian, from zero inputs";
+    return j;
+  }
+
+ private:
+  const WholeBodyMpc& mpc_;
+  IlqrSolver converged_;
+  std::vector<double> ratio_rt_, ratio_conv_, ipopt_ms_, ipopt_it_, ratio_jump_;
+  int failures_ = 0;
+};
+
 RunStats Run(const common::RobotModel& robot, const MpcParams& params,
              const MpcBenchOptions& opt, int ipopt_samples) {
   WholeBodyMpc mpc(robot, params);
@@ -86,10 +148,8 @@ RunStats Run(const common::RobotModel& robot, const MpcParams& params,
   RunStats st;
   const int cycles = static_cast<int>(std::lround(opt.seconds / opt.cycle_s));
   const int every = ipopt_samples > 0 ? std::max(1, cycles / ipopt_samples) : 0;
-  std::vector<double> ratio_rt, ratio_conv, ipopt_ms, ipopt_it, ratio_jump;
   const int jump_cycle = static_cast<int>(std::lround(Scenario::kJump / opt.cycle_s));
-  int ipopt_failures = 0;
-  IlqrSolver converged(mpc.problem(), params.solver);
+  IpoptComparison ipopt(mpc, params);
   for (int i = 0; i < cycles; ++i) {
     const double t = i * opt.cycle_s;
     const Reference ref = sc.At(t);
@@ -102,61 +162,13 @@ RunStats Run(const common::RobotModel& robot, const MpcParams& params,
     st.cost.push_back(info.cost);
     ++st.status[ToString(info.status)];
     const InputVector u = mpc.InputAt(t, x);
-
-    // The controller, fed the MPC's input and a measurement of the plant.
-    control::WholeBodyReference cref;
-    cref.base = {u[kIv], u[kIomega]};
-    control::WholeBodyMeasurement meas;
-    meas.base = {u[kIv], u[kIomega]};
-    meas.arm.t_s = t;
-    for (int j = 0; j < kNq; ++j) {
-      cref.dq_radps[j] = u[kIdq + j];
-      meas.arm.position_rad[j] = x[kIq + j];
-      meas.arm.velocity_radps[j] = u[kIdq + j];
-    }
-    const auto c0 = Clock::now();
-    const hal::Commands cmd = controller.Step(cref, meas, opt.cycle_s);
-    const auto c1 = Clock::now();
-    st.controller_us.push_back(std::chrono::duration<double, std::micro>(c1 - c0).count());
-    (void)cmd;
-
+    st.controller_us.push_back(TimeController(controller, u, x, t, opt.cycle_s));
     const bool after_jump = every > 0 && i >= jump_cycle && i < jump_cycle + 3;
-    if ((every > 0 && i % every == every / 2) || after_jump) {
-      Trajectory best = mpc.solution();
-      converged.ResetRegularization();
-      const SolveInfo ci = converged.Iterate(x, mpc.stage_references(), best, 500);
-      Trajectory zero = mpc.solution();
-      for (auto& uu : zero.u) uu.setZero();
-      const IpoptResult ip = SolveWithIpopt(mpc.problem(), x, mpc.stage_references(), zero);
-      if (ip.success && after_jump) {
-        ratio_jump.push_back(info.cost / ip.cost);
-      } else if (ip.success) {
-        ratio_rt.push_back(info.cost / ip.cost);
-        ratio_conv.push_back(ci.cost / ip.cost);
-        ipopt_ms.push_back(ip.solve_time_ms);
-        ipopt_it.push_back(ip.iterations);
-      } else {
-        ++ipopt_failures;
-      }
-    }
+    if ((every > 0 && i % every == every / 2) || after_jump) ipopt.Sample(x, info.cost, after_jump);
     x = mpc.model().Step(x, u, opt.cycle_s);
   }
   st.ee_error_m = (mpc.model().EePose(x, {}).p - sc.At(opt.seconds).ee_goal->p).norm();
-  if (ipopt_samples > 0) {
-    st.ipopt["available"] = IpoptAvailable();
-    if (IpoptAvailable()) {
-      st.ipopt["samples"] = ratio_rt.size();
-      st.ipopt["failures"] = ipopt_failures;
-      st.ipopt["cost_ratio_realtime_over_optimum_median"] = Percentile(ratio_rt, 0.5);
-      st.ipopt["cost_ratio_realtime_over_optimum_max"] = Percentile(ratio_rt, 1.0);
-      st.ipopt["cost_ratio_realtime_over_optimum_after_goal_jump"] = ratio_jump;
-      st.ipopt["cost_ratio_converged_ilqr_over_optimum_median"] = Percentile(ratio_conv, 0.5);
-      st.ipopt["cost_ratio_converged_ilqr_over_optimum_max"] = Percentile(ratio_conv, 1.0);
-      st.ipopt["ipopt_solve_ms_median"] = Percentile(ipopt_ms, 0.5);
-      st.ipopt["ipopt_iterations_median"] = Percentile(ipopt_it, 0.5);
-      st.ipopt["method"] = "IPOPT 3.11, single shooting over the inputs, exact adjoint gradient, L-BFGS Hessian, from zero inputs";
-    }
-  }
+  if (ipopt_samples > 0) st.ipopt = ipopt.Json();
   return st;
 }
 
@@ -172,14 +184,14 @@ nlohmann::json MpcSolveBench(const MpcBenchOptions& opt) {
   out["stages"] = params.NumStages();
   out["iterations_per_cycle"] = params.iterations_per_cycle;
   out["cycles"] = main.solve_ms.size();
-  out["solve_ms_median"] = Percentile(main.solve_ms, 0.5);
+  out["solve_ms_median"] = Median(main.solve_ms);
   out["solve_ms_p99"] = Percentile(main.solve_ms, 0.99);
-  out["solve_ms_max"] = Percentile(main.solve_ms, 1.0);
+  out["solve_ms_max"] = Max(main.solve_ms);
   out["solve_ms_mean"] = Mean(main.solve_ms);
-  out["solve_cpu_ms_median"] = Percentile(main.solve_cpu_ms, 0.5);
+  out["solve_cpu_ms_median"] = Median(main.solve_cpu_ms);
   out["solve_cpu_ms_p99"] = Percentile(main.solve_cpu_ms, 0.99);
-  out["solve_cpu_ms_max"] = Percentile(main.solve_cpu_ms, 1.0);
-  out["controller_step_us_median"] = Percentile(main.controller_us, 0.5);
+  out["solve_cpu_ms_max"] = Max(main.solve_cpu_ms);
+  out["controller_step_us_median"] = Median(main.controller_us);
   out["controller_step_us_p99"] = Percentile(main.controller_us, 0.99);
   out["status_counts"] = main.status;
   out["ee_error_at_end_m"] = main.ee_error_m;
@@ -190,7 +202,7 @@ nlohmann::json MpcSolveBench(const MpcBenchOptions& opt) {
   const RunStats alt = Run(robot, coarse, opt, 0);
   out["alt"] = {{"dt_s", coarse.dt_s},
                 {"stages", coarse.NumStages()},
-                {"solve_ms_median", Percentile(alt.solve_ms, 0.5)},
+                {"solve_ms_median", Median(alt.solve_ms)},
                 {"solve_ms_p99", Percentile(alt.solve_ms, 0.99)},
                 {"solve_cpu_ms_p99", Percentile(alt.solve_cpu_ms, 0.99)},
                 {"ee_error_at_end_m", alt.ee_error_m}};
@@ -198,7 +210,7 @@ nlohmann::json MpcSolveBench(const MpcBenchOptions& opt) {
   MpcParams two = params;
   two.iterations_per_cycle = 2;
   const RunStats it2 = Run(robot, two, opt, 0);
-  out["two_iterations"] = {{"solve_ms_median", Percentile(it2.solve_ms, 0.5)},
+  out["two_iterations"] = {{"solve_ms_median", Median(it2.solve_ms)},
                            {"solve_ms_p99", Percentile(it2.solve_ms, 0.99)},
                            {"solve_cpu_ms_p99", Percentile(it2.solve_cpu_ms, 0.99)},
                            {"ee_error_at_end_m", it2.ee_error_m}};

@@ -25,7 +25,7 @@ void OperatorLinkParams::Validate() const {
 manager::ManagedTask ManagedTaskFromResolved(const task_interface::ResolvedTask& r) {
   manager::ManagedTask t;
   t.id = r.spec.id;
-  t.type = r.spec.type == "reach" ? manager::TaskType::kReach : manager::TaskType::kMark;
+  t.type = r.spec.type == task_interface::TaskType::kReach ? manager::TaskType::kReach : manager::TaskType::kMark;
   t.geometry = r.geometry;
   t.hal = r.spec.hal;
   t.location = r.spec.location.empty() ? r.spec.id : r.spec.location;

@@ -12,29 +12,6 @@ namespace waco::runner {
 
 using common::ConfigContext;
 
-void DriverStep::Validate() const {
-  static const std::set<std::string> kActions = {"drive", "turn", "arc", "stop", "arm", "touch", "lds"};
-  if (!kActions.count(action)) {
-    std::string known;
-    for (const auto& a : kActions) known += " " + a;
-    throw std::invalid_argument("action = '" + action + "': unknown; one of:" + known);
-  }
-  common::RequireNonNegative(duration_s, "duration_s");
-  if ((action == "drive" || action == "turn" || action == "arc" || action == "stop" || action == "arm") &&
-      !(duration_s > 0))
-    throw std::invalid_argument("duration_s must be positive for action '" + action + "'");
-  if (action == "arm" && q_rad.size() != 6)
-    throw std::invalid_argument("q_rad (or q_deg) needs 6 joint angles for action 'arm', got " +
-                                std::to_string(q_rad.size()));
-  if (action == "touch") {
-    common::RequirePositive(v_mps, "v_mps");
-    common::RequirePositive(stop_range_m, "stop_range_m");
-    common::RequirePositive(timeout_s, "timeout_s");
-  }
-  if (action == "touch" || action == "lds") common::RequirePositive(trigger_hz, "trigger_hz");
-  if (action == "lds" && count < 1) throw std::invalid_argument("count must be at least 1");
-}
-
 void RecordParams::Validate() const {
   if (lidar_every_n_scans < 0) throw std::invalid_argument("lidar_every_n_scans must be >= 0");
   common::RequirePositive(ground_truth_rate_hz, "ground_truth_rate_hz");
@@ -144,14 +121,11 @@ void ApplyOverride(YAML::Node root, const std::string& path, const std::string& 
 
 }  // namespace
 
-Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
-  YAML::Node root = common::LoadYamlFile(path);
-  const ConfigContext ctx{path, ""};
-  if (root.IsMap())
-    for (const auto& o : overrides) ApplyOverride(root, path, o);
-  if (!root.IsMap()) common::ThrowConfigError(ctx, root, "a scenario file must be a mapping");
-  Scenario s;
-  s.file = path;
+namespace {
+
+// The top-level fields; returns the site file as written. The stack and the
+// tasks are read on their own (ReadStack, ReadTasks).
+std::string ReadTopLevel(const YAML::Node& root, const ConfigContext& ctx, Scenario& s) {
   std::string site;
   common::FieldReader r(root, ctx);
   r("name", s.name);
@@ -162,6 +136,7 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   r("start", s.start);
   r("as_built", s.as_built);
   r("sim", s.sim);
+  RequireDriverActions(root["driver"], ctx.Child("driver"));
   r("driver", s.driver);
   r("record", s.record);
   r("render", s.render);
@@ -182,48 +157,58 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   r.Known("tasks");
   r.Known("task_file");
   r.RejectUnknownKeys();
-  if (const YAML::Node stack = root["stack"]) {
-    const ConfigContext sc = ctx.Child("stack");
-    common::FieldReader sr(stack, sc);
-    sr.Known("estimator");
-    sr("station", s.stack.station);
-    sr("localization", s.stack.localization);
-    sr("manager", s.stack.manager);
-    sr("mpc", s.stack.mpc);
-    sr("control", s.stack.control);
-    sr("initial_pose", s.stack.initial_pose);
-    sr("calibration_file", s.stack.calibration_file);
-    sr.RejectUnknownKeys();
-    if (!s.stack.calibration_file.empty()) s.stack.calibration_file = common::ResolvePath(path, s.stack.calibration_file);
-    if (const YAML::Node est = stack["estimator"]) {
-      s.stack.estimator = true;
-      const ConfigContext ec = sc.Child("estimator");
-      YAML::Node params = YAML::Clone(est);
-      if (params["initial_pose_error"]) {
-        common::LoadParams(params["initial_pose_error"], ec.Child("initial_pose_error"), s.stack.initial_pose_error);
-        params.remove("initial_pose_error");
-      }
-      s.stack.estimator_params = estimation::LoadEstimatorNodeParams(params, ec);
+  return site;
+}
+
+// `stack:`; the estimator's section holds the start pose error besides the
+// estimator's own parameters. Paths relative to the scenario file `path`.
+void ReadStack(const YAML::Node& stack, const ConfigContext& sc, const std::string& path, StackConfig& out) {
+  common::FieldReader sr(stack, sc);
+  sr.Known("estimator");
+  sr("station", out.station);
+  sr("localization", out.localization);
+  sr("manager", out.manager);
+  sr("mpc", out.mpc);
+  sr("control", out.control);
+  sr("initial_pose", out.initial_pose);
+  sr("calibration_file", out.calibration_file);
+  sr.RejectUnknownKeys();
+  if (!out.calibration_file.empty()) out.calibration_file = common::ResolvePath(path, out.calibration_file);
+  if (const YAML::Node est = stack["estimator"]) {
+    out.estimator = true;
+    const ConfigContext ec = sc.Child("estimator");
+    YAML::Node params = YAML::Clone(est);
+    if (params["initial_pose_error"]) {
+      common::LoadParams(params["initial_pose_error"], ec.Child("initial_pose_error"), out.initial_pose_error);
+      params.remove("initial_pose_error");
     }
+    out.estimator_params = estimation::LoadEstimatorNodeParams(params, ec);
   }
-  if (s.stack.localization != "estimator" && s.stack.localization != "truth")
-    common::ThrowConfigError(ctx.Child("stack").Child("localization"), root["stack"]["localization"],
-                             "must be estimator or truth, got '" + s.stack.localization + "'");
+}
+
+// `tasks:` or `task_file:`; returns the task file's section (kept for the
+// location defaults and error locations), none for inline tasks.
+std::optional<common::YamlSection> ReadTasks(const YAML::Node& root, const ConfigContext& ctx, const std::string& path,
+                                             Scenario& s) {
   if (root["tasks"] && root["task_file"])
     common::ThrowConfigError(ctx.Child("task_file"), root["task_file"], "give either 'tasks' or 'task_file', not both");
   if (root["tasks"]) s.mission.tasks = task_interface::LoadTaskList(root["tasks"], ctx.Child("tasks"));
-  // The task file's section is kept for the location defaults below.
   std::optional<common::YamlSection> task_file;
-  if (root["task_file"]) {
-    std::string tf;
-    common::FieldReader(root, ctx)("task_file", tf);
-    try {
-      task_file.emplace(common::LoadYamlSection(common::ResolvePath(path, tf), "tasks"));
-      s.mission.tasks = task_interface::LoadTaskList(task_file->node, task_file->ctx);
-    } catch (const common::ConfigError& e) {
-      common::ThrowConfigError(ctx.Child("task_file"), root["task_file"], std::string("cannot load tasks: ") + e.what());
-    }
+  if (!root["task_file"]) return task_file;
+  std::string tf;
+  common::FieldReader(root, ctx)("task_file", tf);
+  try {
+    task_file.emplace(common::LoadYamlSection(common::ResolvePath(path, tf), "tasks"));
+    s.mission.tasks = task_interface::LoadTaskList(task_file->node, task_file->ctx);
+  } catch (const common::ConfigError& e) {
+    common::ThrowConfigError(ctx.Child("task_file"), root["task_file"], std::string("cannot load tasks: ") + e.what());
   }
+  return task_file;
+}
+
+// The required fields, then the site (relative to the scenario file `path`).
+void LoadSiteOf(const YAML::Node& root, const ConfigContext& ctx, const std::string& path, const std::string& site,
+                Scenario& s) {
   if (s.name.empty()) common::ThrowConfigError(ctx.Child("name"), root["name"], "the scenario needs a name");
   if (!(s.duration_s > 0) || s.duration_s > 24 * 3600)
     common::ThrowConfigError(ctx.Child("duration_s"), root["duration_s"],
@@ -237,27 +222,27 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   } catch (const std::runtime_error& e) {
     common::ThrowConfigError(ctx.Child("site"), root["site"], std::string("cannot load site: ") + e.what());
   }
-  common::ValidateAt(s.sim, root["sim"], ctx.Child("sim"));
-  // As-built deviations must name components that exist.
+}
+
+// As-built deviations must name components that exist, and materials of the
+// site's library.
+void CheckAsBuilt(const YAML::Node& root, const ConfigContext& ctx, const Scenario& s) {
+  const YAML::Node ab = root["as_built"];
+  const ConfigContext abc = ctx.Child("as_built");
   for (std::size_t i = 0; i < s.as_built.components.size(); ++i) {
     const auto& c = s.as_built.components[i].component;
-    if (s.site.model.FindComponent(c) < 0) {
-      std::string known;
-      for (const auto& comp : s.site.model.components()) known += " " + comp.name;
-      common::ThrowConfigError(ctx.Child("as_built").Child("components").Index(i).Child("component"),
-                               root["as_built"]["components"][i]["component"],
-                               "no component '" + c + "' in " + s.site.mesh_path + "; components:" + known);
-    }
+    if (s.site.model.FindComponent(c) >= 0) continue;
+    std::string known;
+    for (const auto& comp : s.site.model.components()) known += " " + comp.name;
+    common::ThrowConfigError(abc.Child("components").Index(i).Child("component"), ab["components"][i]["component"],
+                             "no component '" + c + "' in " + s.site.mesh_path + "; components:" + known);
   }
-  // Materials must exist in the site's library.
   auto check_material = [&](const std::string& mat, const ConfigContext& c, const YAML::Node& n) {
     if (mat.empty() || s.site.materials.count(mat)) return;
     std::string known;
     for (const auto& kv : s.site.materials) known += " " + kv.first;
     common::ThrowConfigError(c, n, "unknown material '" + mat + "'; known:" + known);
   };
-  const YAML::Node ab = root["as_built"];
-  const ConfigContext abc = ctx.Child("as_built");
   for (std::size_t i = 0; i < s.as_built.components.size(); ++i)
     check_material(s.as_built.components[i].material, abc.Child("components").Index(i).Child("material"),
                    ab["components"][i]["material"]);
@@ -267,22 +252,31 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   for (std::size_t i = 0; i < s.as_built.dynamic_obstacles.size(); ++i)
     check_material(s.as_built.dynamic_obstacles[i].material, abc.Child("dynamic_obstacles").Index(i).Child("material"),
                    ab["dynamic_obstacles"][i]["material"]);
+}
+
+// Stations and their jobs must name reference points of the site.
+void CheckStationLocations(const YAML::Node& root, const ConfigContext& ctx, const Scenario& s) {
+  auto known = [&](const std::string& loc, const ConfigContext& cc, const YAML::Node& n) {
+    if (s.site.reference_points.count(loc)) return;
+    std::string names;
+    for (const auto& kv : s.site.reference_points) names += " " + kv.first;
+    common::ThrowConfigError(cc, n, "no reference point '" + loc + "' in " + s.site_file + "; known:" + names);
+  };
   for (std::size_t i = 0; i < s.stations.size(); ++i) {
     const ConfigContext c = ctx.Child("stations").Index(i);
-    auto known = [&](const std::string& loc, const ConfigContext& cc, const YAML::Node& n) {
-      if (s.site.reference_points.count(loc)) return;
-      std::string names;
-      for (const auto& kv : s.site.reference_points) names += " " + kv.first;
-      common::ThrowConfigError(cc, n, "no reference point '" + loc + "' in " + s.site_file + "; known:" + names);
-    };
     known(s.stations[i].location, c.Child("location"), root["stations"][i]["location"]);
     for (std::size_t j = 0; j < s.stations[i].jobs.size(); ++j)
       if (!s.stations[i].jobs[j].location.empty())
         known(s.stations[i].jobs[j].location, c.Child("jobs").Index(j).Child("location"),
               root["stations"][i]["jobs"][j]["location"]);
   }
-  // Tasks at a site location take its component, point and lateral reference
-  // unless they give their own; every task must resolve on the model.
+}
+
+// Tasks at a site location take its component, point and lateral reference
+// unless they give their own; every task must resolve on the model; the
+// experiment's locations must exist.
+void ResolveTasks(const YAML::Node& root, const ConfigContext& ctx, const std::optional<common::YamlSection>& task_file,
+                  Scenario& s) {
   auto known_location = [&](const std::string& loc, const ConfigContext& cc, const YAML::Node& n) {
     task_interface::TaskSpec probe;
     probe.location = loc;
@@ -307,6 +301,26 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   for (std::size_t i = 0; i < s.mission.experiment.locations.size(); ++i)
     known_location(s.mission.experiment.locations[i], ctx.Child("experiment").Child("locations").Index(i),
                    root["experiment"]["locations"][i]);
+}
+
+}  // namespace
+
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  YAML::Node root = common::LoadYamlFile(path);
+  const ConfigContext ctx{path, ""};
+  if (root.IsMap())
+    for (const auto& o : overrides) ApplyOverride(root, path, o);
+  if (!root.IsMap()) common::ThrowConfigError(ctx, root, "a scenario file must be a mapping");
+  Scenario s;
+  s.file = path;
+  const std::string site = ReadTopLevel(root, ctx, s);
+  if (const YAML::Node stack = root["stack"]) ReadStack(stack, ctx.Child("stack"), path, s.stack);
+  const std::optional<common::YamlSection> task_file = ReadTasks(root, ctx, path, s);
+  LoadSiteOf(root, ctx, path, site, s);
+  common::ValidateAt(s.sim, root["sim"], ctx.Child("sim"));
+  CheckAsBuilt(root, ctx, s);
+  CheckStationLocations(root, ctx, s);
+  ResolveTasks(root, ctx, task_file, s);
   const auto bounds = s.site.model.Bounds();
   if (!bounds.contains(Eigen::Vector3d(s.start.x_m, s.start.y_m, bounds.center().z())))
     common::ThrowConfigError(ctx.Child("start"), root["start"],

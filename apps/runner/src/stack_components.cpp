@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "waco/common/io.hpp"
+#include "waco/common/stats.hpp"
 
 namespace waco::runner {
 
@@ -52,16 +53,8 @@ void EstimatorMetrics::Tick(double t) {
 }
 
 namespace {
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
-}
+using common::Median;
+using common::Percentile;
 }  // namespace
 
 nlohmann::json EstimatorMetrics::Summary() const {

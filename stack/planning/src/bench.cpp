@@ -5,21 +5,16 @@
 #include <cmath>
 
 #include "waco/common/random.hpp"
+#include "waco/common/stats.hpp"
 
 namespace waco::planning {
 
 namespace {
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-}  // namespace
 
-nlohmann::json BenchPlanning(const common::BuildingModel& model, const std::vector<BenchSweep>& sweeps,
-                             const BenchPlanningOptions& opt) {
-  nlohmann::json out;
-  // 1. Planning between random free poses of the site, on the seeded map.
+using common::Median;
+
+// 1. Planning between random free poses of the site, on the seeded map.
+void BenchQueries(const common::BuildingModel& model, const BenchPlanningOptions& opt, nlohmann::json& out) {
   const OccupancyMap seeded(opt.map, &model);
   out["map_seed_ms"] = seeded.seed_ms();
   out["map_seeded_voxels"] = seeded.seeded_voxels();
@@ -52,98 +47,110 @@ nlohmann::json BenchPlanning(const common::BuildingModel& model, const std::vect
   out["queries"] = opt.queries;
   out["solved"] = solved;
   out["rrtstar_first_solution_ms_median"] = Median(first_ms);
-  out["rrtstar_first_solution_ms_max"] = first_ms.empty() ? 0.0 : *std::max_element(first_ms.begin(), first_ms.end());
+  out["rrtstar_first_solution_ms_max"] = common::Max(first_ms);
   out["rrtstar_total_ms_median"] = Median(total_ms);
   out["rrtstar_first_solution_iterations_median"] = Median(first_iterations);
-  out["rrtstar_first_solution_iterations_max"] =
-      first_iterations.empty() ? 0.0 : *std::max_element(first_iterations.begin(), first_iterations.end());
+  out["rrtstar_first_solution_iterations_max"] = common::Max(first_iterations);
   out["planner_first_solution_iterations"] = opt.planner.first_solution_iterations;
   out["planner_time_limit_s"] = opt.planner.time_limit_s;
   out["planner_optimize_after_first_s"] = opt.planner.optimize_after_first_s;
   out["query_min_distance_m"] = opt.min_distance_m;
+}
 
-  // 2. Map updates: the sweeps of a drive, into a freshly seeded map per policy.
+// 2. Map updates: the sweeps of a drive, into a freshly seeded map per policy.
+void BenchMapUpdates(const common::BuildingModel& model, const std::vector<BenchSweep>& sweeps,
+                     const BenchPlanningOptions& opt, nlohmann::json& out) {
   nlohmann::json per_policy = nlohmann::json::object();
   for (int every : opt.update_every_n) {
     OccupancyMap map(opt.map, &model);
-    std::vector<double> ms;
-    double sum = 0.0, wall_sum = 0.0;
+    std::vector<double> ms, wall_ms;
+    double sum = 0.0;
     for (std::size_t i = 0; i < sweeps.size(); ++i) {
       if (static_cast<int>(i) % std::max(1, every) != 0) continue;
       const ScanInsertStats st = map.InsertScan(sweeps[i].T_building_lidar, sweeps[i].points_lidar);
       ms.push_back(st.compute_ms);
+      wall_ms.push_back(st.wall_ms);
       sum += st.compute_ms;
-      wall_sum += st.wall_ms;
     }
+    // The policy's cost per sweep of the drive, skipped sweeps included.
     per_policy[std::to_string(every)] = sweeps.empty() ? 0.0 : sum / sweeps.size();
     if (every == 1) {
-      out["map_update_ms_mean"] = ms.empty() ? 0.0 : sum / ms.size();
+      out["map_update_ms_mean"] = common::Mean(ms);
       out["map_update_ms_median"] = Median(ms);
-      out["map_update_ms_max"] = ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end());
-      out["map_update_wall_ms_mean"] = ms.empty() ? 0.0 : wall_sum / ms.size();
+      out["map_update_ms_max"] = common::Max(ms);
+      out["map_update_wall_ms_mean"] = common::Mean(wall_ms);
     }
   }
   out["map_update_ms_per_sweep_every_n"] = per_policy;
+}
 
-  // 3. Peer: OctoMap's insertPointCloud (every voxel along every ray updated)
-  //    from the same seeded tree, and the obstacle grids the two maps give.
+// 3. Peer: OctoMap's insertPointCloud (every voxel along every ray updated)
+//    from the same seeded tree, and the obstacle grids the two maps give.
+void BenchPeer(const common::BuildingModel& model, const std::vector<BenchSweep>& sweeps,
+               const BenchPlanningOptions& opt, nlohmann::json& out) {
   const int n_peer = std::min<int>(opt.peer_sweeps, static_cast<int>(sweeps.size()));
-  if (n_peer > 0) {
-    OccupancyMap ours(opt.map, &model);
-    octomap::OcTree peer(ours.octree());
-    std::vector<double> ours_ms, peer_ms;
-    for (int i = 0; i < n_peer; ++i) {
-      ours_ms.push_back(ours.InsertScan(sweeps[i].T_building_lidar, sweeps[i].points_lidar).wall_ms);
-      octomap::Pointcloud cloud;
-      for (const auto& p : sweeps[i].points_lidar) {
-        const Eigen::Vector3d q = sweeps[i].T_building_lidar * p.cast<double>();
-        if ((q - sweeps[i].T_building_lidar.p).norm() >= opt.map.min_range_m) cloud.push_back(q.x(), q.y(), q.z());
-      }
-      const Eigen::Vector3d& o = sweeps[i].T_building_lidar.p;
-      const auto t0 = std::chrono::steady_clock::now();
-      peer.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), opt.map.max_range_m, false, true);
-      peer_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  if (n_peer <= 0) return;
+  OccupancyMap ours(opt.map, &model);
+  octomap::OcTree peer(ours.octree());
+  std::vector<double> ours_ms, peer_ms;
+  for (int i = 0; i < n_peer; ++i) {
+    ours_ms.push_back(ours.InsertScan(sweeps[i].T_building_lidar, sweeps[i].points_lidar).wall_ms);
+    octomap::Pointcloud cloud;
+    for (const auto& p : sweeps[i].points_lidar) {
+      const Eigen::Vector3d q = sweeps[i].T_building_lidar * p.cast<double>();
+      if ((q - sweeps[i].T_building_lidar.p).norm() >= opt.map.min_range_m) cloud.push_back(q.x(), q.y(), q.z());
     }
-    // The peer's obstacle cells, with our band rule (voxel centre in
-    // (floor + clearance, floor + height]); pruned leaves cover several cells.
-    const auto grid = ours.Grid();
-    std::vector<std::uint8_t> peer_cells(static_cast<std::size_t>(grid->nx()) * grid->ny(), 0);
-    const double res = opt.map.resolution_m;
-    for (auto it = peer.begin_leafs(), end = peer.end_leafs(); it != end; ++it) {
-      if (!peer.isNodeOccupied(*it)) continue;
-      const double size = it.getSize();
-      const int n = std::max(1, static_cast<int>(std::lround(size / res)));
-      for (int a = 0; a < n; ++a)
-        for (int b = 0; b < n; ++b)
-          for (int c = 0; c < n; ++c) {
-            const double x = it.getX() - 0.5 * size + (a + 0.5) * res, y = it.getY() - 0.5 * size + (b + 0.5) * res;
-            const double z = it.getZ() - 0.5 * size + (c + 0.5) * res;
-            const double f = ours.FloorHeight(x, y);
-            if (z <= f + opt.map.ground_clearance_m || z > f + opt.map.robot_height_m) continue;
-            const int ix = grid->CellX(x), iy = grid->CellY(y);
-            if (ix >= 0 && iy >= 0 && ix < grid->nx() && iy < grid->ny()) peer_cells[static_cast<std::size_t>(iy) * grid->nx() + ix] = 1;
-          }
-    }
-    std::size_t both = 0, either = 0, n_ours = 0, n_peer_cells = 0;
-    for (int iy = 0; iy < grid->ny(); ++iy)
-      for (int ix = 0; ix < grid->nx(); ++ix) {
-        const bool a = grid->Occupied(ix, iy), b = peer_cells[static_cast<std::size_t>(iy) * grid->nx() + ix];
-        both += a && b;
-        either += a || b;
-        n_ours += a;
-        n_peer_cells += b;
-      }
-    double sum_ours = 0, sum_peer = 0;
-    for (double v : ours_ms) sum_ours += v;
-    for (double v : peer_ms) sum_peer += v;
-    out["peer_sweeps"] = n_peer;
-    out["octomap_insert_point_cloud_ms_mean"] = sum_peer / n_peer;
-    out["peer_ours_wall_ms_mean"] = sum_ours / n_peer;
-    out["peer_speedup"] = sum_peer / std::max(1e-9, sum_ours);
-    out["peer_grid_agreement"] = either ? double(both) / double(either) : 1.0;
-    out["peer_cells_ours"] = n_ours;
-    out["peer_cells_octomap"] = n_peer_cells;
+    const Eigen::Vector3d& o = sweeps[i].T_building_lidar.p;
+    const auto t0 = std::chrono::steady_clock::now();
+    peer.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), opt.map.max_range_m, false, true);
+    peer_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
+  // The peer's obstacle cells, with our band rule (voxel centre in
+  // (floor + clearance, floor + height]); pruned leaves cover several cells.
+  const auto grid = ours.Grid();
+  std::vector<std::uint8_t> peer_cells(static_cast<std::size_t>(grid->nx()) * grid->ny(), 0);
+  const double res = opt.map.resolution_m;
+  for (auto it = peer.begin_leafs(), end = peer.end_leafs(); it != end; ++it) {
+    if (!peer.isNodeOccupied(*it)) continue;
+    const double size = it.getSize();
+    const int n = std::max(1, static_cast<int>(std::lround(size / res)));
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b)
+        for (int c = 0; c < n; ++c) {
+          const double x = it.getX() - 0.5 * size + (a + 0.5) * res, y = it.getY() - 0.5 * size + (b + 0.5) * res;
+          const double z = it.getZ() - 0.5 * size + (c + 0.5) * res;
+          const double f = ours.FloorHeight(x, y);
+          if (z <= f + opt.map.ground_clearance_m || z > f + opt.map.robot_height_m) continue;
+          const int ix = grid->CellX(x), iy = grid->CellY(y);
+          if (ix >= 0 && iy >= 0 && ix < grid->nx() && iy < grid->ny()) peer_cells[static_cast<std::size_t>(iy) * grid->nx() + ix] = 1;
+        }
+  }
+  std::size_t both = 0, either = 0, n_ours = 0, n_peer_cells = 0;
+  for (int iy = 0; iy < grid->ny(); ++iy)
+    for (int ix = 0; ix < grid->nx(); ++ix) {
+      const bool a = grid->Occupied(ix, iy), b = peer_cells[static_cast<std::size_t>(iy) * grid->nx() + ix];
+      both += a && b;
+      either += a || b;
+      n_ours += a;
+      n_peer_cells += b;
+    }
+  out["peer_sweeps"] = n_peer;
+  out["octomap_insert_point_cloud_ms_mean"] = common::Mean(peer_ms);
+  out["peer_ours_wall_ms_mean"] = common::Mean(ours_ms);
+  out["peer_speedup"] = common::Mean(peer_ms) / std::max(1e-9, common::Mean(ours_ms));
+  out["peer_grid_agreement"] = either ? double(both) / double(either) : 1.0;
+  out["peer_cells_ours"] = n_ours;
+  out["peer_cells_octomap"] = n_peer_cells;
+}
+
+}  // namespace
+
+nlohmann::json BenchPlanning(const common::BuildingModel& model, const std::vector<BenchSweep>& sweeps,
+                             const BenchPlanningOptions& opt) {
+  nlohmann::json out;
+  BenchQueries(model, opt, out);
+  BenchMapUpdates(model, sweeps, opt, out);
+  BenchPeer(model, sweeps, opt, out);
   out["sweeps"] = sweeps.size();
   out["map_resolution_m"] = opt.map.resolution_m;
   out["map_max_range_m"] = opt.map.max_range_m;

@@ -26,8 +26,8 @@
 //   }
 //
 // and the field reads its YAML spelling once; any other value is a ConfigError
-// listing the allowed ones. EnumName / EnumFromName / EnumChoices serve other
-// boundaries (JSON, command lines) with the same spellings.
+// "'x' is not one of: torque, position". EnumName / EnumFromName / ParseEnum
+// serve other boundaries (JSON, command lines) with the same spellings.
 
 #include <yaml-cpp/yaml.h>
 
@@ -93,7 +93,7 @@ struct HasVisitFields<T, std::void_t<decltype(std::declval<T&>().VisitFields(std
 
 // The YAML spelling of an enum value ("<invalid>" for a value outside the list).
 template <class E>
-std::string EnumName(E value) {
+const char* EnumName(E value) {
   for (const auto& [v, name] : EnumValues(E{}))
     if (v == value) return name;
   return "<invalid>";
@@ -105,12 +105,19 @@ std::optional<E> EnumFromName(const std::string& name) {
     if (name == n) return v;
   return std::nullopt;
 }
-// "'a', 'b', 'c'": the allowed spellings, for error messages.
+// "a, b, c": the allowed spellings, for error messages.
 template <class E>
 std::string EnumChoices() {
   std::string out;
-  for (const auto& [v, n] : EnumValues(E{})) out += (out.empty() ? "'" : ", '") + std::string(n) + "'";
+  for (const auto& [v, n] : EnumValues(E{})) out += (out.empty() ? "" : ", ") + std::string(n);
   return out;
+}
+// The value spelled `name`; throws std::invalid_argument
+// "<what> '<name>' is not one of: a, b, c" for any other spelling.
+template <class E>
+E ParseEnum(const std::string& name, const std::string& what) {
+  if (const std::optional<E> v = EnumFromName<E>(name)) return *v;
+  throw std::invalid_argument(what + " '" + name + "' is not one of: " + EnumChoices<E>());
 }
 
 // Converts one scalar/sequence node into a value; throws ConfigError on mismatch.
@@ -247,7 +254,7 @@ void ReadValue(const YAML::Node& node, const ConfigContext& ctx, T& out) {
   } else if constexpr (std::is_enum_v<T>) {
     const std::string name = detail::ReadScalar<std::string>(node, ctx, "string");
     const std::optional<T> value = EnumFromName<T>(name);
-    if (!value) ThrowConfigError(ctx, node, "unknown value '" + name + "'; allowed: " + EnumChoices<T>());
+    if (!value) ThrowConfigError(ctx, node, "'" + name + "' is not one of: " + EnumChoices<T>());
     out = *value;
   } else if constexpr (std::is_base_of_v<Eigen::MatrixBase<T>, T>) {
     static_assert(T::ColsAtCompileTime == 1, "only vectors");

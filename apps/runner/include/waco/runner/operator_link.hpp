@@ -42,10 +42,10 @@
 namespace waco::runner {
 
 struct OperatorLinkParams {
-  rosbridge::ServerParams server;
-  double state_period_s = 0.1;
-  double status_period_s = 1.0;
-  double pace_real_time_factor = 0.0;
+  rosbridge::ServerParams server;        // host, port, ... of the websocket endpoint
+  double state_period_s = 0.1;           // s, simulated; /waco/robot_state period
+  double status_period_s = 1.0;          // s, simulated; /waco/task_status period (and on every change)
+  double pace_real_time_factor = 0.0;    // at most this many times real time; 0: as fast as it goes
   template <class V>
   void VisitFields(V& v) {
     v("server", server);

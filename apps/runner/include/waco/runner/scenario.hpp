@@ -21,9 +21,11 @@
 //
 // Every error names the file, the field and the value (common::ConfigError).
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "waco/estimation/estimator_node.hpp"
@@ -32,6 +34,7 @@
 #include "waco/manager/station_executor.hpp"
 #include "waco/mpc/params.hpp"
 #include "waco/runner/operator_link.hpp"
+#include "waco/runner/scripted_driver.hpp"
 #include "waco/task_interface/tasks.hpp"
 #include "waco/sim/as_built.hpp"
 #include "waco/sim/mjcf_builder.hpp"
@@ -40,45 +43,14 @@
 
 namespace waco::runner {
 
-// One step of the scripted driver.
-//   drive  v_mps for duration_s           turn   omega_radps for duration_s
-//   arc    v_mps and omega_radps          stop   duration_s
-//   arm    joint target q_rad reached in duration_s (smooth profile, position mode)
-//   touch  drive forward at v_mps while triggering the laser head at trigger_hz,
-//          stop when lds_0 reads stop_range_m or less (or after timeout_s)
-//   lds    trigger the laser head `count` times at trigger_hz, standing still
-struct DriverStep {
-  std::string action;
-  double duration_s = 0.0;
-  double v_mps = 0.0;
-  double omega_radps = 0.0;
-  std::vector<double> q_rad;
-  double stop_range_m = 0.065;
-  double timeout_s = 30.0;
-  double trigger_hz = 10.0;
-  int count = 1;
-  template <class V>
-  void VisitFields(V& v) {
-    v("action", action);
-    v("duration_s", duration_s);
-    v("v_mps", v_mps);
-    v("omega_radps", omega_radps);
-    v("q_rad", q_rad);
-    v("stop_range_m", stop_range_m);
-    v("timeout_s", timeout_s);
-    v("trigger_hz", trigger_hz);
-    v("count", count);
-  }
-  void Validate() const;
-};
-
+// Which streams go into DIR/log/ (docs/logs.md).
 struct RecordParams {
-  bool imu = true;
-  bool wheel_encoders = true;
-  bool arm_state = true;
-  bool laser_distance = true;
-  int lidar_every_n_scans = 10;      // 0: no point clouds in the log
-  double ground_truth_rate_hz = 50.0;
+  bool imu = true;                      // imu.csv
+  bool wheel_encoders = true;           // wheel_encoders.csv
+  bool arm_state = true;                // arm_state.csv
+  bool laser_distance = true;           // laser_distance.csv
+  int lidar_every_n_scans = 10;         // every Nth LiDAR sweep as lidar/*.ply; 0: none
+  double ground_truth_rate_hz = 50.0;   // Hz; ground_truth.csv sampling rate
   template <class V>
   void VisitFields(V& v) {
     v("imu", imu);
@@ -91,10 +63,11 @@ struct RecordParams {
   void Validate() const;
 };
 
+// The off-screen pictures written at the end of a run.
 struct RenderParams {
-  bool enabled = true;
-  int width = 960;
-  int height = 720;
+  bool enabled = true;   // false: no pictures
+  int width = 960;       // pixels, 64..4096
+  int height = 720;      // pixels, 64..4096
   template <class V>
   void VisitFields(V& v) {
     v("enabled", enabled);
@@ -104,7 +77,8 @@ struct RenderParams {
   void Validate() const;
 };
 
-// The rough start pose the stack is given: the true start plus this error.
+// The rough start pose the stack is given: the true start plus this error
+// (m, m, rad; building frame).
 struct PoseError {
   double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
   template <class V>
@@ -118,9 +92,9 @@ struct PoseError {
 // The base pose the stack's station work starts from: the estimator's, or (a
 // fair stand-in for tests) the true pose perturbed by a LiDAR-grade error.
 struct InitialPoseParams {
-  std::string source = "perturbed_truth";   // perturbed_truth | estimator
-  Eigen::Vector3d position_error_m{0.03, -0.02, 0.0};
-  double yaw_error_rad = 0.0002;             // ~0.01 deg: the LiDAR's yaw is good
+  std::string source = "perturbed_truth";               // perturbed_truth | estimator
+  Eigen::Vector3d position_error_m{0.03, -0.02, 0.0};   // m, building frame; added to the true position, <= 0.5 m
+  double yaw_error_rad = 0.0002;                         // rad; added to the true yaw
   template <class V>
   void VisitFields(V& v) {
     v("source", source);
@@ -130,12 +104,22 @@ struct InitialPoseParams {
   void Validate() const;
 };
 
+// Where a mission's base estimate comes from: the estimator (the real stack)
+// or ground truth (a motion-capture stand-in for tests of the motion stack).
+enum class LocalizationSource { kEstimator, kTruth };
+constexpr std::array<std::pair<LocalizationSource, const char*>, 2> EnumValues(LocalizationSource) {
+  return {{{LocalizationSource::kEstimator, "estimator"}, {LocalizationSource::kTruth, "truth"}}};
+}
+inline const char* ToString(LocalizationSource source) { return common::EnumName(source); }
+// Throws std::invalid_argument naming the value and the allowed names.
+inline LocalizationSource ParseLocalizationSource(const std::string& name) {
+  return common::ParseEnum<LocalizationSource>(name, "localization");
+}
+
 // Which parts of the stack run, and their configuration.
 struct StackConfig {
   bool estimator = false;
-  // Where the manager's base estimate comes from: the estimator (the real stack)
-  // or ground truth (a motion-capture stand-in for tests of the motion stack).
-  std::string localization = "estimator";   // estimator | truth
+  LocalizationSource localization = LocalizationSource::kEstimator;
   manager::ManagerParams manager;
   mpc::MpcParams mpc;
   control::WholeBodyControllerParams control;
@@ -152,10 +136,10 @@ struct StackConfig {
 //   mark       one dot at the point, or a rows x cols grid of dots `spacing_m` apart
 //   stow       arm to its stowed posture
 struct StationJob {
-  std::string type;
-  std::string location;
-  int rows = 1, cols = 1;
-  double spacing_m = 0.05;
+  std::string type;          // hal | calibrate | mark | stow
+  std::string location;      // a reference point of the site (the station's own when empty)
+  int rows = 1, cols = 1;    // mark: the grid of dots, rows x cols <= 100
+  double spacing_m = 0.05;   // m; mark: between neighbouring dots, 0.005..0.5
   template <class V>
   void VisitFields(V& v) {
     v("type", type);
@@ -171,9 +155,9 @@ struct StationJob {
 struct Station {
   std::string name;
   std::string location;               // reference point the base parks at
-  double base_distance_m = 0.9;       // base centre to the wall face (the arm reaches the wall best from here)
-  double lateral_offset_m = 0.0;      // along the wall, toward the lateral reference
-  double duration_s = 120.0;          // cap of simulated time
+  double base_distance_m = 0.9;       // m; base centre to the wall face along its normal, 0.45..1.5
+  double lateral_offset_m = 0.0;      // m; along the wall, toward the lateral reference
+  double duration_s = 120.0;          // s; cap of simulated time
   bool use_calibration = true;        // use the head calibration made earlier in the run
   std::string group;                  // results are summarized per (group, location)
   std::vector<StationJob> jobs;
@@ -191,7 +175,7 @@ struct Station {
   void Validate() const;
 };
 
-// A base pose for navigation (building frame).
+// A base pose for navigation (m, m, rad; building frame).
 struct NavigationGoal {
   double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
   template <class V>
@@ -205,9 +189,9 @@ struct NavigationGoal {
 // Random navigation goals: `count` free base poses drawn in the site, each at
 // least min_distance_m from the previous one and min_clearance_m from the model.
 struct RandomGoals {
-  int count = 0;
-  double min_distance_m = 3.0;
-  double min_clearance_m = 0.8;
+  int count = 0;                  // goals drawn, 0..1000
+  double min_distance_m = 3.0;    // m; from the previous goal (the first: from the start)
+  double min_clearance_m = 0.8;   // m; free floor around the goal (FloorClearance)
   template <class V>
   void VisitFields(V& v) {
     v("count", count);
@@ -221,19 +205,13 @@ struct RandomGoals {
 // drives to a random pose `leave_distance_m` away (the random start), comes back,
 // and places the next dot of that location's pattern.
 struct ExperimentLoop {
-  std::vector<std::string> locations;
-  int runs = 0;
-  task_interface::PatternSpec pattern{3, 3, 0.05};
-  std::array<double, 2> leave_distance_m{3.0, 6.0};
-  // Free space around a random start, from the as-built world: the footprint's
-  // corners reach 0.70 m from the base centre (0.05 m margin included), plus the
-  // map's 5 cm voxels and room to turn.
-  double leave_clearance_m = 1.1;
-  // The random start is a region: a pose within this of the drawn one, of any
-  // heading, will do (a drawn pose can be blocked in the map, e.g. by where a
-  // worker was seen standing, out of LiDAR range since).
-  double leave_tolerance_m = 0.75;
-  std::string group;
+  std::vector<std::string> locations;                  // reference points, visited in turn
+  int runs = 0;                                        // 0..10000
+  task_interface::PatternSpec pattern{3, 3, 0.05};     // each location's dots, one per visit
+  std::array<double, 2> leave_distance_m{3.0, 6.0};    // m; [min, max] from the location's point to a random start
+  double leave_clearance_m = 1.1;                      // m; free floor around a random start (as-built world)
+  double leave_tolerance_m = 0.75;                     // m; a start within this of the drawn pose, any heading, 0.01..3
+  std::string group;                                   // report label of the marks
   template <class V>
   void VisitFields(V& v) {
     v("locations", locations);
@@ -249,8 +227,8 @@ struct ExperimentLoop {
 
 // An operator command at a time (pause, resume, skip, abort).
 struct OperatorCommand {
-  double t_s = 0.0;
-  std::string command;
+  double t_s = 0.0;       // s, simulated; acts at the first manager tick at or after it
+  std::string command;    // pause | resume | skip | abort
   template <class V>
   void VisitFields(V& v) {
     v("t_s", t_s);
@@ -274,10 +252,11 @@ struct MissionConfig {
 
 // What the runner measures against ground truth (results.json).
 struct MetricsParams {
-  double estimator_settle_s = 2.0;                  // errors before this are not counted
-  std::vector<std::array<double, 2>> standstill_windows_s;   // estimate drift measured over each
-  std::vector<std::array<double, 2>> dropout_windows_s;      // max error within, and recovery after
-  double recovery_time_s = 5.0;
+  double estimator_settle_s = 2.0;                           // s; estimator errors before this are not counted
+  std::vector<std::array<double, 2>> standstill_windows_s;   // s, [from, to]; estimate drift measured over each
+  std::vector<std::array<double, 2>> dropout_windows_s;      // s, [from, to]; max error within, and recovery after
+  double recovery_time_s = 5.0;                              // s; after a window's end: recovered error taken in the
+                                                             //    last 1 s before this
   template <class V>
   void VisitFields(V& v) {
     v("estimator_settle_s", estimator_settle_s);

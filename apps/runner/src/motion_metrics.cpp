@@ -1,0 +1,93 @@
+#include "motion_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace waco::runner {
+
+using nlohmann::json;
+
+namespace {
+// Below these the base or an arm joint counts as at rest (m/s, rad/s).
+constexpr double kMovingSpeedMps = 0.02;
+constexpr double kMovingRateRadps = 0.02;
+}  // namespace
+
+LimitTolerance LimitTolerance::FromIntegrator(double dt, double joint_accel, double base_accel, double vmax) {
+  LimitTolerance t;
+  t.joint_position_rad = vmax * dt;
+  t.joint_velocity_radps = joint_accel * dt;
+  t.base_speed_mps = base_accel * dt;
+  return t;
+}
+
+MotionMetrics::MotionMetrics(const sim::SimRobot& sim, const common::RobotModel& robot, double base_speed_max_mps,
+                             const LimitTolerance& tolerance)
+    : sim_(sim), base_speed_max_mps_(base_speed_max_mps), tol_(tolerance) {
+  const auto chain = robot.Chain("arm_base", "ee");
+  for (int j = 0; j < 6; ++j) {
+    lower_[j] = chain.lower()[j];
+    upper_[j] = chain.upper()[j];
+    vmax_[j] = chain.velocity_limit()[j];
+  }
+}
+
+void MotionMetrics::Tick(double t) {
+  const sim::GroundTruth g = sim_.Truth();
+  const double v = g.v_building_base_mps.head<2>().norm();
+  double dq = 0;
+  for (int j = 0; j < 6; ++j) {
+    const double rate = std::abs(g.arm_dq_radps[j]);
+    dq = std::max(dq, rate);
+    if (std::isfinite(lower_[j])) {
+      const double excess = std::max(lower_[j] - g.arm_q_rad[j], g.arm_q_rad[j] - upper_[j]);
+      joint_position_max_excess_rad_ = std::max(joint_position_max_excess_rad_, excess);
+      if (excess > tol_.joint_position_rad) ++position_violations_;
+    }
+    if (vmax_[j] <= 0) continue;
+    if (rate / vmax_[j] > joint_velocity_max_ratio_) {
+      joint_velocity_max_ratio_ = rate / vmax_[j];
+      joint_velocity_max_joint_ = j;
+      joint_velocity_max_t_s_ = t;
+    }
+    if (rate > vmax_[j] + tol_.joint_velocity_radps) ++velocity_violations_;
+  }
+  if (v / base_speed_max_mps_ > base_speed_max_ratio_) {
+    base_speed_max_ratio_ = v / base_speed_max_mps_;
+    base_speed_max_t_s_ = t;
+  }
+  if (v > base_speed_max_mps_ + tol_.base_speed_mps) ++base_speed_violations_;
+  const double dt = last_t_ < 0 ? 0.0 : t - last_t_;
+  last_t_ = t;
+  if (v > kMovingSpeedMps && dq > kMovingRateRadps) simultaneous_s_ += dt;
+  if (v > kMovingSpeedMps) base_moving_s_ += dt;
+  if (dq > kMovingRateRadps) arm_moving_s_ += dt;
+}
+
+json MotionMetrics::Summary() const {
+  return {{"joint_position_violations", position_violations_},
+          {"joint_velocity_violations", velocity_violations_},
+          {"base_speed_violations", base_speed_violations_},
+          {"limit_violations", position_violations_ + velocity_violations_ + base_speed_violations_},
+          {"simultaneous_motion_s", simultaneous_s_},
+          {"base_moving_s", base_moving_s_},
+          {"arm_moving_s", arm_moving_s_}};
+}
+
+json MotionMetrics::LimitsSummary() const {
+  return {{"joint_velocity_max_ratio", joint_velocity_max_ratio_},
+          {"joint_velocity_max_joint", joint_velocity_max_joint_ < 0 ? json(nullptr) : json("j" + std::to_string(joint_velocity_max_joint_ + 1))},
+          {"joint_velocity_max_t_s", joint_velocity_max_t_s_},
+          {"base_speed_max_ratio", base_speed_max_ratio_},
+          {"base_speed_max_t_s", base_speed_max_t_s_},
+          {"joint_position_max_excess_rad", joint_position_max_excess_rad_},
+          {"violations", position_violations_ + velocity_violations_ + base_speed_violations_},
+          {"joint_velocity_limits_radps", vmax_},
+          {"base_speed_limit_mps", base_speed_max_mps_},
+          {"tolerance", {{"joint_position_rad", tol_.joint_position_rad},
+                         {"joint_velocity_radps", tol_.joint_velocity_radps},
+                         {"base_speed_mps", tol_.base_speed_mps}}},
+          {"sampled", "every physics step, from ground truth"}};
+}
+
+}  // namespace waco::runner
