@@ -23,9 +23,9 @@ struct Shape {
   Eigen::Vector3d box_size_m = Eigen::Vector3d::Zero();   // full edge lengths
   double radius_m = 0.0;                                   // cylinder, sphere
   double length_m = 0.0;                                   // cylinder, along z
-  std::string mesh_file;
+  std::string mesh_file;                                   // mesh: the URDF's filename
   Rigidd T_link_shape;
-  Eigen::Vector4d rgba{0.6, 0.6, 0.6, 1.0};
+  Eigen::Vector4d rgba{0.6, 0.6, 0.6, 1.0};                // visual colour, 0..1
 };
 
 struct Joint {
@@ -34,13 +34,14 @@ struct Joint {
   int parent_link = -1;
   int child_link = -1;
   Rigidd T_parent_child;   // at zero joint position
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit, in the child frame
+  // URDF <limit> and <dynamics>; rad or m (revolute / prismatic), per second, N m or N.
   double lower = -std::numeric_limits<double>::infinity();
   double upper = std::numeric_limits<double>::infinity();
   double velocity_limit = std::numeric_limits<double>::infinity();
   double effort_limit = std::numeric_limits<double>::infinity();
-  double damping = 0.0;
-  double friction = 0.0;
+  double damping = 0.0;    // N m s/rad (N s/m)
+  double friction = 0.0;   // N m (N)
   bool Movable() const { return type != JointType::kFixed; }
   bool Limited() const { return type == JointType::kRevolute || type == JointType::kPrismatic; }
 };

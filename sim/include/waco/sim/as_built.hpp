@@ -22,10 +22,10 @@ namespace waco::sim {
 // but meets the floor around it: of the rigid deviation only the vertical
 // displacement of the top face is kept, faded out (smoothstep) from full at
 // `feather_m` inside the footprint's edges to zero at the edges, so there is no
-// step where the robot drives on or off. A rigidly tilted slab has one: 0.6 deg
-// about the centre of an 8 x 3.9 m floor is +-2 cm at its edges, enough to stall
-// a wheel. The surface is built from tilted boxes (physics collides boxes, and
-// rays see the same boxes), split until each fits the faded surface within
+// step where the robot drives on or off (a rigidly tilted slab has one that can
+// stall a wheel: docs/scenes.md). The surface is built from tilted boxes
+// (physics collides boxes, and rays see the same boxes), split until each fits
+// the faded surface within
 // `feather_tolerance_m`. `feather_edges` names the edges that fade (x_min,
 // x_max, y_min, y_max; default all): an edge under a wall need not, and one
 // through the pivot has nothing to fade, so a slab tilted about the edge it
@@ -33,15 +33,15 @@ namespace waco::sim {
 // one axis-aligned box; offset_m x/y and yaw are rejected (a fade of a
 // horizontal shift means nothing).
 struct ComponentDeviation {
-  std::string component;
-  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();
-  std::vector<double> pivot_m;       // empty: centroid of the component
-  std::string material;              // empty: as planned
-  bool removed = false;
-  double feather_m = 0.0;            // 0: rigid (steps at the edges)
-  double feather_tolerance_m = 1e-3; // largest gap between a tile and the faded surface
-  std::vector<std::string> feather_edges{"x_min", "x_max", "y_min", "y_max"};
+  std::string component;             // name in the as-planned model
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();       // translation (m, building frame)
+  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();   // roll, pitch, yaw about pivot_m (rad)
+  std::vector<double> pivot_m;       // [x, y, z] (m, building frame); empty: centroid of the component
+  std::string material;              // material name; empty: as planned
+  bool removed = false;              // not built at all
+  double feather_m = 0.0;            // fade width inside the edges (m); 0: rigid (steps at the edges)
+  double feather_tolerance_m = 1e-3; // largest gap between a tile and the faded surface (m)
+  std::vector<std::string> feather_edges{"x_min", "x_max", "y_min", "y_max"};   // edges that fade
   template <class V>
   void VisitFields(V& v) {
     v("component", component);
@@ -64,9 +64,9 @@ struct StaticObject {
   Eigen::Vector3d size_m{0.5, 0.5, 0.5};         // box: full edge lengths
   double radius_m = 0.05;                        // cylinder
   double length_m = 1.0;                         // cylinder, along its local z
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();   // centre
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();   // centre (building frame)
   Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero(); // roll, pitch, yaw
-  std::string material = "cardboard";
+  std::string material = "cardboard";                     // material name (built-in or the site's)
   template <class V>
   void VisitFields(V& v) {
     v("name", name);
@@ -81,6 +81,8 @@ struct StaticObject {
   void Validate() const;
 };
 
+// A pose of a dynamic obstacle's box centre on the floor (building frame) at
+// robot time t_s.
 struct Waypoint {
   double t_s = 0.0;
   double x_m = 0.0;
@@ -98,9 +100,9 @@ struct Waypoint {
 // A box (a person, a cart) moving on a piecewise-linear path on the floor.
 struct DynamicObstacle {
   std::string name;
-  Eigen::Vector3d size_m{0.5, 0.4, 1.8};
-  std::vector<Waypoint> path;
-  bool loop = false;
+  Eigen::Vector3d size_m{0.5, 0.4, 1.8};   // box edge lengths (m), standing on z = 0
+  std::vector<Waypoint> path;              // in time order
+  bool loop = false;                       // after the last waypoint, start over
   std::string material = "fabric";
   template <class V>
   void VisitFields(V& v) {

@@ -11,15 +11,16 @@
 
 namespace waco::sim {
 
+// Per wheel.
 struct WheelDriveParams {
-  double max_velocity_radps = 6.0;
-  double max_torque_Nm = 30.0;
+  double max_velocity_radps = 6.0;   // wheel speed limit of the motor controller
+  double max_torque_Nm = 30.0;       // motor torque limit
   // The base motor controller's PI wheel-velocity loop (firmware emulation).
   double velocity_kp_Nm_per_radps = 20.0;
   double velocity_ki_Nm_per_rad = 200.0;
-  double reflected_inertia_kgm2 = 0.10;
-  double tyre_friction = 0.9;
-  double tyre_rolling_friction_m = 0.002;
+  double reflected_inertia_kgm2 = 0.10;    // rotor inertia at the wheel (MuJoCo armature)
+  double tyre_friction = 0.9;              // sliding friction coefficient of wheel contacts, both tangent directions
+  double tyre_rolling_friction_m = 0.002;  // MuJoCo rolling friction: resisting torque per unit normal force (m)
   template <class V>
   void VisitFields(V& v) {
     v("max_velocity_radps", max_velocity_radps);
@@ -33,11 +34,13 @@ struct WheelDriveParams {
   void Validate() const;
 };
 
+// Per joint j1..j6.
 struct ArmDriveParams {
   using A6 = std::array<double, 6>;
-  A6 reflected_inertia_kgm2{0.08, 0.08, 0.08, 0.02, 0.02, 0.02};
-  A6 joint_friction_Nm{0.4, 0.6, 0.4, 0.15, 0.15, 0.15};
-  A6 joint_damping_Nms_per_rad{0.3, 0.3, 0.3, 0.1, 0.1, 0.1};
+  A6 reflected_inertia_kgm2{0.08, 0.08, 0.08, 0.02, 0.02, 0.02};   // rotor inertia x gear^2 (MuJoCo armature)
+  A6 joint_friction_Nm{0.4, 0.6, 0.4, 0.15, 0.15, 0.15};          // dry friction (MuJoCo frictionloss)
+  A6 joint_damping_Nms_per_rad{0.3, 0.3, 0.3, 0.1, 0.1, 0.1};     // viscous damping
+  // The firmware's joint-position PID (position mode).
   A6 position_kp_Nm_per_rad{600, 800, 500, 80, 80, 40};
   A6 position_kd_Nms_per_rad{40, 50, 30, 4, 4, 2};
   A6 position_ki_Nm_per_rads{1200, 1600, 1000, 160, 160, 80};
@@ -53,10 +56,11 @@ struct ArmDriveParams {
   void Validate() const;
 };
 
+// The marker's spring joint (marker_spring).
 struct MarkerParams {
   double spring_stiffness_N_per_m = 400.0;
   double spring_damping_Ns_per_m = 4.0;
-  double dot_threshold_m = 0.001;
+  double dot_threshold_m = 0.001;   // compression at which a dot is recorded (m)
   template <class V>
   void VisitFields(V& v) {
     v("spring_stiffness_N_per_m", spring_stiffness_N_per_m);

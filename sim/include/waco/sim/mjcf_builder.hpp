@@ -19,26 +19,23 @@
 namespace waco::sim {
 
 struct PhysicsParams {
-  double timestep_s = 0.002;                 // at most 2 ms (issue #2)
-  int offscreen_width = 1280;                // off-screen render buffer
+  double timestep_s = 0.002;                 // physics step (s), at most 2 ms
+  int offscreen_width = 1280;                // off-screen render buffer (px)
   int offscreen_height = 960;
-  double contact_timeconst_s = 0.02;         // solref of wheel/floor contacts
-  double contact_dampratio = 1.0;
-  // MuJoCo's (dmin, dmax, width) of wheel contacts. A soft start (dmin 0.3, a
-  // pneumatic tyre) removes the stick-slip chatter that stiff contacts (dmin 0.9,
-  // MuJoCo's default) show while a skid-steer base slides sideways in a turn:
-  // at 0.5-0.8 rad/s, vertical acceleration of 1.6-3.5 m/s^2 rms and wheels off
-  // the floor in 40-70% of steps, against < 0.01 m/s^2 and none (tests/sim).
+  double contact_timeconst_s = 0.02;         // solref time constant of wheel contacts (s)
+  double contact_dampratio = 1.0;            // solref damping ratio of wheel contacts
+  // MuJoCo's solimp (dmin, dmax, width in m) of wheel-floor contacts: a soft
+  // start like a pneumatic tyre, against stick-slip chatter while the base
+  // slides sideways in a turn (docs/robot_model.md).
   Eigen::Vector3d contact_solimp{0.3, 0.95, 0.001};
   std::string friction_cone = "elliptic";     // elliptic | pyramidal
   double impratio = 1.0;                      // friction-to-normal impedance ratio
-  int noslip_iterations = 0;
+  int noslip_iterations = 0;                  // MuJoCo's noslip solver iterations (0: off)
   // Robot-world geom pairs (other than wheels on the floor) report distances up to
-  // this as inactive contacts (MuJoCo margin = gap): ground truth of the robot's
-  // clearance to the world. Off by default: in MuJoCo 2.2 the convex (MPR)
-  // pairs report bogus distances within a margin, and a box-box pair once did
-  // too in a 30-run mission (an active phantom contact that threw the base 1 m),
-  // so the mission runner measures the base's clearance by ray casting instead.
+  // this (m) as inactive contacts (MuJoCo margin = gap): ground truth of the
+  // robot's clearance to the world. Off by default: MuJoCo 2.2 reports bogus
+  // distances within a margin (docs/robot_model.md), so the mission runner
+  // measures the base's clearance by ray casting instead.
   double clearance_probe_m = 0.0;
   template <class V>
   void VisitFields(V& v) {

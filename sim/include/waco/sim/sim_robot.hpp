@@ -36,7 +36,7 @@ struct SensorParams {
   ArmStateParams arm_state;
   Vlp16Params lidar;
   LaserDistanceParams laser_distance;
-  bool lidar_enabled = true;
+  bool lidar_enabled = true;   // false: no VLP-16 simulated (saves its ray casting)
   template <class V>
   void VisitFields(V& v) {
     v("imu", imu);

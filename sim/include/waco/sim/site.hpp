@@ -11,11 +11,12 @@
 
 namespace waco::sim {
 
+// A named task location on a wall face (building frame).
 struct ReferencePoint {
-  std::string component;
+  std::string component;                               // the task wall
   Eigen::Vector3d point_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();   // outward normal of the face
-  std::string lateral_reference;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();   // outward unit normal of the face
+  std::string lateral_reference;                       // component of the HAL lateral reference wall
   template <class V>
   void VisitFields(V& v) {
     v("component", component);

@@ -12,9 +12,9 @@
 namespace waco::sim {
 
 struct WheelEncoderParams {
-  double rate_hz = 100.0;
-  double ticks_per_rev = 4096.0;   // from drives.yaml unless overridden
-  DropoutWindows dropouts_s;
+  double rate_hz = 100.0;          // sample rate
+  double ticks_per_rev = 4096.0;   // counts per wheel revolution, from drives.yaml unless overridden
+  DropoutWindows dropouts_s;       // no samples within these [start, end) (s)
   template <class V>
   void VisitFields(V& v) {
     v("rate_hz", rate_hz);
@@ -31,9 +31,9 @@ hal::WheelEncoderSample SampleWheelEncoders(const WheelEncoderParams& p, double 
 struct ArmStateParams {
   double rate_hz = 100.0;                  // Jaco2 reports at 100 Hz
   double position_resolution_rad = 1e-4;   // from drives.yaml unless overridden
-  double velocity_noise_radps = 0.002;
-  double torque_noise_Nm = 0.05;
-  DropoutWindows dropouts_s;
+  double velocity_noise_radps = 0.002;     // 1-sigma white noise of the velocity estimate
+  double torque_noise_Nm = 0.05;           // 1-sigma white noise of the torque sensors
+  DropoutWindows dropouts_s;               // no samples within these [start, end) (s)
   template <class V>
   void VisitFields(V& v) {
     v("rate_hz", rate_hz);

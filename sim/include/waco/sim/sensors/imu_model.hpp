@@ -20,11 +20,11 @@ struct ImuParams {
   double accel_noise_density = 60e-6 * 9.80665;             // m/s^2/sqrt(Hz)
   double gyro_bias_random_walk = 4.8e-6;                    // rad/s/sqrt(s): ~10 deg/h over 100 s
   double accel_bias_random_walk = 1.5e-5;                   // m/s^2/sqrt(s): ~15 ug over 100 s
-  double gyro_bias_initial_sigma_radps = 0.05 * 0.017453292519943295;
-  double accel_bias_initial_sigma_mps2 = 0.005;
-  double gyro_range_radps = 450.0 * 0.017453292519943295;
-  double accel_range_mps2 = 20.0 * 9.80665;
-  DropoutWindows dropouts_s;
+  double gyro_bias_initial_sigma_radps = 0.05 * 0.017453292519943295;   // 1-sigma of the turn-on bias
+  double accel_bias_initial_sigma_mps2 = 0.005;                         // 1-sigma of the turn-on bias
+  double gyro_range_radps = 450.0 * 0.017453292519943295;               // saturation
+  double accel_range_mps2 = 20.0 * 9.80665;                             // saturation
+  DropoutWindows dropouts_s;                                            // no samples within these [start, end) (s)
   template <class V>
   void VisitFields(V& v) {
     v("rate_hz", rate_hz);

@@ -29,13 +29,13 @@ struct ExtrinsicError {
 };
 
 struct LaserDistanceParams {
-  double noise_sigma_m = 0.0005;
-  double min_range_m = 0.05;
+  double noise_sigma_m = 0.0005;        // 1-sigma range noise (+-1 mm at 2 sigma)
+  double min_range_m = 0.05;            // no return closer or farther
   double max_range_m = 30.0;
-  double max_incidence_rad = 1.3;       // ~75 deg
+  double max_incidence_rad = 1.3;       // ~75 deg: no return at steeper incidence
   double latency_s = 0.02;              // trigger to reading
-  std::array<ExtrinsicError, hal::kNumLaserSensors> calibration_error{};
-  DropoutWindows dropouts_s;
+  std::array<ExtrinsicError, hal::kNumLaserSensors> calibration_error{};   // injected, per sensor lds_0..2
+  DropoutWindows dropouts_s;            // no readings within these [start, end) (s)
   template <class V>
   void VisitFields(V& v) {
     v("noise_sigma_m", noise_sigma_m);

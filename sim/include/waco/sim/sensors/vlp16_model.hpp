@@ -23,14 +23,14 @@ namespace waco::sim {
 struct Vlp16Params {
   double rate_hz = 10.0;                   // 5-20 Hz (300-1200 RPM)
   double firing_period_s = 1.0 / 18000.0;  // real: 55.296 us; 1/18000 gives exactly 1800 firings at 10 Hz
-  double laser_spacing_s = 2.304e-6;
-  double min_range_m = 0.5;
+  double laser_spacing_s = 2.304e-6;       // between consecutive lasers of a firing sequence
+  double min_range_m = 0.5;                // no return closer or farther
   double max_range_m = 100.0;
-  double range_noise_sigma_m = 0.015;
-  double range_resolution_m = 0.002;
+  double range_noise_sigma_m = 0.015;      // 1-sigma (datasheet +-3 cm read as 2 sigma)
+  double range_resolution_m = 0.002;       // quantization (packet units)
   double max_incidence_rad = 1.50;         // ~86 deg: steeper grazing returns are lost
   double latency_s = 0.0;                  // after the last firing of a sweep
-  DropoutWindows dropouts_s;
+  DropoutWindows dropouts_s;               // sweeps starting within these [start, end) (s) are lost
   template <class V>
   void VisitFields(V& v) {
     v("rate_hz", rate_hz);

@@ -15,14 +15,14 @@
 namespace waco::arm_motion {
 
 struct IkParams {
-  int max_iterations = 200;
-  double position_tolerance_m = 2e-5;     // well inside the 0.1 mm the task needs
+  int max_iterations = 200;               // per start (the seed, each restart)
+  double position_tolerance_m = 2e-5;     // converged below both; well inside the 0.1 mm the task needs
   double rotation_tolerance_rad = 1e-4;
-  double damping = 1e-3;                  // lambda of the damped least squares
+  double damping = 1e-3;                  // lambda of the damped least squares: J J' + lambda^2 I
   double max_step_rad = 0.3;              // per iteration, per joint
   double rotation_weight_m = 0.2;         // metres of position error worth one radian
   int restarts = 12;                      // random restarts after the seed fails
-  std::uint64_t seed = 5;
+  std::uint64_t seed = 5;                 // of the restarts' random starts
   template <class V>
   void VisitFields(V& v) {
     v("max_iterations", max_iterations);

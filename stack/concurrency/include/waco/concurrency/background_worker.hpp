@@ -2,10 +2,10 @@
 // BackgroundWorker: one thread that runs submitted jobs one after the other, in
 // submission order (the twin's second core). The stack's pipelined work -- the
 // estimator's ICP of a sweep, the navigator's map insertion -- goes through the
-// process's one worker (Shared()) rather than a thread each: with two cores,
-// two concurrent jobs beside the control loop took the loop's core from it,
-// and in FIFO order the ICP that arrives with a sweep finishes before that
-// sweep's map insertion starts.
+// process's one worker (Shared()) rather than a thread each, which took the
+// control loop's core from it (docs/architecture.md, "Time"); in FIFO order
+// the ICP that arrives with a sweep finishes before that sweep's map insertion
+// starts.
 //
 // Determinism is the callers' part: each joins its job's future at a fixed
 // robot time, so results do not depend on how fast the worker is.

@@ -25,8 +25,8 @@ using ArmMat = Eigen::Matrix<double, kArmDof, kArmDof>;
 // Motion of the arm_base frame, expressed in arm_base coordinates.
 struct BaseMotion {
   Eigen::Vector3d gravity_mps2{0.0, 0.0, -9.81};     // gravity vector (level base: -9.81 z)
-  Eigen::Vector3d omega_radps = Eigen::Vector3d::Zero();
-  Eigen::Vector3d domega_radps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d omega_radps = Eigen::Vector3d::Zero();     // angular velocity of arm_base
+  Eigen::Vector3d domega_radps2 = Eigen::Vector3d::Zero();   // its angular acceleration
   Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();   // acceleration of the arm_base origin
   // Gravity for a base with the given attitude (R_building_armbase).
   static BaseMotion Tilted(const Eigen::Matrix3d& R_building_armbase, double g_mps2 = 9.81);

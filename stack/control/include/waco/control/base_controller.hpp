@@ -32,10 +32,10 @@ BaseVelocity MeasuredBaseVelocity(const Eigen::Matrix3d& R_building_base, const 
 struct BaseControllerParams {
   double ki_v_per_s = 2.0;                 // integral gain on the speed error
   double ki_omega_per_s = 4.0;             // integral gain on the yaw-rate error
-  double max_integral_v_mps = 0.3;
-  double max_integral_omega_radps = 2.0;   // slip of 40% at 0.8 rad/s needs 1.2 rad/s
-  double max_wheel_velocity_radps = 6.0;   // drives.yaml wheels.max_velocity_radps
-  double idle_threshold = 1e-4;            // |v_des| and |w_des| below: clear the integrals
+  double max_integral_v_mps = 0.3;         // bound of the speed integral I_v (m/s)
+  double max_integral_omega_radps = 2.0;   // bound of the yaw-rate integral I_w (rad/s; docs/mpc_control.md)
+  double max_wheel_velocity_radps = 6.0;   // wheel command limit (rad/s), drives.yaml wheels.max_velocity_radps
+  double idle_threshold = 1e-4;            // |v_des| (m/s) and |w_des| (rad/s) below: clear the integrals
   template <class V>
   void VisitFields(V& v) {
     v("ki_v_per_s", ki_v_per_s);

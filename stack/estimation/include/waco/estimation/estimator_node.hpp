@@ -27,15 +27,15 @@ struct EstimatorNodeParams {
   MheParams mhe;
   localization::IcpParams icp;
   localization::ModelMapParams map;
-  double icp_compute_time_s = 0.02;   // modelled compute time of one ICP (lockstep)
-  double icp_extra_delay_s = 0.0;     // configurable transport delay on top
+  double icp_compute_time_s = 0.02;   // modelled compute time of one ICP (s; lockstep)
+  double icp_extra_delay_s = 0.0;     // configurable transport delay on top (s)
   // ICP (de-skew, filter, align) of a sweep runs on the background worker
   // (concurrency::BackgroundWorker::Shared()) from the sweep's processing until its
   // result is due (the modelled latency above), where it is joined: results are
   // bit-identical to running it inline, and the second core does the work.
   // false: inline.
   bool pipeline_icp = true;
-  double guess_sigma_floor_m = 0.02;  // floor of the prediction's sigma for ICP's outlier gate
+  double guess_sigma_floor_m = 0.02;  // floor of the prediction's sigma for ICP's outlier gate (m)
   void Validate() const;
 };
 

@@ -13,7 +13,7 @@ struct ImuNoise {
   double accel_noise_density = 60e-6 * 9.80665;              // m/s^2/sqrt(Hz)
   double gyro_bias_random_walk = 4.8e-6;                     // rad/s/sqrt(s)
   double accel_bias_random_walk = 1.5e-5;                    // m/s^2/sqrt(s)
-  // Inflation of the white-noise densities: vibration and unmodelled effects.
+  // Factor on the white-noise densities: vibration and unmodelled effects.
   double noise_inflation = 2.0;
   template <class V>
   void VisitFields(V& v) {

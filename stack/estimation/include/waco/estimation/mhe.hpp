@@ -29,16 +29,17 @@
 
 namespace waco::estimation {
 
+// 1-sigma of one odometry factor (one keyframe interval), in the base frame.
 struct OdometryNoise {
-  double moving_sigma_m = 0.02;            // per keyframe interval ...
+  double moving_sigma_m = 0.02;            // forward and sideways, per keyframe interval ...
   double moving_sigma_per_m = 0.10;        // ... plus this fraction of the distance
   double lateral_sigma_per_rad = 0.10;     // sideways slip per radian turned (m/rad)
-  double moving_yaw_sigma_rad = 0.02;
-  double moving_yaw_sigma_per_rad = 0.8;   // skid-steer: the wheels' yaw is far off the truth
+  double moving_yaw_sigma_rad = 0.02;      // yaw while moving ...
+  double moving_yaw_sigma_per_rad = 0.8;   // ... plus this fraction of the turn (skid-steer: wheel yaw is far off)
   double planar_sigma_m = 0.01;            // z while moving
   double planar_sigma_rad = 0.01;          // roll, pitch while moving
-  double standstill_sigma_m = 1e-4;        // all wheels still: the base stays put
-  double standstill_sigma_rad = 1e-4;
+  double standstill_sigma_m = 1e-4;        // all wheels still (<= 1 tick): the base stays put
+  double standstill_sigma_rad = 1e-4;      // the same for roll, pitch, yaw
   template <class V>
   void VisitFields(V& v) {
     v("moving_sigma_m", moving_sigma_m);
@@ -54,6 +55,7 @@ struct OdometryNoise {
   void Validate() const;
 };
 
+// 1-sigma of the prior on the first keyframe (Initialize).
 struct InitialUncertainty {
   double position_m = 0.3;
   double yaw_rad = 0.1;
@@ -74,18 +76,20 @@ struct InitialUncertainty {
 };
 
 struct MheParams {
-  double keyframe_period_s = 0.1;     // = the LiDAR sweep period, so scans land on keyframes
-  int window_size = 6;   // 0.6 s: covers the ICP latency (sweep + compute) with margin
-  int max_iterations = 10;   // a cap: warm-started, most updates converge (1e-6) in a few
-  double gravity_mps2 = 9.81;
+  double keyframe_period_s = 0.1;     // (s) = the LiDAR sweep period, so scans land on keyframes
+  int window_size = 6;   // keyframes in the window; 0.6 s covers the ICP latency (sweep + compute) with margin
+  int max_iterations = 10;   // Ceres iterations per update, a cap: warm-started, most converge (1e-6) in a few
+  double gravity_mps2 = 9.81;         // magnitude of gravity, along -z of the building
   ImuNoise imu;
   OdometryNoise odometry;
   InitialUncertainty initial;
-  // ICP poses: covariance scaled and floored (ICP's own is optimistic: it ignores
-  // model errors), and gated against the prediction.
-  double pose_covariance_scale = 10.0;
-  double pose_min_sigma_m = 0.005;
-  double pose_min_sigma_rad = 0.001;
+  // ICP poses: covariance scaled and inflated (ICP's own is optimistic: it
+  // ignores model errors), and gated against the prediction.
+  double pose_covariance_scale = 10.0;   // factor on ICP's covariance
+  double pose_min_sigma_m = 0.005;       // added in quadrature to its position sigma (m)
+  double pose_min_sigma_rad = 0.001;     // and to its rotation sigma (rad)
+  // Rejected when the position innovation exceeds max(pose_gate_min_m,
+  // pose_gate_sigmas x the combined sigma of prediction and ICP).
   double pose_gate_sigmas = 6.0;
   double pose_gate_min_m = 0.05;
   template <class V>

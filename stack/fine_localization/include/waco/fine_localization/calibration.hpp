@@ -1,8 +1,6 @@
 #pragma once
-// Extrinsic self-calibration of the laser sensor head (beyond the paper). The
-// paper's largest errors came from small rotational calibration errors of the
-// sensors, magnified by distant reference walls (11.5 m at location B: 0.2 deg is
-// 40 mm there). Standing near a corner of three known planes (floor and two walls
+// Extrinsic self-calibration of the laser sensor head (beyond the paper; why:
+// docs/hal.md). Standing near a corner of three known planes (floor and two walls
 // of the as-planned model), the head is moved through many orientations; every
 // sensor's tilt (two angles: a turn about its own beam is unobservable and
 // harmless) and offset (three), the base position and a small base yaw are
@@ -22,8 +20,8 @@ namespace waco::fine_localization {
 struct SensorCalibration {
   Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();   // roll, pitch, yaw in the sensor frame
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();       // in the sensor frame
-  Eigen::Vector3d rotation_sigma_rad = Eigen::Vector3d::Zero();
-  Eigen::Vector3d offset_sigma_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation_sigma_rad = Eigen::Vector3d::Zero();   // 1-sigma of rotation_rad
+  Eigen::Vector3d offset_sigma_m = Eigen::Vector3d::Zero();       // 1-sigma of offset_m
   template <class V>
   void VisitFields(V& v) {
     v("rotation_rad", rotation_rad);
@@ -36,10 +34,10 @@ struct SensorCalibration {
 };
 
 struct HeadCalibration {
-  std::array<SensorCalibration, 3> sensors{};
-  double rms_residual_m = 0.0;
+  std::array<SensorCalibration, 3> sensors{};   // lds_0..lds_2
+  double rms_residual_m = 0.0;                  // of the beams at the solution
   int beams_used = 0;
-  std::string note;
+  std::string note;                             // summary: beams, rms, whether the planes settled
   template <class V>
   void VisitFields(V& v) {
     v("sensors", sensors);
@@ -53,16 +51,17 @@ struct HeadCalibration {
 void SaveHeadCalibration(const HeadCalibration& calibration, const std::string& path);
 HeadCalibration LoadHeadCalibration(const std::string& path);
 
+// Priors are zero-mean 1-sigma, about the nominal head and the initial base pose.
 struct CalibrationParams {
-  double rotation_prior_sigma_rad = 0.02;   // ~1 deg: how far off a hand-assembled head may be
-  double offset_prior_sigma_m = 0.01;
-  double base_position_prior_sigma_m = 0.05;
-  double base_yaw_prior_sigma_rad = 0.005;
-  double cauchy_scale_m = 0.002;
-  double noise_sigma_m = 0.0005;            // the sensors' range noise: weighs beams against the priors
-  int max_plane_iterations = 10;
-  double max_incidence_rad = 1.2;
-  int max_solver_iterations = 100;
+  double rotation_prior_sigma_rad = 0.02;   // of each sensor's tilt: ~1 deg, how far off a hand-assembled head may be
+  double offset_prior_sigma_m = 0.01;       // of each sensor's offset (m)
+  double base_position_prior_sigma_m = 0.05;   // of the base position (m)
+  double base_yaw_prior_sigma_rad = 0.005;     // of the base yaw (rad)
+  double cauchy_scale_m = 0.002;            // scale of the Cauchy loss on beam residuals (m)
+  double noise_sigma_m = 0.0005;            // the sensors' range noise (m): weighs beams against the priors
+  int max_plane_iterations = 10;            // re-ray-trace rounds
+  double max_incidence_rad = 1.2;           // beams meeting their plane more obliquely are not used
+  int max_solver_iterations = 100;          // Ceres iterations per plane assignment
   int min_beams = 30;                       // usable beams below this: no calibration
   template <class V>
   void VisitFields(V& v) {

@@ -21,10 +21,10 @@
 // unknown offset along its normal, its as-built deviation, with a zero-mean
 // prior of the surface's tolerance (walls `wall_tolerance_m`, slabs - floors,
 // ceilings - the looser `slab_tolerance_m`). The beams then fix the base *plus*
-// the surface offsets, and the prior splits that sum: a floor that sits 8 mm
-// above the model (the paper's inclined floor at C) moves HAL's base estimate by
-// only part of it, weighted by how much the estimator is trusted versus the
-// slab. Without a prior the offsets are unobservable and the result is the plain
+// the surface offsets, and the prior splits that sum: a surface built off the
+// model moves HAL's base estimate by only part of its deviation, weighted by how
+// much the estimator is trusted versus the surface (docs/hal.md). Without a
+// prior the offsets are unobservable and the result is the plain
 // Algorithm 1. It is solved first; the prior is fused only if it agrees with
 // that solution within the tolerances (a chi^2 gate): an estimator that is off
 // by more than they explain is ignored, not averaged in.
@@ -54,30 +54,26 @@ struct LaserMeasurement {
 };
 
 struct HalParams {
-  double cauchy_scale_m = 0.002;       // ~ sensor noise (+-1 mm) plus masonry roughness
-  double noise_sigma_m = 0.0005;       // for the covariance
+  double cauchy_scale_m = 0.002;       // scale of the Cauchy loss (m): ~ sensor noise (+-1 mm) plus masonry roughness
+  double noise_sigma_m = 0.0005;       // range noise (m), for the covariance
   int max_plane_iterations = 10;       // re-ray-trace rounds
-  int min_beams = 6;
+  int min_beams = 6;                   // usable beams below this: kTooFewBeams
   double min_information = 1.5;        // weakest direction: at least ~1.5 beams facing it squarely
   double outlier_threshold_m = 0.01;   // |residual| beyond this: flagged as an outlier
   double max_correction_m = 0.2;       // more than this from the initial guess: diverged
   double max_incidence_rad = 1.2;      // beams meeting their plane more obliquely are not used
   int max_solver_iterations = 50;      // Ceres iterations per plane assignment
-  // As-built tolerances (1 sigma, along the surface normal) used with a prior.
-  // Unfinished slabs are the least accurate surfaces of a shell: their flatness
-  // limits are about twice those of unfinished walls (DIN 18202), and they can
-  // be inclined, as the paper found at C; limits of ~10 / ~15 mm at 1 m taken
-  // as 3 sigma.
-  double wall_tolerance_m = 0.003;
-  double slab_tolerance_m = 0.005;
-  // The estimator's covariance is floored at this sigma before it is used as a
-  // prior: like ICP's own, it ignores the model's errors and shrinks while the
-  // base stands still (the twin's estimator RMSE is 2-3 mm).
+  // As-built tolerances (m, 1 sigma along the surface normal) used with a
+  // prior: DIN 18202's flatness limits at 1 m read as 3 sigma (docs/hal.md).
+  double wall_tolerance_m = 0.003;     // walls
+  double slab_tolerance_m = 0.005;     // slabs: floors, ceilings
+  // The estimator's covariance is floored at this sigma (m) before it is used
+  // as a prior: like ICP's own, it ignores the model's errors and shrinks while
+  // the base stands still.
   double prior_min_sigma_m = 0.003;
   // The prior is used only if it agrees with the beams-only solution within the
-  // surfaces' tolerances and its own sigma: chi^2 (3 dof) at most this (99.7 %).
-  // Otherwise the estimator is off (or over-confident) and HAL keeps the beams
-  // alone, as the paper does.
+  // surfaces' tolerances and its own sigma: chi^2 (3 dof) at most this (99.7 %);
+  // otherwise HAL keeps the beams alone, as the paper does.
   double prior_gate_chi2 = 14.16;
   template <class V>
   void VisitFields(V& v) {

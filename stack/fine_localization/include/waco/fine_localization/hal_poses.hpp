@@ -30,24 +30,23 @@ struct TaskGeometry {
 
 struct HalPoseParams {
   int num_poses = 6;               // the paper's count
-  double standoff_m = 0.25;        // flange to wall along the normal
-  double tilt_rad = 0.10;          // orientation variation between poses
-  double spread_m = 0.05;          // position variation between poses
-  double height_offset_m = -0.15;  // head height relative to the task point: lower is inside the arm's reach
-  // Yaw of the whole scan away from square-on. With 0 the poses are symmetric
-  // about the wall normal and a rotational calibration error of a side sensor
-  // cancels to first order; a set-up with a mean incidence on the lateral
-  // reference (like the paper's, evidently) turns that error into a position
-  // error of range * sin(incidence) * angle, growing with the distance. The
-  // lateral beam is always turned away from the task wall.
+  double standoff_m = 0.25;        // flange to wall along the normal (m)
+  double tilt_rad = 0.10;          // orientation variation between poses (rad)
+  double spread_m = 0.05;          // position variation between poses (m)
+  double height_offset_m = -0.15;  // head height relative to the task point (m): lower is inside the arm's reach
+  // Yaw of the whole scan away from square-on (rad; the lateral beam is always
+  // turned away from the task wall). With 0 the poses are symmetric about the
+  // wall normal and a rotational calibration error of a side sensor cancels to
+  // first order; a mean incidence turns it into a position error growing with
+  // the distance to the lateral reference (docs/hal.md).
   double yaw_offset_rad = 0.0;
   // Visibility (HalFlangePosesChecked): a pose is kept only if each beam is
   // predicted, from the as-planned model, to meet a surface within
   // max_beam_range_m no more obliquely than HAL's max_incidence_rad less
   // incidence_margin_rad; otherwise the yaw part of the variation is halved for
   // all poses alike, up to max_yaw_halvings times.
-  double max_beam_range_m = 30.0;       // the sensor modules' range
-  double incidence_margin_rad = 0.1;
+  double max_beam_range_m = 30.0;       // the sensor modules' range (m)
+  double incidence_margin_rad = 0.1;    // (rad)
   int max_yaw_halvings = 5;
   template <class V>
   void VisitFields(V& v) {
@@ -79,9 +78,9 @@ std::vector<common::Rigidd> HalFlangePoses(const TaskGeometry& task, const HalPo
 // model). The variation about the vertical is what loses beams: turned toward
 // the task wall by more than about (its distance from the wall) / (the lateral
 // reference's distance), the lateral beam grazes the task wall and does not
-// return; at B's 11.5 m that is 0.02 rad of the default 0.1. So that yaw is
-// scaled down for all poses alike (they stay symmetric about the nominal, which
-// cancels a side sensor's rotational calibration error to first order).
+// return (docs/hal.md). So that yaw is scaled down for all poses alike (they
+// stay symmetric about the nominal, which cancels a side sensor's rotational
+// calibration error to first order).
 struct CheckedHalPoses {
   std::vector<common::Rigidd> poses;
   double yaw_scale = 1.0;      // of params.tilt_rad, about the vertical

@@ -46,16 +46,16 @@ constexpr std::array<std::pair<RobustLoss, const char*>, 3> EnumValues(RobustLos
 
 struct FilterStage {
   FilterType type = FilterType::kRange;
-  double min_m = 1.0, max_m = 40.0;                   // range
-  double size_m = 0.2;                                // voxel edge
+  double min_m = 1.0, max_m = 40.0;                   // range: kept within [min_m, max_m] of the sensor (m)
+  double size_m = 0.2;                                // voxel: cell edge (m)
   Eigen::Vector3d box_min_m = Eigen::Vector3d::Zero();  // box (lidar frame): points inside are removed
   Eigen::Vector3d box_max_m = Eigen::Vector3d::Zero();
   void Validate() const;
 };
 
 struct MatcherParams {
-  double max_search_distance_m = 1.5;
-  // A point that moved less than this since its last k-d tree query keeps its
+  double max_search_distance_m = 1.5;   // no match with a map point farther than this (m)
+  // A point that moved less than this (m) since its last k-d tree query keeps its
   // match: on a plane any nearby sample gives the same point-to-plane residual,
   // and after the first iterations the pose moves by millimetres.
   double reuse_radius_m = 0.02;
@@ -67,6 +67,8 @@ struct MatcherParams {
   void Validate() const;
 };
 
+// Gate on |point-to-plane residual| (m): starts at initial_max_distance_m,
+// times shrink_per_iteration after every iteration, down to final_max_distance_m.
 struct OutlierRejectionParams {
   double initial_max_distance_m = 1.0;
   double final_max_distance_m = 0.2;
@@ -82,7 +84,7 @@ struct OutlierRejectionParams {
 
 struct MinimizerParams {
   RobustLoss robust_loss = RobustLoss::kHuber;
-  double robust_scale_m = 0.05;
+  double robust_scale_m = 0.05;   // k of the robust weight (m)
   template <class V>
   void VisitFields(V& v) {
     v("robust_loss", robust_loss);
@@ -92,7 +94,8 @@ struct MinimizerParams {
 };
 
 struct ConvergenceParams {
-  int max_iterations = 20;
+  int max_iterations = 20;                  // Gauss-Newton iterations; then kMaxIterations
+  // Converged once the gate is final and an increment is below both.
   double translation_tolerance_m = 1e-4;
   double rotation_tolerance_rad = 1e-5;
   template <class V>
@@ -104,18 +107,19 @@ struct ConvergenceParams {
   void Validate() const;
 };
 
+// Checks that turn a result into a failure status (values: docs/localization.md).
 struct FailureParams {
-  int min_points = 200;                 // after filtering
-  int min_inliers = 150;
-  // A wrong local minimum (3 m, 57 deg off in the hall) keeps ~30% of the points
-  // within the gate at ~6 cm rms; the right alignment keeps ~100% at ~1.2 cm.
+  int min_points = 200;                 // after filtering, else kTooFewPoints
+  int min_inliers = 150;                // in every iteration, else kTooFewInliers
+  // At the end, inliers below this fraction of the points or an rms residual
+  // above max_rms_residual_m (m): kTooFewInliers (a wrong local minimum).
   double min_inlier_fraction = 0.5;
   double max_rms_residual_m = 0.04;
-  double max_correction_m = 1.0;        // from the initial guess
-  double max_correction_rad = 0.25;
-  // Degeneracy: the weakest translation direction must be constrained like at
-  // least this fraction of the inliers facing it squarely.
-  double min_translation_constraint = 0.003;   // hall: 0.016; a 200 m corridor: 1e-6
+  double max_correction_m = 1.0;        // from the initial guess (m), else kDiverged
+  double max_correction_rad = 0.25;     // (rad), else kDiverged
+  // Degeneracy (kDegenerate): the weakest translation direction must be
+  // constrained like at least this fraction of the inliers facing it squarely.
+  double min_translation_constraint = 0.003;
   template <class V>
   void VisitFields(V& v) {
     v("min_points", min_points);
@@ -166,11 +170,9 @@ class Icp {
   Icp(const ModelMap& map, const IcpParams& params);
   // Applies the filter stages to a raw sweep, before de-skewing: the range and
   // self-box stages belong to the sensor's own frame at each firing, and
-  // de-skewing then moves ~4k voxel centroids instead of ~29k returns. A voxel
+  // de-skewing then moves the voxel centroids instead of every return. A voxel
   // centroid carries the mean firing time of its points (exact for motion at
-  // constant velocity; at the sweep's seam, where one voxel holds points 0.1 s
-  // apart, rotation makes it off by about omega * 0.1 s * voxel / 4, a
-  // millimetre at 0.2 rad/s).
+  // constant velocity; the error at the sweep's seam: docs/localization.md).
   hal::LidarScan FilterScan(const hal::LidarScan& scan) const;
   // The same stages on points already in one lidar frame (no firing times).
   std::vector<Eigen::Vector3f> Filter(const std::vector<Eigen::Vector3f>& points_lidar) const;

@@ -4,23 +4,20 @@
 // with a k-d tree (nanoflann) for nearest-neighbour queries. Paper Sec. III-A.1.
 //
 // Junctions. Where two surfaces meet (floor and wall), a scan point's nearest
-// sample is often on the other surface: a wall point 3 cm above the floor is
-// matched to a floor sample and its residual is one-sided, since wall points
-// always lie above the floor. In the hall that biased ICP's height by -1.4 to
-// -2.2 mm next to a wall (the stations). So every sample within
+// sample is often on the other surface, and its residual is one-sided (wall
+// points always lie above the floor). So every sample within
 // `junction_radius_m` of a sample of another plane also carries that plane, and
 // the matcher takes the plane the point fits best (`BestPlane`): a 1-NN query
-// plus a few dot products, where k nearest candidates cost 3-4x the ICP time.
+// plus a few dot products (docs/localization.md).
 //
 // Nearest-neighbour queries go first to a uniform grid of `lookup_cell_m`
 // cells over the samples: a sample closer than one cell to the query lies in
 // the query's cell or a neighbouring one, so searching those 27 cells is exact
 // for it; farther queries (rare in ICP's final iterations) fall back to the
 // k-d tree. The samples are stored sorted by cell (x fastest), so the 27 cells
-// are nine contiguous runs of memory. In the hall a query takes about 200 ns
-// against the tree's 800 ns (waco bench localization: nn_query_ns_grid,
-// nn_query_ns_tree; 270 ns before the sort). Sample indices are therefore in
-// cell order, not in the order of the mesh's triangles.
+// are nine contiguous runs of memory (timings: docs/localization.md). Sample
+// indices are therefore in cell order, not in the order of the mesh's
+// triangles.
 //
 // Frame: building. Sampling is seeded, so a map is reproducible.
 
@@ -34,13 +31,13 @@
 namespace waco::localization {
 
 struct ModelMapParams {
-  double density_per_m2 = 100.0;   // ~10 cm spacing, finer than the scan after voxel downsampling
-  std::uint64_t seed = 1;
-  std::vector<std::string> exclude_components;   // e.g. glazing the LiDAR sees through
-  double junction_radius_m = 0.2;   // ~2 sample spacings (see the header); 0: nearest sample's plane only
-  // Cell of the lookup grid (see the header); 0: the k-d tree only. Larger than
-  // the sample spacing, so most cells next to a surface hold a sample. The grid
-  // is coarsened until it has at most `lookup_max_cells` cells.
+  double density_per_m2 = 100.0;   // samples per m^2 of mesh (~10 cm spacing, finer than the voxel-filtered scan)
+  std::uint64_t seed = 1;          // of the sampling
+  std::vector<std::string> exclude_components;   // not sampled, e.g. glazing the LiDAR sees through
+  double junction_radius_m = 0.2;  // (m) ~2 sample spacings (see the header); 0: nearest sample's plane only
+  // Cell edge of the lookup grid (m; see the header); 0: the k-d tree only.
+  // Larger than the sample spacing, so most cells next to a surface hold a
+  // sample. The grid is coarsened until it has at most `lookup_max_cells` cells.
   double lookup_cell_m = 0.15;
   double lookup_max_cells = 3.2e7;
   template <class V>

@@ -132,15 +132,13 @@ class InputTerm final : public ResidualCostTerm {
 
 // OCS2's relaxed log barrier, made local: B(h) = mu (-ln(h / a) + h / a - 1)
 // for delta <= h < a (zero with zero slope at the activation distance a), its
-// quadratic extension below delta (C2), and 0 for h >= a. OCS2's plain barrier
-// (-mu ln h everywhere) pushes every joint toward the middle of its range all
-// the time: with the default-posture weights that biases the rest posture by
-// degrees (j2 by about 2 deg) and leaves the tool ~1 deg off its target.
-// a >= 1e6 gives the plain barrier back.
+// quadratic extension below delta (C2), and 0 for h >= a. a >= 1e6 gives
+// OCS2's plain barrier (-mu ln h everywhere) back, which biases the rest
+// posture (docs/mpc_control.md). h is in half box widths.
 struct RelaxedBarrier {
-  double mu = 0.01;
-  double delta = 1e-3;
-  double activation = 0.3;
+  double mu = 0.01;          // weight (LimitsParams::barrier_mu)
+  double delta = 1e-3;       // start of the quadratic extension (half widths)
+  double activation = 0.3;   // a: zero at and beyond this (half widths)
   double Value(double h) const;
   double First(double h) const;    // dB/dh
   double Second(double h) const;   // d2B/dh2

@@ -16,9 +16,9 @@
 namespace waco::mpc {
 
 struct IpoptOptions {
-  double tol = 1e-9;
-  int max_iterations = 3000;
-  int print_level = 0;
+  double tol = 1e-9;            // IPOPT's `tol` (scaled NLP error)
+  int max_iterations = 3000;    // IPOPT's `max_iter`
+  int print_level = 0;          // IPOPT's `print_level` (0: silent .. 12)
 };
 
 struct IpoptResult {

@@ -31,10 +31,10 @@ struct BasePlanSample {
 
 // alpha(t) = from + (to - from) * s((t - t_start) / transition), s(z) = 3z^2 - 2z^3 on [0, 1].
 struct AlphaSchedule {
-  double from = 0.0;
-  double to = 0.0;
-  double t_start_s = 0.0;
-  double transition_s = 1.0;
+  double from = 0.0;           // alpha before t_start_s (0..1)
+  double to = 0.0;             // alpha after the transition (0..1)
+  double t_start_s = 0.0;      // start of the transition (robot clock, s)
+  double transition_s = 1.0;   // duration of the smoothstep (s)
   double At(double t_s) const;
   // Starts a transition from the current value at t_s to `target` (continuous in value).
   void SwitchTo(double t_s, double target, double transition_s);

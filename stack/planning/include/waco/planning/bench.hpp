@@ -24,8 +24,8 @@ struct BenchSweep {
 
 struct BenchPlanningOptions {
   int queries = 20;                // random start/goal pairs
-  double min_distance_m = 6.0;     // between start and goal
-  std::uint64_t seed = 7;
+  double min_distance_m = 6.0;     // between start and goal (m)
+  std::uint64_t seed = 7;          // of the random start/goal pairs
   OccupancyMapParams map;
   PlannerParams planner;
   std::vector<int> update_every_n = {1, 2, 3};   // map update policies to time

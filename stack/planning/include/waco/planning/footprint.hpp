@@ -14,19 +14,16 @@
 namespace waco::planning {
 
 struct FootprintParams {
-  // Defaults: FootprintFromModel() of robot_models/waco/waco.urdf at Kinova's
-  // home posture (the sim's start posture), visual and collision shapes: the
-  // wheels (0.48 m wheel base, 0.58 m track) collide as spheres of the 0.165 m
-  // tyre radius, so the base spans x -0.405..0.405 and y -0.455..0.455 (the
-  // tyres themselves are 0.12 m wide: 0.70 m over the tyres, but the simulator
-  // collides the spheres); the stowed arm's wrist reaches x = 0.435.
-  // tests/planning checks that these enclose the URDF's box.
-  double x_min_m = -0.405;
-  double x_max_m = 0.435;
-  double y_min_m = -0.455;
-  double y_max_m = 0.455;
-  // Added on every side: localization error (~1-2 cm), tracking error of the
-  // follower, and the map's 5 cm quantization.
+  // Extent of the rectangle in base_link (m). Defaults: FootprintFromModel() of
+  // robot_models/waco/waco.urdf at Kinova's home posture (the sim's start
+  // posture), visual and collision shapes; tests/planning checks that they
+  // enclose the URDF's box (derivation: docs/navigation.md).
+  double x_min_m = -0.405;   // rear
+  double x_max_m = 0.435;    // front (the stowed arm's wrist)
+  double y_min_m = -0.455;   // right
+  double y_max_m = 0.455;    // left
+  // Added on every side (m): localization error (~1-2 cm), tracking error of
+  // the follower, and the map's 5 cm quantization.
   double margin_m = 0.05;
   template <class V>
   void VisitFields(V& v) {

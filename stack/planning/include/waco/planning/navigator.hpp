@@ -17,7 +17,7 @@
 //                never kept.
 //
 // Pipelined map updates (`pipeline_map_updates`): the insertion of a sweep
-// (the map's expensive part, ~6 ms; with the sweep's de-skewing when OnScan is
+// (the map's expensive part; with the sweep's de-skewing when OnScan is
 // given a PointSource) runs on the process's background worker
 // (concurrency::BackgroundWorker, shared with the estimator's ICP) while the caller
 // goes on with its control cycle, and OnScan first completes the previous
@@ -34,8 +34,8 @@
 // trajectory(), and restarts when trajectory_id() changes. A new trajectory
 // starts at rest at the pose of the re-plan, so a moving base brakes into it.
 // Obstacles are not predicted: while a cart rolls across the path, each sweep
-// that shows it on the newest path triggers another re-plan (tests/planning:
-// six in 1.7 s), and its trace stays in the map for 1-3 s after it passed.
+// that shows it on the newest path triggers another re-plan, and its trace
+// stays in the map for a while after it passed (docs/navigation.md).
 //
 // Frame: building; times on the robot clock.
 
@@ -56,13 +56,13 @@ namespace waco::planning {
 struct NavigatorParams {
   OccupancyMapParams map;
   PlannerParams planner;
-  int map_update_every_n_scans = 1;   // 1: every sweep (10 Hz); see the report for measured costs
-  double sample_period_s = 0.05;      // of the trajectory
-  double blocked_retry_period_s = 1.0;
+  int map_update_every_n_scans = 1;   // insert every Nth sweep (1: every sweep, 10 Hz; costs: docs/navigation.md)
+  double sample_period_s = 0.05;      // sample spacing of the base trajectory (s)
+  double blocked_retry_period_s = 1.0;   // re-planning retry period while kNoPath or kInvalidStart (s)
   // After each insertion, voxels inside the bare base at the current pose are
   // set free (OccupancyMap::ClearFootprint): the robot is standing there.
   bool clear_own_footprint = true;
-  bool pipeline_map_updates = false;   // see the header comment
+  bool pipeline_map_updates = false;   // insert on the background worker, report at the next sweep (header comment)
   template <class V>
   void VisitFields(V& v) {
     v("map", map);

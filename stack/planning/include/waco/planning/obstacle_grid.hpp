@@ -71,8 +71,8 @@ class FootprintChecker {
 
   // True when no obstacle cell overlaps the footprint rectangle (with margin) at
   // the pose. Exact on the grid: every cell whose square intersects the rotated
-  // rectangle is looked at (row spans of the polygon): under 1 us a call (0.7 us
-  // on random poses in the hall, here).
+  // rectangle is looked at (row spans of the polygon); under 1 us a call
+  // (docs/navigation.md).
   bool IsValid(const Pose2& T_building_base) const;
 
   // Distance (m) from the footprint (with margin) to the nearest obstacle cell

@@ -5,40 +5,28 @@
 // planner checks the footprint against.
 //
 // Seeding. The mesh is sampled on a regular lattice per triangle at half the
-// voxel size, so every voxel the surface crosses gets a point (localization's
-// random 100 points/m^2 would leave most 5 cm voxels of a wall empty), and
-// those voxels are set occupied with the probability of one hit: three misses
-// clear a voxel the model has but the site does not. Walls are shells: the
-// robot cannot be inside a wall without overlapping its surface. Without a
-// model the map starts empty and is built while driving. Hall: 576k voxels,
-// 0.2-0.5 s.
+// voxel size, so every voxel the surface crosses gets a point, and those voxels
+// are set occupied with the probability of one hit: three misses clear a voxel
+// the model has but the site does not. Walls are shells: the robot cannot be
+// inside a wall without overlapping its surface. Without a model the map
+// starts empty and is built while driving.
 //
 // Updates. Each sweep marks its endpoints occupied, at full resolution, one
 // hit per voxel per sweep (as OctoMap's insertPointCloud does), and casts
 // free-space rays from the sensor that apply misses. Optimistic: unknown space
 // counts as free, so a miss only matters on a voxel that is occupied; the rays
 // therefore test each voxel they cross against a per-column range of occupied
-// heights and look up and update only those. (OctoMap's insertPointCloud
-// updates every voxel it crosses, about 0.9 million per sweep at 5 cm and 8 m:
-// 0.4 s a sweep here; the planning benchmark measures both, and the obstacle
-// grids they give agree.) Rays are cast to one endpoint per `ray_voxel_m` cell,
+// heights and look up and update only those (insertPointCloud updates every
+// voxel it crosses). Rays are cast to one endpoint per `ray_voxel_m` cell,
 // drawn afresh every sweep on a cell grid shifted every sweep, so that
-// successive sweeps clear along different rays. A return beyond `max_range_m` clears up to the cap and marks
-// nothing; returns closer than `min_range_m` (the robot) are dropped, and the
-// caller removes any other self-hits. Voxels below the height band (the floor,
-// what the tyres roll over) are never cleared: rays grazing the floor would
-// erode its surface, a known OctoMap artefact, and nothing there blocks the
-// base. Cost at the defaults in the hall: about 6 ms of CPU per sweep (9.6 ms
-// with ray_voxel_m 0.1, 4.3 ms with 0.3); the caller may insert every Nth sweep
-// (NavigatorParams::map_update_every_n_scans).
-//
-// What clears and how fast: a voxel needs three sweeps whose rays cross it
-// (nine once saturated). The VLP-16's rings are 2 deg apart, so farther than
-// 1-2 m they pass between the voxels of a column, and a wall the model has but
-// the site lacks vanishes from the grid as the base approaches it. What the
-// LiDAR itself saw is cleared by the same rings: the trace of a person who
-// walked past 5 m away is gone 3 s after they left (1.2 s with ray_voxel_m
-// 0.1, at 1.5x the cost; tests/planning).
+// successive sweeps clear along different rays. A return beyond `max_range_m`
+// clears up to the cap and marks nothing; returns closer than `min_range_m`
+// (the robot) are dropped, and the caller removes any other self-hits. Voxels
+// below the height band (the floor, what the tyres roll over) are never
+// cleared: rays grazing the floor would erode its surface. A voxel clears
+// after three sweeps whose rays cross it (nine once saturated). The caller may
+// insert every Nth sweep (NavigatorParams::map_update_every_n_scans). Costs
+// and clearing times: docs/navigation.md.
 //
 // Floor and height band. A voxel column blocks the base when an occupied voxel
 // has its centre in (floor + ground_clearance_m, floor + robot_height_m]. The
@@ -46,12 +34,10 @@
 // model's floor components (ComponentKind::kFloor) under the column's centre,
 // else `floor_z_m`. So the floor never blocks, an as-planned ramp does not
 // either, and an as-built floor that deviates from the plan by less than the
-// clearance less one voxel does not: floor_C of the hall inclined by 0.3 deg
-// moves by +-1 cm; the defaults tolerate 5-10 cm (tests/planning: 2 deg over
-// floor_C, +-6.8 cm). Objects lower than that are not obstacles (the chassis
-// clears 9 cm). The floor is not tracked from the LiDAR: a low box would
-// become "floor". A ramp that the model lacks and that rises more than the
-// clearance is therefore an obstacle.
+// clearance less one voxel does not. Objects lower than the clearance are not
+// obstacles. The floor is not tracked from the LiDAR (a low box would become
+// "floor"), so a ramp that the model lacks and that rises more than the
+// clearance is an obstacle.
 //
 // Frames: building (z up, metres). Not thread-safe: one owner updates and
 // queries; Grid() snapshots are immutable and may be shared across threads.
@@ -73,25 +59,25 @@
 namespace waco::planning {
 
 struct OccupancyMapParams {
-  double resolution_m = 0.05;   // the default
+  double resolution_m = 0.05;   // voxel edge (m)
   // Sensor model in probabilities (OctoMap's defaults, Hornung et al. 2013).
-  double prob_hit = 0.7;
-  double prob_miss = 0.4;
-  double clamp_min = 0.12;
+  double prob_hit = 0.7;           // occupancy probability of an endpoint
+  double prob_miss = 0.4;          // of a voxel a free-space ray crosses
+  double clamp_min = 0.12;         // clamping bounds of a voxel's probability
   double clamp_max = 0.97;
   double seed_probability = 0.7;   // as-planned surfaces: one hit, three misses clear them
-  // Height band above the floor in which occupied voxels block the base.
-  double ground_clearance_m = 0.08;   // below the chassis' 9 cm ground clearance
-  double robot_height_m = 1.25;       // URDF: lidar top at 1.12 m, stowed arm lower; + margin
-  double floor_z_m = 0.0;             // floor height where the model has no floor component
-  // Scan insertion.
+  // Height band above the floor in which occupied voxels block the base (m).
+  double ground_clearance_m = 0.08;   // lower edge, below the chassis' 9 cm ground clearance
+  double robot_height_m = 1.25;       // upper edge: URDF lidar top at 1.12 m, stowed arm lower; + margin
+  double floor_z_m = 0.0;             // floor height where the model has no floor component (m)
+  // Scan insertion (m).
   double min_range_m = 0.5;    // VLP-16 minimum range; closer returns are the robot
   double max_range_m = 8.0;    // cap: beyond it a return only clears
   double ray_voxel_m = 0.2;    // one free-space ray per endpoint cell of this size
   // Components of the model not seeded (e.g. doors planned open).
   std::vector<std::string> exclude_components;
-  // 2-D grid extent around the model (and growth step). It bounds the planner,
-  // too: 0.5 m leaves no room to drive around the outside of the walls.
+  // 2-D grid extent around the model (and growth step, m). It bounds the
+  // planner, too: 0.5 m leaves no room to drive around the outside of the walls.
   double grid_margin_m = 0.5;
   template <class V>
   void VisitFields(V& v) {

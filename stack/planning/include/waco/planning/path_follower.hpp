@@ -12,8 +12,8 @@
 // reference time advances more slowly, down to not at all, as the base falls
 // behind the reference or off it ("wait for me"), and the feed-forward
 // (v_ref, omega_ref) is scaled alike: a skid-steer base that slips in turns
-// (the simulator's turns at 30-60% of the commanded rate) falls behind the
-// clock, and a reference that ran on would pull it off the checked path. A base
+// (docs/robot_model.md) falls behind the clock, and a reference that ran on
+// would pull it off the checked path. A base
 // ahead of the reference (a re-plan restarts it from rest) does not hold it.
 //
 // Frame: building; the estimate is T_building_base projected on the plane.
@@ -23,20 +23,21 @@
 namespace waco::planning {
 
 struct PathFollowerParams {
-  double k_x_per_s = 1.0;
-  double k_y_per_m2 = 4.0;
-  double k_yaw_per_s = 2.5;
-  // Command limits: above the trajectory's, so that feedback can make up for slip.
+  double k_x_per_s = 1.0;      // gain on the forward error e_x (1/s)
+  double k_y_per_m2 = 4.0;     // gain on the lateral error, k_y v_ref e_y (1/m^2)
+  double k_yaw_per_s = 2.5;    // gain on sin(e_yaw) (1/s)
+  // Command limits (m/s, rad/s, m/s^2, rad/s^2): above the trajectory's, so
+  // that feedback can make up for slip.
   double v_max_mps = 0.7;
   double omega_max_radps = 1.2;
   double a_max_mps2 = 1.0;
   double alpha_max_radps2 = 3.0;
-  // Reference time scale 1 below the first error, 0 above the second.
+  // Reference time scale 1 below the first error, 0 above the second (m, rad).
   double slow_position_error_m = 0.05;
   double stop_position_error_m = 0.20;
   double slow_yaw_error_rad = 0.10;
   double stop_yaw_error_rad = 0.40;
-  // Done when the reference has ended and the base is within these of its end.
+  // Done when the reference has ended and the base is within these of its end (m, rad).
   double goal_position_tolerance_m = 0.03;
   double goal_yaw_tolerance_rad = 0.03;
   template <class V>

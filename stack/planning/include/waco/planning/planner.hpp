@@ -48,10 +48,10 @@ namespace waco::planning {
 // parameterization. Defaults: a cautious indoor speed for the Super Mega Bot
 // class base (drives.yaml allows 6 rad/s per wheel, 1 m/s).
 struct BaseLimits {
-  double v_max_mps = 0.5;
-  double a_max_mps2 = 0.5;
-  double omega_max_radps = 0.6;
-  double alpha_max_radps2 = 1.0;
+  double v_max_mps = 0.5;          // |forward speed| (m/s)
+  double a_max_mps2 = 0.5;         // |forward acceleration| (m/s^2)
+  double omega_max_radps = 0.6;    // |yaw rate| (rad/s)
+  double alpha_max_radps2 = 1.0;   // |yaw acceleration| (rad/s^2)
   template <class V>
   void VisitFields(V& v) {
     v("v_max_mps", v_max_mps);
@@ -64,58 +64,50 @@ struct BaseLimits {
 
 struct GoalRegion {
   Pose2 pose;                          // approach pose of the task
-  double position_tolerance_m = 0.10;
-  double yaw_tolerance_rad = 0.10;
+  double position_tolerance_m = 0.10;  // radius around pose.x_m, y_m (m)
+  double yaw_tolerance_rad = 0.10;     // |yaw - pose.yaw_rad| at most this (rad)
   bool Contains(const Pose2& p) const;
 };
 
 struct PlannerParams {
   FootprintParams footprint;
   BaseLimits limits;
-  // The first exact solution gets this many RRT* iterations (0: the time limit
-  // alone), and time_limit_s is only a safety net: a lockstep run then plans
-  // the same on a loaded machine (with a 1 s limit, a first solution that an
-  // idle machine finds in 0.5 s could time out beside a compile). An iteration
-  // costs from ~1 us (samples that reach nothing: a start just out of a wall
-  // took 133k) to ~0.2 ms (hall queries: at most 326, median 60).
+  // RRT* iterations allowed for the first exact solution, then kNoPath (0: the
+  // time limit alone). Counting iterations, not time, keeps a lockstep run's
+  // plans independent of the machine's load (docs/navigation.md).
   int first_solution_iterations = 1000000;
-  double time_limit_s = 10.0;           // overall, including the improvement phase: a safety net
-  double optimize_after_first_s = 0.1;  // improvement after the first exact solution (when iterations = 0)
-  // > 0: improve for this many RRT* iterations instead. The default: a lockstep
-  // run must not depend on this machine's speed (the time limit still applies,
-  // as a safety net, and is far above what 1000 iterations take here).
+  double time_limit_s = 10.0;           // whole call (s), improvement included: a safety net
+  double optimize_after_first_s = 0.1;  // improvement time (s) after the first exact solution, when iterations = 0
+  // > 0: improve for this many RRT* iterations instead of optimize_after_first_s
+  // (plans then do not depend on the machine's speed; time_limit_s still applies).
   int optimize_after_first_iterations = 1000;
-  double range_m = 3.0;                 // RRT* steering distance
-  double goal_bias = 0.05;
-  double rewire_factor = 1.1;           // OMPL's default
+  double range_m = 3.0;                 // RRT* steering distance (m)
+  double goal_bias = 0.05;              // fraction of samples drawn in the goal region
+  double rewire_factor = 1.1;           // OMPL's RRT* rewiring radius factor (its default)
   double collision_step_m = 0.025;      // pose spacing of motion checks (half a voxel)
   bool allow_reverse = true;            // leave a pose in front of a wall backwards
   // Planning area: the map's grid (the model's extent plus its margin, or what
   // was seen without a model), and this much around start and goal.
   double bounds_margin_m = 1.0;
   bool reachability_check = true;       // the inscribed-disk flood fill described above
-  int simplify_rounds = 3;              // shortcut + reduce vertices
+  int simplify_rounds = 3;              // rounds of shortcutting + vertex reduction (0..100)
   // A start inside the margin (not the bare base) escapes to the nearest valid
   // pose (travel time) reachable by a turn in place of at most
   // max_escape_turn_rad (in steps of escape_turn_step_rad), a straight drive,
   // forward or back, of at most max_escape_m, and optionally a turn back to the
-  // start's heading, the motion free for the bare base; then plans from there.
-  // Beside a wall neither straight along the heading nor a turn in place gets
-  // out (the corners swing out by 0.4 m per radian): a shallow diagonal does,
-  // 2 deg over 1.5 m moves the base 5 cm sideways.
-  double max_escape_m = 1.5;
-  double max_escape_turn_rad = 0.7853981633974483;    // 45 deg
-  double escape_turn_step_rad = 0.017453292519943295; // 1 deg
-  // A start whose bare base overlaps obstacle cells by up to this much (a map
-  // cell: a wall closer than one cell fills it) escapes too, no deeper.
+  // start's heading, the motion free for the bare base; then plans from there
+  // (why a shallow diagonal: docs/navigation.md).
+  double max_escape_m = 1.5;                          // longest straight drive of an escape (m)
+  double max_escape_turn_rad = 0.7853981633974483;    // largest turn in place of an escape (45 deg)
+  double escape_turn_step_rad = 0.017453292519943295; // spacing of the turn candidates (1 deg)
+  // A start whose bare base overlaps obstacle cells by up to this much (m; a
+  // map cell: a wall closer than one cell fills it) escapes too, no deeper.
   double max_escape_overlap_m = 0.05;
-  // An escape ends this far clear of the margin when any escape can (else at
-  // the margin): a pose just valid leaves no room to turn, and RRT* then finds
-  // no motion out of it. In navigation_random_goals (seed 8) the nearest escape
-  // beside a wall's end was such a pose, and the robot stood there for the
-  // remaining ten goals with no path.
+  // An escape ends this far (m) clear of the margin when any escape can (else
+  // at the margin): a pose just valid leaves no room to turn, and RRT* then
+  // finds no motion out of it (docs/navigation.md).
   double escape_clearance_m = 0.05;
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 1;               // every random stream is seeded from it and the plan's index
   template <class V>
   void VisitFields(V& v) {
     v("footprint", footprint);
