@@ -15,7 +15,6 @@ start: {x_m: 2.0, y_m: 2.0, yaw_deg: -90.0}
 stack:
   estimator: {}
   mpc:
-    limits: {joint_velocity_scale: 0.9}
     terms:
       # Tuned, not the paper's: the orientation residual is sin(angle / 2), so
       # with Q_ee = 1 a degree weighs like 0.09 mm^2 and the last degree takes

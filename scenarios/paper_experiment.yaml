@@ -49,13 +49,18 @@ stack:
   # Not in the paper's cost: a terminal base term, so that the base does not lag
   # a drive by speed x horizon and turn early at a corner (docs/mpc_control.md,
   # "Corners after long drives"). On the base's states only: with the arm's in
-  # it, the arm overshot its velocity limit once per run at the approach.
-  # And 5% under the arm's velocity limits, the torque loop's overshoot when
-  # the MPC commands a joint at its limit (as mpc_reach_wall, which uses 10%).
+  # it, the arm overshot its velocity limit once per run at the approach. The
+  # arm's full velocity limits, as mpc.yaml (the arm controller's velocity guard
+  # keeps a joint commanded at its limit within it).
   mpc:
-    limits: {joint_velocity_scale: 0.95}
     terms:
       base_terminal: {enabled: true, weights: [1, 1, 1, 0, 0, 0, 0, 0, 0]}
+  # The base plan cruises 4% under the MPC's 0.5 m/s base speed limit: with the
+  # terminal base term the MPC tracks the plan closely, and the base's true speed
+  # ripples about 1% around its command (wheel-floor contact), which took it up
+  # to 1.1% over the limit in a plan at the limit itself (docs/mpc_control.md).
+  manager:
+    navigation: {planner: {limits: {v_max_mps: 0.48}}}
   calibration_file: calibration/head_lds1_0p4deg.yaml
 experiment:
   locations: [A, B, C]

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <cstdio>
 
 #include "support/fixtures.hpp"
@@ -152,10 +153,21 @@ TEST(BaseController, SlipIntegralOnAnArcInSimulation) {
 struct ArmRun {
   double max_error_rad = 0.0;
   double rms_error_rad = 0.0;
-  double max_torque_ratio = 0.0;   // |tau| / limit over the run
+  double max_torque_ratio = 0.0;     // |tau| / limit over the run
+  double max_velocity_ratio = 0.0;   // true |dq| / velocity limit, every physics step
+  int max_velocity_joint = -1;
+  double max_velocity_t_s = 0.0;
 };
 
-ArmRun RunArm(bool with_model) {
+// The sinusoidal joint rates of the tracking test (rad/s, within 36/48 deg/s).
+hal::ArmVector Sines(double time) {
+  const double amp[6] = {0.4, 0.3, 0.35, 0.5, 0.5, 0.6};
+  hal::ArmVector dq{};
+  for (int j = 0; j < 6; ++j) dq[j] = amp[j] * std::sin(2 * M_PI * 0.25 * time + j);
+  return dq;
+}
+
+ArmRun RunArm(bool with_model, const std::function<hal::ArmVector(double)>& rates = Sines) {
   auto r = MakeSim(12.0, 8.5, 0.0);
   const ArmDynamics dyn(test::Robot(), test::Drives().arm.reflected_inertia_kgm2);
   ArmTorqueController c(dyn, {});
@@ -165,16 +177,12 @@ ArmRun RunArm(bool with_model) {
   r->Read(rd);
   EXPECT_TRUE(rd.arm.has_value());
   hal::ArmJointState state = *rd.arm;
-  const double amp[6] = {0.4, 0.3, 0.35, 0.5, 0.5, 0.6};   // rad/s, within 36/48 deg/s
   ArmRun out;
   double sum2 = 0.0;
   int n = 0;
   const int ticks = 400;
   for (int t = 0; t < ticks; ++t) {
-    const double time = t * 0.01;
-    hal::ArmVector dq{};
-    for (int j = 0; j < 6; ++j) dq[j] = amp[j] * std::sin(2 * M_PI * 0.25 * time + j);
-    hal::ArmCommand cmd = c.Step(state, dq, 0.01);
+    hal::ArmCommand cmd = c.Step(state, rates(t * 0.01), 0.01);
     if (!with_model)
       for (int j = 0; j < 6; ++j)
         cmd.torque_Nm[j] = std::clamp(c.tau_feedback()[j], -dyn.effort_limit()[j], dyn.effort_limit()[j]);
@@ -182,7 +190,17 @@ ArmRun RunArm(bool with_model) {
     hal::Commands cc;
     cc.arm = cmd;
     EXPECT_EQ(r->Write(cc), hal::Status::kOk);
-    for (int s = 0; s < steps_per_tick; ++s) r->Step();
+    for (int s = 0; s < steps_per_tick; ++s) {
+      r->Step();
+      const auto g = r->Truth();
+      for (int j = 0; j < 6; ++j) {
+        const double ratio = std::abs(g.arm_dq_radps[j]) / dyn.velocity_limit()[j];
+        if (ratio <= out.max_velocity_ratio) continue;
+        out.max_velocity_ratio = ratio;
+        out.max_velocity_joint = j + 1;
+        out.max_velocity_t_s = g.t_s;
+      }
+    }
     r->Read(rd);
     if (rd.arm) state = *rd.arm;
     const auto g = r->Truth();
@@ -211,6 +229,27 @@ TEST(ArmController, InverseDynamicsTorqueControlTracksInSimulation) {
   EXPECT_LT(id.rms_error_rad, 0.004);
   EXPECT_LT(id.rms_error_rad, 0.3 * fb.rms_error_rad);
   EXPECT_LE(id.max_torque_ratio, 1.0 + 1e-12);
+}
+
+// The continuous joints (j1, j4, j5, j6) commanded at their velocity limits, both
+// ways (the slew limit ramps them; j2 and j3 hold, away from their position
+// limits and the base): the feedback that closes the friction lag would push a joint past the
+// limit; the velocity guard keeps the true rate within the limit plus one physics
+// step at the slew acceleration (the tolerance the mission's limit count uses).
+TEST(ArmController, JointsCommandedAtTheirVelocityLimitsStayWithinThem) {
+  const ArmDynamics dyn(test::Robot(), test::Drives().arm.reflected_inertia_kgm2);
+  const auto at_limit = [&](double time) {
+    hal::ArmVector dq{};
+    const double sign = time < 2.0 ? 1.0 : -1.0;
+    for (int j : {0, 3, 4, 5}) dq[j] = sign * dyn.velocity_limit()[j];
+    return dq;
+  };
+  const ArmRun run = RunArm(true, at_limit);
+  const double tolerance_radps = ArmControllerParams{}.max_accel_radps2 * 0.002;
+  std::printf("joints at their velocity limits: true |dq| / limit at most %.4f (j%d at %.3f s)\n",
+              run.max_velocity_ratio, run.max_velocity_joint, run.max_velocity_t_s);
+  EXPECT_LE(run.max_velocity_ratio, 1.0 + tolerance_radps / dyn.velocity_limit().maxCoeff());
+  EXPECT_GT(run.max_velocity_ratio, 0.9);   // it did drive at the limit
 }
 
 TEST(ArmController, ClampsToTheTorqueLimits) {

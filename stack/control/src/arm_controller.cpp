@@ -15,6 +15,7 @@ void ArmControllerParams::Validate() const {
   common::RequirePositive(max_accel_radps2, "max_accel_radps2");
   common::RequirePositive(max_tracking_error_rad, "max_tracking_error_rad");
   common::RequireInRange(torque_limit_scale, 1e-3, 1.0, "torque_limit_scale");
+  common::RequireInRange(velocity_guard_scale, 0.5, 1.0, "velocity_guard_scale");
 }
 
 ArmTorqueController::ArmTorqueController(const ArmDynamics& dynamics, const ArmControllerParams& params)
@@ -56,13 +57,15 @@ hal::ArmCommand ArmTorqueController::Step(const hal::ArmJointState& measured, co
     if (std::isfinite(dyn_.lower()[j])) q_ref_[j] = std::max(q_ref_[j], dyn_.lower()[j]);
     if (std::isfinite(dyn_.upper()[j])) q_ref_[j] = std::min(q_ref_[j], dyn_.upper()[j]);
   }
-  tau_ff_ = dyn_.InverseDynamics(q, dq, ddq_ref_, base);
+  const ArmVec ddq_guarded = GuardVelocity(q, dq, dt);
+  tau_ff_ = dyn_.InverseDynamics(q, dq, ddq_guarded, base);
   tau_fb_ = kp_.cwiseProduct(q_ref_ - q) + kd_.cwiseProduct(dq_ref_ - dq);
+  const ArmVec tau_total = tau_ff_ + tau_fb_;
   hal::ArmCommand cmd;
   cmd.mode = hal::ArmMode::kTorque;
   saturated_ = false;
   for (int j = 0; j < kArmDof; ++j) {
-    const double tau = tau_ff_[j] + tau_fb_[j];
+    const double tau = tau_total[j];
     const double clamped = std::clamp(tau, -tau_max_[j], tau_max_[j]);
     saturated_ = saturated_ || clamped != tau;
     cmd.torque_Nm[j] = clamped;
@@ -70,6 +73,27 @@ hal::ArmCommand ArmTorqueController::Step(const hal::ArmJointState& measured, co
     cmd.velocity_radps[j] = dq_ref_[j];
   }
   return cmd;
+}
+
+ArmVec ArmTorqueController::GuardVelocity(const ArmVec& q, const ArmVec& dq, double dt) {
+  guarded_ = false;
+  ArmVec ddq = ddq_ref_;
+  for (int j = 0; j < kArmDof; ++j) {
+    const double cap = params_.velocity_guard_scale * dyn_.velocity_limit()[j];
+    if (dt > 0.0) {
+      const double clamped = std::clamp(ddq[j], (-cap - dq[j]) / dt, (cap - dq[j]) / dt);
+      guarded_ = guarded_ || clamped != ddq[j];
+      ddq[j] = clamped;
+    }
+    if (kp_[j] <= 0.0) continue;
+    const double max_lag = std::max(0.0, cap - std::abs(dq_ref_[j])) * kd_[j] / kp_[j];
+    const double lag = q_ref_[j] - q[j];
+    // Only a lag in the direction of motion asks for more speed.
+    if (lag * dq_ref_[j] <= 0.0 || std::abs(lag) <= max_lag) continue;
+    q_ref_[j] = q[j] + std::copysign(max_lag, lag);
+    guarded_ = true;
+  }
+  return ddq;
 }
 
 hal::ArmCommand ArmTorqueController::PositionCommand(const hal::ArmVector& q, const hal::ArmVector& dq_ff) {

@@ -12,6 +12,17 @@
 // q_ref is the reference for the end of the control period (the torque is held
 // over it), (q, dq) the latest measurement.
 //
+// Velocity guard: the position feedback that closes a lag (friction) asks a joint
+// for about dq_ref + (Kp / Kd) (q_ref - q); at a joint commanded near its velocity
+// limit that would drive it past the limit. So the lag the reference keeps in
+// the direction of motion is at most (v_cap - |dq_ref|) Kd / Kp, with v_cap =
+// velocity_guard_scale x the joint's URDF limit: a lag the limit does not allow
+// to close is dropped (the reference slides back towards the measurement). The
+// low-passed acceleration reference lags the slewed velocity reference, so at the
+// end of a ramp to the limit it would go on accelerating the joint: the
+// acceleration fed to the inverse dynamics is kept within what takes the
+// measured velocity to +-v_cap in one control period.
+//
 // Anti-windup: q_ref is kept within max_tracking_error_rad of the measured
 // position and within the joint's position limits. In joint-position mode (HAL,
 // final positioning) the command is passed to the arm's own position controller.
@@ -38,6 +49,8 @@ struct ArmControllerParams {
   double max_accel_radps2 = 3.0;
   double max_tracking_error_rad = 0.2;     // q_ref is pulled back to within this of q
   double torque_limit_scale = 1.0;         // of the URDF effort limits (40/80/40/20/20/20 N m)
+  // The velocity guard's bound v_cap, as a fraction of the URDF velocity limits.
+  double velocity_guard_scale = 1.0;
   template <class V>
   void VisitFields(V& v) {
     v("kp_Nm_per_rad", kp_Nm_per_rad);
@@ -46,6 +59,7 @@ struct ArmControllerParams {
     v("max_accel_radps2", max_accel_radps2);
     v("max_tracking_error_rad", max_tracking_error_rad);
     v("torque_limit_scale", torque_limit_scale);
+    v("velocity_guard_scale", velocity_guard_scale);
   }
   void Validate() const;
 };
@@ -74,6 +88,7 @@ class ArmTorqueController {
   const ArmVec& tau_feedforward() const { return tau_ff_; }   // of the last step
   const ArmVec& tau_feedback() const { return tau_fb_; }
   bool saturated() const { return saturated_; }              // a joint hit its torque limit in the last step
+  bool velocity_guarded() const { return guarded_; }         // the velocity guard moved q_ref in the last step
   const ArmControllerParams& params() const { return params_; }
 
  private:
@@ -83,7 +98,11 @@ class ArmTorqueController {
   bool initialized_ = false;
   ArmVec q_ref_ = ArmVec::Zero(), dq_ref_ = ArmVec::Zero(), ddq_ref_ = ArmVec::Zero();
   ArmVec tau_ff_ = ArmVec::Zero(), tau_fb_ = ArmVec::Zero();
-  bool saturated_ = false;
+  bool saturated_ = false, guarded_ = false;
+
+  // The velocity guard (see the file comment): moves q_ref, and returns the
+  // acceleration for the inverse dynamics; sets guarded_.
+  ArmVec GuardVelocity(const ArmVec& q, const ArmVec& dq, double dt);
 };
 
 }  // namespace waco::control
