@@ -22,7 +22,7 @@ sim:
         - {rotation_deg: [0.0, 0.4, 0.0]}
         - {}
 stack:
-  initial_pose: {source: perturbed_truth, position_error_m: [0.025, 0.03, 0.0], yaw_error_rad: 0.0002}
+  initial_pose: {position_error_m: [0.025, 0.03, 0.0], yaw_error_rad: 0.0002}
   station:
     hal_poses: {yaw_offset_deg: 20.0}
     calibration_poses: 90

@@ -8,7 +8,7 @@ seed: 11
 site: ../scenes/hall/site.yaml
 duration_s: 200.0
 stack:
-  initial_pose: {source: perturbed_truth, position_error_m: [0.03, -0.025, 0.0], yaw_error_rad: 0.0002}
+  initial_pose: {position_error_m: [0.03, -0.025, 0.0], yaw_error_rad: 0.0002}
 stations:
   - name: A
     location: A

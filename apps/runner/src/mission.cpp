@@ -34,11 +34,12 @@ class ManagerComponent final : public Component {
   }
   void Tick(double t) override {
     while (next_ < commands_.size() && commands_[next_].t_s <= t + 1e-9) {
-      const std::string& c = commands_[next_++].command;
-      if (c == "pause") m_.Pause(t);
-      else if (c == "resume") m_.Resume(t);
-      else if (c == "skip") m_.Skip(t);
-      else if (c == "abort") m_.Abort(t);
+      switch (*commands_[next_++].command) {   // validated: always set
+        case OperatorCommandType::kPause: m_.Pause(t); break;
+        case OperatorCommandType::kResume: m_.Resume(t); break;
+        case OperatorCommandType::kSkip: m_.Skip(t); break;
+        case OperatorCommandType::kAbort: m_.Abort(t); break;
+      }
     }
     m_.Tick(t);
   }

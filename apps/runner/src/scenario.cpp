@@ -23,8 +23,6 @@ void RenderParams::Validate() const {
 }
 
 void InitialPoseParams::Validate() const {
-  if (source != "perturbed_truth" && source != "estimator")
-    throw std::invalid_argument("source = '" + source + "': perturbed_truth or estimator");
   if (position_error_m.norm() > 0.5) throw std::invalid_argument("position_error_m above 0.5 m: not a LiDAR-grade guess");
 }
 
@@ -69,14 +67,12 @@ void RandomGoals::Validate() const {
 
 void OperatorCommand::Validate() const {
   if (!(t_s >= 0.0)) throw std::invalid_argument("t_s must be >= 0");
-  if (command != "pause" && command != "resume" && command != "skip" && command != "abort")
-    throw std::invalid_argument("command must be one of pause, resume, skip, abort; got '" + command + "'");
+  if (!command) throw std::invalid_argument("command must be given: one of " + common::EnumChoices<OperatorCommandType>());
 }
 
 void StationJob::Validate() const {
-  static const std::set<std::string> kTypes = {"hal", "calibrate", "mark", "stow"};
-  if (!kTypes.count(type)) throw std::invalid_argument("type = '" + type + "': one of hal, calibrate, mark, stow");
-  if (type != "stow" && location.empty()) throw std::invalid_argument("location must name a reference point");
+  if (!type) throw std::invalid_argument("type must be given: one of " + common::EnumChoices<StationJobType>());
+  if (*type != StationJobType::kStow && location.empty()) throw std::invalid_argument("location must name a reference point");
   if (rows < 1 || cols < 1 || rows * cols > 100) throw std::invalid_argument("rows x cols must be 1..100 dots");
   common::RequireInRange(spacing_m, 0.005, 0.5, "spacing_m");
 }

@@ -69,10 +69,12 @@ void QueueJobs(const Scenario& s, const Station& st, const fine_localization::Ta
                manager::StationExecutor& exec) {
   for (const StationJob& job : st.jobs) {
     const fine_localization::TaskGeometry jg = job.location.empty() ? g : ReferenceGeometry(s.site, job.location);
-    if (job.type == "hal") exec.QueueHal(jg);
-    else if (job.type == "calibrate") exec.QueueCalibration(jg);
-    else if (job.type == "stow") exec.QueueStow();
-    else QueueMarks(st, job, jg, exec);
+    switch (*job.type) {   // validated: always set
+      case StationJobType::kHal: exec.QueueHal(jg); break;
+      case StationJobType::kCalibrate: exec.QueueCalibration(jg); break;
+      case StationJobType::kStow: exec.QueueStow(); break;
+      case StationJobType::kMark: QueueMarks(st, job, jg, exec); break;
+    }
   }
 }
 

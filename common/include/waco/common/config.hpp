@@ -81,6 +81,10 @@ struct IsStdArray : std::false_type {};
 template <class U, std::size_t N>
 struct IsStdArray<std::array<U, N>> : std::true_type {};
 template <class T>
+struct IsOptional : std::false_type {};
+template <class U>
+struct IsOptional<std::optional<U>> : std::true_type {};
+template <class T>
 struct IsVector : std::false_type {};
 template <class U>
 struct IsVector<std::vector<U>> : std::true_type {};
@@ -242,6 +246,12 @@ template <class T>
 void ReadValue(const YAML::Node& node, const ConfigContext& ctx, T& out) {
   if constexpr (HasVisitFields<T>::value) {
     LoadParams(node, ctx, out);
+  } else if constexpr (IsOptional<T>::value) {
+    // An optional field: absent (or null) leaves it empty; a given value is read
+    // as its type (required fields without a default: Validate checks has_value).
+    typename T::value_type v{};
+    ReadValue(node, ctx, v);
+    out = v;
   } else if constexpr (std::is_same_v<T, bool>) {
     out = detail::ReadScalar<bool>(node, ctx, "boolean");
   } else if constexpr (std::is_integral_v<T>) {
@@ -322,6 +332,8 @@ class FieldWriter {
       }
     } else if constexpr (std::is_enum_v<T>) {
       out_[key] = EnumName(field);
+    } else if constexpr (IsOptional<T>::value) {
+      if (field) (*this)(key, *field);
     } else {
       out_[key] = field;
     }

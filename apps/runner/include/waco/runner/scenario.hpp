@@ -89,15 +89,14 @@ struct PoseError {
   }
 };
 
-// The base pose the stack's station work starts from: the estimator's, or (a
-// fair stand-in for tests) the true pose perturbed by a LiDAR-grade error.
+// The base pose the stack's station work starts from: the true pose perturbed by
+// a LiDAR-grade error (a fair stand-in for the estimator's, which station runs
+// do not run).
 struct InitialPoseParams {
-  std::string source = "perturbed_truth";               // perturbed_truth | estimator
   Eigen::Vector3d position_error_m{0.03, -0.02, 0.0};   // m, building frame; added to the true position, <= 0.5 m
   double yaw_error_rad = 0.0002;                         // rad; added to the true yaw
   template <class V>
   void VisitFields(V& v) {
-    v("source", source);
     v("position_error_m", position_error_m);
     v("yaw_error_rad", yaw_error_rad);
   }
@@ -135,8 +134,15 @@ struct StackConfig {
 //   calibrate  the head's self-calibration scan at the reference point's corner
 //   mark       one dot at the point, or a rows x cols grid of dots `spacing_m` apart
 //   stow       arm to its stowed posture
+enum class StationJobType { kHal, kCalibrate, kMark, kStow };
+constexpr std::array<std::pair<StationJobType, const char*>, 4> EnumValues(StationJobType) {
+  return {{{StationJobType::kHal, "hal"},
+           {StationJobType::kCalibrate, "calibrate"},
+           {StationJobType::kMark, "mark"},
+           {StationJobType::kStow, "stow"}}};
+}
 struct StationJob {
-  std::string type;          // hal | calibrate | mark | stow
+  std::optional<StationJobType> type;   // required
   std::string location;      // a reference point of the site (the station's own when empty)
   int rows = 1, cols = 1;    // mark: the grid of dots, rows x cols <= 100
   double spacing_m = 0.05;   // m; mark: between neighbouring dots, 0.005..0.5
@@ -225,10 +231,17 @@ struct ExperimentLoop {
   void Validate() const;
 };
 
-// An operator command at a time (pause, resume, skip, abort).
+// An operator command at a time.
+enum class OperatorCommandType { kPause, kResume, kSkip, kAbort };
+constexpr std::array<std::pair<OperatorCommandType, const char*>, 4> EnumValues(OperatorCommandType) {
+  return {{{OperatorCommandType::kPause, "pause"},
+           {OperatorCommandType::kResume, "resume"},
+           {OperatorCommandType::kSkip, "skip"},
+           {OperatorCommandType::kAbort, "abort"}}};
+}
 struct OperatorCommand {
-  double t_s = 0.0;       // s, simulated; acts at the first manager tick at or after it
-  std::string command;    // pause | resume | skip | abort
+  double t_s = 0.0;                           // s, simulated; acts at the first manager tick at or after it
+  std::optional<OperatorCommandType> command; // required
   template <class V>
   void VisitFields(V& v) {
     v("t_s", t_s);
