@@ -65,6 +65,27 @@ add_test(NAME cli.bench_mpc_json
   COMMAND ${EXPECT} 0 "solve" ${WACO_CLI} bench mpc --json --sim-seconds 2 --ipopt-samples 1)
 add_test(NAME cli.bench_sim_json
   COMMAND ${EXPECT} 0 "\"real_time_factor\":.*\"vlp16_revolution_ms\":" ${WACO_CLI} bench sim --json --sim-seconds 2)
+# An installed prefix runs without the source tree (install rules, common::DataPath).
+add_test(NAME cli.install_runs_from_its_prefix
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/test_out/install)
+set_tests_properties(cli.install_runs_from_its_prefix PROPERTIES TIMEOUT 300)
+# The reference checker refuses malformed references with exit 2 (a check without
+# a condition, a tolerance as wide as its value without tol_why).
+add_test(NAME cli.check_refuses_a_check_without_condition
+  COMMAND ${EXPECT} 2 "checks\\[1\\] \\(status\\): the check has no condition"
+          ${WACO_CLI} check ${CMAKE_CURRENT_SOURCE_DIR}/data/check/results.json -r ${CMAKE_CURRENT_SOURCE_DIR}/data/check/no_condition.json)
+add_test(NAME cli.check_refuses_a_tolerance_wider_than_its_value
+  COMMAND ${EXPECT} 2 "tol 0.5 is as wide as the value 0.25"
+          ${WACO_CLI} check ${CMAKE_CURRENT_SOURCE_DIR}/data/check/results.json -r ${CMAKE_CURRENT_SOURCE_DIR}/data/check/wide_tol.json)
+add_test(NAME cli.check_passes_and_fails_by_its_conditions
+  COMMAND ${EXPECT} 4 "FAIL value = 0.25, expected 0.3 \\+- 0.01"
+          ${WACO_CLI} check ${CMAKE_CURRENT_SOURCE_DIR}/data/check/results.json -r ${CMAKE_CURRENT_SOURCE_DIR}/data/check/fails.json)
+# The layering check fails configuration when a forbidden link is added.
+add_test(NAME layering.rejects_a_forbidden_link
+  COMMAND ${EXPECT} 1 "waco_sim \\(sim\\) links waco_planning \\(stack\\)"
+          ${CMAKE_COMMAND} -S ${WACO_SOURCE_DIR} -B ${CMAKE_BINARY_DIR}/test_out/layering -DWACO_BUILD_TESTS=OFF
+          -DWACO_LAYERING_INJECT=waco_sim:waco_planning)
+set_tests_properties(layering.rejects_a_forbidden_link PROPERTIES TIMEOUT 300)
 # The run report: `waco report` on a committed fixture, rendered by headless
 # Chromium; the screenshot must exist and not be blank (tests/apps/report_browser_test.sh).
 add_test(NAME cli.report_missing_results
@@ -76,14 +97,25 @@ set_tests_properties(cli.report_browser_screenshot PROPERTIES TIMEOUT 180)
 
 # Scenario regression: run the scenario headless, then compare its metrics with
 # the committed reference (scenarios/reference/, see docs/testing.md).
+# waco_scenario_test(<test name> [SCENARIO file stem] [ARGS waco run args...]
+#                    [LABELS ...] [TIMEOUT s]): the reference is
+# scenarios/reference/<test name>.json; SCENARIO defaults to the test name.
 function(waco_scenario_test name)
+  cmake_parse_arguments(ARG "" "SCENARIO;TIMEOUT" "ARGS;LABELS" ${ARGN})
+  if(NOT ARG_SCENARIO)
+    set(ARG_SCENARIO ${name})
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 900)
+  endif()
   add_test(NAME scenario.${name}.run
-    COMMAND ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/${name}.yaml --out ${CMAKE_BINARY_DIR}/test_out/${name} -q)
+    COMMAND ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/${ARG_SCENARIO}.yaml --out ${CMAKE_BINARY_DIR}/test_out/${name} -q ${ARG_ARGS})
   add_test(NAME scenario.${name}.check
     COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/${name}/results.json
             -r ${WACO_SOURCE_DIR}/scenarios/reference/${name}.json)
-  set_tests_properties(scenario.${name}.run PROPERTIES FIXTURES_SETUP ${name}_run TIMEOUT 900)
-  set_tests_properties(scenario.${name}.check PROPERTIES FIXTURES_REQUIRED ${name}_run)
+  set_tests_properties(scenario.${name}.run PROPERTIES FIXTURES_SETUP ${name}_run TIMEOUT ${ARG_TIMEOUT}
+                       LABELS "${ARG_LABELS}")
+  set_tests_properties(scenario.${name}.check PROPERTIES FIXTURES_REQUIRED ${name}_run LABELS "${ARG_LABELS}")
 endfunction()
 waco_scenario_test(smoke)
 waco_scenario_test(estimation_drive)
@@ -94,3 +126,10 @@ waco_scenario_test(e2e_short)
 waco_scenario_test(navigation_dynamic_obstacle)
 waco_scenario_test(navigation_no_model)
 waco_scenario_test(navigation_random_goals)
+# The README's headline figures: a reduced run of each paper scenario (two runs
+# per location) in the default set, the full 30 runs under the label `long`
+# (./scripts/test.sh -L long; about 10 minutes each, docs/testing.md).
+foreach(paper paper_experiment paper_conditions paper_simplified_model)
+  waco_scenario_test(${paper}_short SCENARIO ${paper} ARGS --no-render --set experiment.runs=6)
+  waco_scenario_test(${paper} LABELS long TIMEOUT 3600)
+endforeach()
