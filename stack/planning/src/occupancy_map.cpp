@@ -429,6 +429,10 @@ ScanInsertStats OccupancyMap::InsertScan(const common::Rigidd& T_building_sensor
   return InsertScan(T_building_sensor.p, pts);
 }
 
+// Longer than the project's 80 lines on purpose: one pass over a sweep's rays
+// (the hot path, about 6 ms a sweep) whose per-sweep caches (column ranges, the
+// last key of each ray) live in locals; split, they would go through members or
+// long argument lists. The steps are marked by the comments inside.
 ScanInsertStats OccupancyMap::InsertScan(const Eigen::Vector3d& o, const std::vector<Eigen::Vector3f>& points) {
   const auto t0 = Clock::now();
   const double cpu0 = ThreadCpuMs();

@@ -377,6 +377,10 @@ PlanResult Planner::Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& 
   return r;
 }
 
+// Longer than the project's 80 lines: OMPL's setup, the RRT* run with its
+// iteration budget, and the path's simplification share the SimpleSetup and the
+// callbacks' captures; read top to bottom, in that order. A split into
+// setup / solve / simplify is open (issue #20's closing note).
 PlanResult Planner::PlanFrom(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal) {
   const auto t_call = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_call).count(); };
