@@ -58,6 +58,88 @@ bool ToShape(const urdf::GeometrySharedPtr& g, const urdf::Pose& origin, Shape& 
   return false;
 }
 
+// Links in a deterministic (depth-first from the root) order.
+std::vector<urdf::LinkConstSharedPtr> LinksDepthFirst(const urdf::LinkConstSharedPtr& root) {
+  std::vector<urdf::LinkConstSharedPtr> stack{root};
+  std::vector<urdf::LinkConstSharedPtr> ordered;
+  while (!stack.empty()) {
+    auto l = stack.back();
+    stack.pop_back();
+    ordered.push_back(l);
+    // Push children in reverse so that they pop in file order.
+    for (auto it = l->child_links.rbegin(); it != l->child_links.rend(); ++it) stack.push_back(*it);
+  }
+  return ordered;
+}
+
+// A link with its inertia (about the COM, link axes) and shapes; no joints yet.
+Link ToLink(const urdf::Link& l) {
+  Link link;
+  link.name = l.name;
+  if (l.inertial) {
+    link.mass_kg = l.inertial->mass;
+    Rigidd T_link_com = ToRigid(l.inertial->origin);
+    link.com_m = T_link_com.p;
+    Eigen::Matrix3d I;
+    I << l.inertial->ixx, l.inertial->ixy, l.inertial->ixz, l.inertial->ixy, l.inertial->iyy,
+        l.inertial->iyz, l.inertial->ixz, l.inertial->iyz, l.inertial->izz;
+    link.inertia_com = T_link_com.R * I * T_link_com.R.transpose();
+  }
+  for (const auto& v : l.visual_array) {
+    Shape s;
+    if (!v || !ToShape(v->geometry, v->origin, s)) continue;
+    if (v->material) s.rgba = {v->material->color.r, v->material->color.g, v->material->color.b, v->material->color.a};
+    link.visuals.push_back(s);
+  }
+  for (const auto& c : l.collision_array) {
+    Shape s;
+    if (c && ToShape(c->geometry, c->origin, s)) link.collisions.push_back(s);
+  }
+  return link;
+}
+
+JointType ToJointType(const urdf::Joint& uj, const std::string& source_name) {
+  switch (uj.type) {
+    case urdf::Joint::REVOLUTE: return JointType::kRevolute;
+    case urdf::Joint::CONTINUOUS: return JointType::kContinuous;
+    case urdf::Joint::PRISMATIC: return JointType::kPrismatic;
+    case urdf::Joint::FIXED: return JointType::kFixed;
+    default:
+      throw std::runtime_error(source_name + ": joint '" + uj.name +
+                               "' has a type this model does not support (planar/floating)");
+  }
+}
+
+// A joint with its links resolved through `link_index`; checks axis and limits.
+Joint ToJoint(const urdf::Joint& uj, const std::map<std::string, int>& link_index, const std::string& source_name) {
+  Joint j;
+  j.name = uj.name;
+  j.parent_link = link_index.at(uj.parent_link_name);
+  j.child_link = link_index.at(uj.child_link_name);
+  j.T_parent_child = ToRigid(uj.parent_to_joint_origin_transform);
+  j.axis = Eigen::Vector3d(uj.axis.x, uj.axis.y, uj.axis.z);
+  j.type = ToJointType(uj, source_name);
+  if (j.Movable()) {
+    if (j.axis.norm() < 1e-9) throw std::runtime_error(source_name + ": joint '" + j.name + "' has a zero axis");
+    j.axis.normalize();
+  }
+  if (uj.limits) {
+    if (j.Limited()) {
+      j.lower = uj.limits->lower;
+      j.upper = uj.limits->upper;
+      if (!(j.lower <= j.upper))
+        throw std::runtime_error(source_name + ": joint '" + j.name + "' has lower limit > upper limit");
+    }
+    if (uj.limits->velocity > 0) j.velocity_limit = uj.limits->velocity;
+    if (uj.limits->effort > 0) j.effort_limit = uj.limits->effort;
+  }
+  if (uj.dynamics) {
+    j.damping = uj.dynamics->damping;
+    j.friction = uj.dynamics->friction;
+  }
+  return j;
+}
+
 }  // namespace
 
 RobotModel RobotModel::LoadUrdf(const std::string& path) {
@@ -75,79 +157,17 @@ RobotModel RobotModel::ParseUrdf(const std::string& xml, const std::string& sour
   model.name_ = urdf_model->getName();
   model.source_ = source_name;
 
-  // Links in a deterministic (depth-first from the root) order.
+  const std::vector<urdf::LinkConstSharedPtr> ordered = LinksDepthFirst(urdf_model->getRoot());
   std::map<std::string, int> link_index;
-  std::vector<urdf::LinkConstSharedPtr> stack{urdf_model->getRoot()};
-  std::vector<urdf::LinkConstSharedPtr> ordered;
-  while (!stack.empty()) {
-    auto l = stack.back();
-    stack.pop_back();
-    ordered.push_back(l);
-    // Push children in reverse so that they pop in file order.
-    for (auto it = l->child_links.rbegin(); it != l->child_links.rend(); ++it) stack.push_back(*it);
-  }
   for (const auto& l : ordered) {
-    Link link;
-    link.name = l->name;
-    if (l->inertial) {
-      link.mass_kg = l->inertial->mass;
-      Rigidd T_link_com = ToRigid(l->inertial->origin);
-      link.com_m = T_link_com.p;
-      Eigen::Matrix3d I;
-      I << l->inertial->ixx, l->inertial->ixy, l->inertial->ixz, l->inertial->ixy, l->inertial->iyy,
-          l->inertial->iyz, l->inertial->ixz, l->inertial->iyz, l->inertial->izz;
-      link.inertia_com = T_link_com.R * I * T_link_com.R.transpose();
-    }
-    for (const auto& v : l->visual_array) {
-      Shape s;
-      if (!v || !ToShape(v->geometry, v->origin, s)) continue;
-      if (v->material) s.rgba = {v->material->color.r, v->material->color.g, v->material->color.b, v->material->color.a};
-      link.visuals.push_back(s);
-    }
-    for (const auto& c : l->collision_array) {
-      Shape s;
-      if (c && ToShape(c->geometry, c->origin, s)) link.collisions.push_back(s);
-    }
+    Link link = ToLink(*l);
     link_index[link.name] = static_cast<int>(model.links_.size());
     model.links_.push_back(link);
   }
   model.root_link_ = 0;
   for (const auto& l : ordered) {
     if (!l->parent_joint) continue;
-    const auto& uj = *l->parent_joint;
-    Joint j;
-    j.name = uj.name;
-    j.parent_link = link_index.at(uj.parent_link_name);
-    j.child_link = link_index.at(uj.child_link_name);
-    j.T_parent_child = ToRigid(uj.parent_to_joint_origin_transform);
-    j.axis = Eigen::Vector3d(uj.axis.x, uj.axis.y, uj.axis.z);
-    switch (uj.type) {
-      case urdf::Joint::REVOLUTE: j.type = JointType::kRevolute; break;
-      case urdf::Joint::CONTINUOUS: j.type = JointType::kContinuous; break;
-      case urdf::Joint::PRISMATIC: j.type = JointType::kPrismatic; break;
-      case urdf::Joint::FIXED: j.type = JointType::kFixed; break;
-      default:
-        throw std::runtime_error(source_name + ": joint '" + uj.name +
-                                 "' has a type this model does not support (planar/floating)");
-    }
-    if (j.Movable()) {
-      if (j.axis.norm() < 1e-9) throw std::runtime_error(source_name + ": joint '" + j.name + "' has a zero axis");
-      j.axis.normalize();
-    }
-    if (uj.limits) {
-      if (j.Limited()) {
-        j.lower = uj.limits->lower;
-        j.upper = uj.limits->upper;
-        if (!(j.lower <= j.upper))
-          throw std::runtime_error(source_name + ": joint '" + j.name + "' has lower limit > upper limit");
-      }
-      if (uj.limits->velocity > 0) j.velocity_limit = uj.limits->velocity;
-      if (uj.limits->effort > 0) j.effort_limit = uj.limits->effort;
-    }
-    if (uj.dynamics) {
-      j.damping = uj.dynamics->damping;
-      j.friction = uj.dynamics->friction;
-    }
+    const Joint j = ToJoint(*l->parent_joint, link_index, source_name);
     const int ji = static_cast<int>(model.joints_.size());
     model.links_[j.child_link].parent_joint = ji;
     model.links_[j.parent_link].child_joints.push_back(ji);

@@ -5,6 +5,8 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 #include "waco/common/geometry.hpp"
@@ -170,104 +172,110 @@ std::vector<std::size_t> HeadCalibrator::SelectInformativePoses(const common::Ri
   return chosen;
 }
 
-CalibrationResult HeadCalibrator::Calibrate(const common::Rigidd& T0, const std::vector<LaserMeasurement>& beams) const {
-  CalibrationResult res;
-  double p[3] = {T0.p.x(), T0.p.y(), T0.p.z()};
-  const double p0[3] = {p[0], p[1], p[2]};
-  double yaw[1] = {0.0};
-  std::array<std::array<double, 5>, 3> c{};
+namespace {
+
+// Per sensor: tilt about x and y (rad), then offset x, y, z (m); a ceres block each.
+using SensorUnknowns = std::array<std::array<double, 5>, 3>;
+// Per beam: the modelled plane it meets, or nullopt (no hit, or too oblique).
+using BeamPlanes = std::vector<std::optional<Plane>>;
+
+// Casts every beam from the current estimate (base position `p`, yaw
+// correction `yaw` on top of T0.R, sensor unknowns `c`) into the model.
+BeamPlanes TracePlanes(const common::RayCaster& caster, const common::BuildingModel& model, double max_incidence_rad,
+                       const common::Rigidd& T0, const std::vector<LaserMeasurement>& beams, const double* p,
+                       const double* yaw, const SensorUnknowns& c) {
   const std::size_t n = beams.size();
-  auto trace = [&](std::vector<std::optional<Plane>>& out) {
-    out.assign(n, std::nullopt);
-    const Eigen::Matrix3d R = common::RotZ(yaw[0]) * T0.R;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!beams[i].range_m) continue;
-      const auto& ci = c[beams[i].sensor];
-      const Eigen::Matrix3d dR = common::AxisAngle<double>(Eigen::Vector3d::UnitX(), ci[0]) *
-                                 common::AxisAngle<double>(Eigen::Vector3d::UnitY(), ci[1]);
-      const Eigen::Vector3d o = Eigen::Vector3d(p[0], p[1], p[2]) +
-                                R * (beams[i].T_base_lds.R * Eigen::Vector3d(ci[2], ci[3], ci[4]) + beams[i].T_base_lds.p);
-      const Eigen::Vector3d d = R * beams[i].T_base_lds.R * dR.col(2);
-      const auto hit = caster_.Cast(o, d, 1e-3, 100.0);
-      if (!hit || std::abs(hit->normal.dot(d)) < std::cos(params_.max_incidence_rad)) continue;
-      Plane pl;
-      pl.component = model_.triangle_component()[hit->triangle];
-      pl.normal = hit->normal;
-      pl.point = model_.vertices()[model_.triangles()[hit->triangle][0]];
-      out[i] = pl;
-    }
-  };
-  std::vector<std::optional<Plane>> planes;
-  trace(planes);
-  std::unique_ptr<ceres::Problem> problem;
-  bool settled = false;
-  for (int it = 0; it < params_.max_plane_iterations && !settled; ++it) {
-    res.plane_iterations = it + 1;
-    problem = std::make_unique<ceres::Problem>();
-    int used = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!planes[i]) continue;
-      ++used;
-      problem->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<BeamCost, 1, 3, 1, 5>(new BeamCost{T0.R, beams[i].T_base_lds, *beams[i].range_m,
-                                                                             planes[i]->point, planes[i]->normal,
-                                                                             params_.noise_sigma_m}),
-          new ceres::CauchyLoss(params_.cauchy_scale_m / params_.noise_sigma_m), p, yaw, c[beams[i].sensor].data());
-    }
-    // Priors keep the problem well posed: the calibration near zero, the base
-    // near the estimator's pose.
-    for (auto& ci : c)
-      problem->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PriorCost, 5, 5>(new PriorCost{
-              {params_.rotation_prior_sigma_rad, params_.rotation_prior_sigma_rad, params_.offset_prior_sigma_m,
-               params_.offset_prior_sigma_m, params_.offset_prior_sigma_m}}),
-          nullptr, ci.data());
-    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<BasePrior, 4, 3, 1>(new BasePrior{
-                                  {p0[0], p0[1], p0[2]}, params_.base_position_prior_sigma_m, params_.base_yaw_prior_sigma_rad}),
-                              nullptr, p, yaw);
-    if (used < params_.min_beams) {
-      res.message = "too few usable beams for a calibration: " + std::to_string(used) + " (need " +
-                    std::to_string(params_.min_beams) + ")";
-      return res;
-    }
-    const ceres::Solver::Summary summary = detail::SolveSmallDense(*problem, params_.max_solver_iterations);
-    if (!summary.IsSolutionUsable()) {
-      res.message = "calibration solve failed: " + summary.message;
-      return res;
-    }
-    std::vector<std::optional<Plane>> again;
-    trace(again);
-    settled = true;
-    for (std::size_t i = 0; i < n; ++i) {
-      const bool a = planes[i].has_value(), b = again[i].has_value();
-      if (a != b || (a && !planes[i]->SameAs(*again[i]))) settled = false;
-    }
-    planes = again;
-    res.calibration.beams_used = used;
+  BeamPlanes out(n, std::nullopt);
+  const Eigen::Matrix3d R = common::RotZ(yaw[0]) * T0.R;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!beams[i].range_m) continue;
+    const auto& ci = c[beams[i].sensor];
+    const Eigen::Matrix3d dR = common::AxisAngle<double>(Eigen::Vector3d::UnitX(), ci[0]) *
+                               common::AxisAngle<double>(Eigen::Vector3d::UnitY(), ci[1]);
+    const Eigen::Vector3d o = Eigen::Vector3d(p[0], p[1], p[2]) +
+                              R * (beams[i].T_base_lds.R * Eigen::Vector3d(ci[2], ci[3], ci[4]) + beams[i].T_base_lds.p);
+    const Eigen::Vector3d d = R * beams[i].T_base_lds.R * dR.col(2);
+    const auto hit = caster.Cast(o, d, 1e-3, 100.0);
+    if (!hit || std::abs(hit->normal.dot(d)) < std::cos(max_incidence_rad)) continue;
+    Plane pl;
+    pl.component = model.triangle_component()[hit->triangle];
+    pl.normal = hit->normal;
+    pl.point = model.vertices()[model.triangles()[hit->triangle][0]];
+    out[i] = pl;
   }
-  // Residual rms and covariance of the calibration.
+  return out;
+}
+
+// The least-squares problem for fixed plane assignments: a robust residual per
+// beam with a plane, then the priors. `used` is set to the number of such beams.
+std::unique_ptr<ceres::Problem> BuildProblem(const CalibrationParams& params, const common::Rigidd& T0,
+                                             const std::vector<LaserMeasurement>& beams, const BeamPlanes& planes,
+                                             double* p, double* yaw, SensorUnknowns& c, int& used) {
+  auto problem = std::make_unique<ceres::Problem>();
+  used = 0;
+  for (std::size_t i = 0; i < beams.size(); ++i) {
+    if (!planes[i]) continue;
+    ++used;
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<BeamCost, 1, 3, 1, 5>(new BeamCost{T0.R, beams[i].T_base_lds, *beams[i].range_m,
+                                                                           planes[i]->point, planes[i]->normal,
+                                                                           params.noise_sigma_m}),
+        new ceres::CauchyLoss(params.cauchy_scale_m / params.noise_sigma_m), p, yaw, c[beams[i].sensor].data());
+  }
+  // Priors keep the problem well posed: the calibration near zero, the base
+  // near the estimator's pose.
+  for (auto& ci : c)
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PriorCost, 5, 5>(new PriorCost{
+            {params.rotation_prior_sigma_rad, params.rotation_prior_sigma_rad, params.offset_prior_sigma_m,
+             params.offset_prior_sigma_m, params.offset_prior_sigma_m}}),
+        nullptr, ci.data());
+  problem->AddResidualBlock(new ceres::AutoDiffCostFunction<BasePrior, 4, 3, 1>(new BasePrior{
+                                {T0.p.x(), T0.p.y(), T0.p.z()}, params.base_position_prior_sigma_m,
+                                params.base_yaw_prior_sigma_rad}),
+                            nullptr, p, yaw);
+  return problem;
+}
+
+bool SamePlanes(const BeamPlanes& a, const BeamPlanes& b) {
+  bool same = true;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const bool ha = a[i].has_value(), hb = b[i].has_value();
+    if (ha != hb || (ha && !a[i]->SameAs(*b[i]))) same = false;
+  }
+  return same;
+}
+
+// Rms of the beam residuals (m), ignoring outliers beyond 5 Cauchy scales.
+double RmsResidual(const CalibrationParams& params, const common::Rigidd& T0, const std::vector<LaserMeasurement>& beams,
+                   const BeamPlanes& planes, const double* p, const double* yaw, const SensorUnknowns& c) {
   double s2 = 0;
   int m = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < beams.size(); ++i) {
     if (!planes[i]) continue;
-    const double r = Residual(p, yaw, c[beams[i].sensor].data(), T0.R, beams[i].T_base_lds, *beams[i].range_m,
-                              planes[i]->point, planes[i]->normal);
-    if (std::abs(r) < 5 * params_.cauchy_scale_m) {
+    const double r = HeadCalibrator::Residual(p, yaw, c[beams[i].sensor].data(), T0.R, beams[i].T_base_lds,
+                                              *beams[i].range_m, planes[i]->point, planes[i]->normal);
+    if (std::abs(r) < 5 * params.cauchy_scale_m) {
       s2 += r * r;
       ++m;
     }
   }
-  res.calibration.rms_residual_m = m ? std::sqrt(s2 / m) : 0.0;
+  return m ? std::sqrt(s2 / m) : 0.0;
+}
+
+// Copies the sensor unknowns into `cal.sensors` with their sigmas from the
+// problem's covariance, rescaled from the assumed to the observed noise
+// (cal.rms_residual_m must be set). Sigmas stay untouched if it is singular.
+void FillSensors(ceres::Problem& problem, const SensorUnknowns& c, double noise_sigma_m, HeadCalibration& cal) {
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
   ceres::Covariance cov(co);
   std::vector<std::pair<const double*, const double*>> blocks;
   for (auto& ci : c) blocks.emplace_back(ci.data(), ci.data());
-  const bool have_cov = cov.Compute(blocks, problem.get());
-  // The problem is in units of the assumed noise; rescale to the observed one.
-  const double scale = std::max(1e-12, std::pow(res.calibration.rms_residual_m / params_.noise_sigma_m, 2));
+  const bool have_cov = cov.Compute(blocks, &problem);
+  const double scale = std::max(1e-12, std::pow(cal.rms_residual_m / noise_sigma_m, 2));
   for (int s = 0; s < 3; ++s) {
-    SensorCalibration& sc = res.calibration.sensors[s];
+    SensorCalibration& sc = cal.sensors[s];
     sc.rotation_rad = Eigen::Vector3d(c[s][0], c[s][1], 0.0);
     sc.offset_m = Eigen::Vector3d(c[s][2], c[s][3], c[s][4]);
     if (have_cov) {
@@ -278,6 +286,40 @@ CalibrationResult HeadCalibrator::Calibrate(const common::Rigidd& T0, const std:
       sc.offset_sigma_m = sig.tail<3>();
     }
   }
+}
+
+}  // namespace
+
+CalibrationResult HeadCalibrator::Calibrate(const common::Rigidd& T0, const std::vector<LaserMeasurement>& beams) const {
+  CalibrationResult res;
+  double p[3] = {T0.p.x(), T0.p.y(), T0.p.z()};
+  double yaw[1] = {0.0};
+  SensorUnknowns c{};
+  const double max_inc = params_.max_incidence_rad;
+  BeamPlanes planes = TracePlanes(caster_, model_, max_inc, T0, beams, p, yaw, c);
+  std::unique_ptr<ceres::Problem> problem;
+  bool settled = false;
+  for (int it = 0; it < params_.max_plane_iterations && !settled; ++it) {
+    res.plane_iterations = it + 1;
+    int used = 0;
+    problem = BuildProblem(params_, T0, beams, planes, p, yaw, c, used);
+    if (used < params_.min_beams) {
+      res.message = "too few usable beams for a calibration: " + std::to_string(used) + " (need " +
+                    std::to_string(params_.min_beams) + ")";
+      return res;
+    }
+    const ceres::Solver::Summary summary = detail::SolveSmallDense(*problem, params_.max_solver_iterations);
+    if (!summary.IsSolutionUsable()) {
+      res.message = "calibration solve failed: " + summary.message;
+      return res;
+    }
+    BeamPlanes again = TracePlanes(caster_, model_, max_inc, T0, beams, p, yaw, c);
+    settled = SamePlanes(planes, again);
+    planes = again;
+    res.calibration.beams_used = used;
+  }
+  res.calibration.rms_residual_m = RmsResidual(params_, T0, beams, planes, p, yaw, c);
+  FillSensors(*problem, c, params_.noise_sigma_m, res.calibration);
   res.T_building_base.R = common::RotZ(yaw[0]) * T0.R;
   res.T_building_base.p = Eigen::Vector3d(p[0], p[1], p[2]);
   res.ok = settled;

@@ -170,6 +170,82 @@ class VoxelSlots {
   std::vector<std::uint32_t> slots_;
 };
 
+// Keeps the points whose range lies in [min_m, max_m].
+void ApplyRangeStage(const FilterStage& f, const std::vector<hal::LidarPoint>& pts, std::vector<hal::LidarPoint>& out) {
+  const float lo2 = static_cast<float>(f.min_m * f.min_m), hi2 = static_cast<float>(f.max_m * f.max_m);
+  for (const auto& p : pts) {
+    const float r2 = p.x_m * p.x_m + p.y_m * p.y_m + p.z_m * p.z_m;
+    if (r2 >= lo2 && r2 <= hi2) out.push_back(p);
+  }
+}
+
+// Drops the points inside the box [box_min_m, box_max_m].
+void ApplyBoxStage(const FilterStage& f, const std::vector<hal::LidarPoint>& pts, std::vector<hal::LidarPoint>& out) {
+  const Eigen::Vector3f lo = f.box_min_m.cast<float>(), hi = f.box_max_m.cast<float>();
+  for (const auto& p : pts) {
+    const bool inside = p.x_m >= lo.x() && p.y_m >= lo.y() && p.z_m >= lo.z() && p.x_m <= hi.x() &&
+                        p.y_m <= hi.y() && p.z_m <= hi.z();
+    if (!inside) out.push_back(p);
+  }
+}
+
+// Voxel grid: the centroid of each occupied voxel, in order of first
+// occurrence, at the mean firing time of its points. Points of one voxel
+// are fired within a millisecond of each other except at the sweep's seam.
+void ApplyVoxelStage(const FilterStage& f, const std::vector<hal::LidarPoint>& pts, std::vector<hal::LidarPoint>& out) {
+  const float inv = static_cast<float>(1.0 / f.size_m);
+  VoxelSlots slots(pts.size());
+  struct Acc {
+    float x = 0.f, y = 0.f, z = 0.f, intensity = 0.f, t = 0.f, n = 0.f;
+    std::uint8_t ring = 0;
+  };
+  std::vector<Acc> acc;
+  auto cell = [inv](float v) {   // floor(v * inv) without a libm call
+    const float u = v * inv;
+    auto i = static_cast<std::int64_t>(u);
+    if (u < static_cast<float>(i)) --i;
+    return i + (1 << 20);
+  };
+  // A beam's consecutive returns mostly fall in the voxel of its previous
+  // one: remembering that per ring skips most hash-table probes.
+  std::array<std::uint64_t, 256> ring_key;
+  std::array<std::uint32_t, 256> ring_slot{};
+  ring_key.fill(~0ull);
+  for (const auto& p : pts) {
+    const std::int64_t ix = cell(p.x_m), iy = cell(p.y_m), iz = cell(p.z_m);
+    const std::uint64_t key = (static_cast<std::uint64_t>(ix) << 42) | (static_cast<std::uint64_t>(iy) << 21) |
+                              static_cast<std::uint64_t>(iz);
+    bool inserted = false;
+    std::uint32_t slot = ring_slot[p.ring];
+    if (ring_key[p.ring] != key) {
+      slot = slots.Find(key, static_cast<std::uint32_t>(acc.size()), &inserted);
+      ring_key[p.ring] = key;
+      ring_slot[p.ring] = slot;
+    }
+    if (inserted) {
+      acc.emplace_back();
+      acc.back().ring = p.ring;
+    }
+    Acc& a = acc[slot];
+    a.x += p.x_m;
+    a.y += p.y_m;
+    a.z += p.z_m;
+    a.intensity += p.intensity;
+    a.t += p.t_offset_s;
+    a.n += 1.f;
+  }
+  for (const Acc& a : acc) {
+    hal::LidarPoint c;
+    c.x_m = a.x / a.n;
+    c.y_m = a.y / a.n;
+    c.z_m = a.z / a.n;
+    c.intensity = a.intensity / a.n;
+    c.t_offset_s = a.t / a.n;
+    c.ring = a.ring;
+    out.push_back(c);
+  }
+}
+
 }  // namespace
 
 hal::LidarScan Icp::FilterScan(const hal::LidarScan& scan) const {
@@ -182,73 +258,11 @@ hal::LidarScan Icp::FilterScan(const hal::LidarScan& scan) const {
     std::vector<hal::LidarPoint> out;
     out.reserve(pts.size());
     if (f.type == FilterType::kRange) {
-      const float lo2 = static_cast<float>(f.min_m * f.min_m), hi2 = static_cast<float>(f.max_m * f.max_m);
-      for (const auto& p : pts) {
-        const float r2 = p.x_m * p.x_m + p.y_m * p.y_m + p.z_m * p.z_m;
-        if (r2 >= lo2 && r2 <= hi2) out.push_back(p);
-      }
+      ApplyRangeStage(f, pts, out);
     } else if (f.type == FilterType::kBox) {
-      const Eigen::Vector3f lo = f.box_min_m.cast<float>(), hi = f.box_max_m.cast<float>();
-      for (const auto& p : pts) {
-        const bool inside = p.x_m >= lo.x() && p.y_m >= lo.y() && p.z_m >= lo.z() && p.x_m <= hi.x() &&
-                            p.y_m <= hi.y() && p.z_m <= hi.z();
-        if (!inside) out.push_back(p);
-      }
+      ApplyBoxStage(f, pts, out);
     } else {
-      // Voxel grid: the centroid of each occupied voxel, in order of first
-      // occurrence, at the mean firing time of its points. Points of one voxel
-      // are fired within a millisecond of each other except at the sweep's seam.
-      const float inv = static_cast<float>(1.0 / f.size_m);
-      VoxelSlots slots(pts.size());
-      struct Acc {
-        float x = 0.f, y = 0.f, z = 0.f, intensity = 0.f, t = 0.f, n = 0.f;
-        std::uint8_t ring = 0;
-      };
-      std::vector<Acc> acc;
-      auto cell = [inv](float v) {   // floor(v * inv) without a libm call
-        const float u = v * inv;
-        auto i = static_cast<std::int64_t>(u);
-        if (u < static_cast<float>(i)) --i;
-        return i + (1 << 20);
-      };
-      // A beam's consecutive returns mostly fall in the voxel of its previous
-      // one: remembering that per ring skips most hash-table probes.
-      std::array<std::uint64_t, 256> ring_key;
-      std::array<std::uint32_t, 256> ring_slot{};
-      ring_key.fill(~0ull);
-      for (const auto& p : pts) {
-        const std::int64_t ix = cell(p.x_m), iy = cell(p.y_m), iz = cell(p.z_m);
-        const std::uint64_t key = (static_cast<std::uint64_t>(ix) << 42) | (static_cast<std::uint64_t>(iy) << 21) |
-                                  static_cast<std::uint64_t>(iz);
-        bool inserted = false;
-        std::uint32_t slot = ring_slot[p.ring];
-        if (ring_key[p.ring] != key) {
-          slot = slots.Find(key, static_cast<std::uint32_t>(acc.size()), &inserted);
-          ring_key[p.ring] = key;
-          ring_slot[p.ring] = slot;
-        }
-        if (inserted) {
-          acc.emplace_back();
-          acc.back().ring = p.ring;
-        }
-        Acc& a = acc[slot];
-        a.x += p.x_m;
-        a.y += p.y_m;
-        a.z += p.z_m;
-        a.intensity += p.intensity;
-        a.t += p.t_offset_s;
-        a.n += 1.f;
-      }
-      for (const Acc& a : acc) {
-        hal::LidarPoint c;
-        c.x_m = a.x / a.n;
-        c.y_m = a.y / a.n;
-        c.z_m = a.z / a.n;
-        c.intensity = a.intensity / a.n;
-        c.t_offset_s = a.t / a.n;
-        c.ring = a.ring;
-        out.push_back(c);
-      }
+      ApplyVoxelStage(f, pts, out);
     }
     pts.swap(out);
   }
