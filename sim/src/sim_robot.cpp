@@ -59,6 +59,7 @@ SimRobot::SimRobot(const common::RobotModel& robot, const sim::DriveParams& driv
   imu_body_ = physics_->BodyId("imu");
   marker_tip_body_ = physics_->BodyId("marker_tip");
   marker_joint_ = physics_->JointId("marker_spring");
+  base_free_dof_ = m->jnt_dofadr[physics_->JointId("base_free")];
   for (int i = 0; i < hal::kNumWheels; ++i) {
     wheel_joint_[i] = physics_->JointId(kWheelJoints[i]);
     wheel_act_[i] = physics_->ActuatorId(kWheelJoints[i]);
@@ -367,15 +368,13 @@ void SimRobot::CheckMarker() {
 
 GroundTruth SimRobot::Truth() const {
   GroundTruth g;
-  const mjModel* m = physics_->model();
   const mjData* d = physics_->data();
   g.t_s = Now();
   g.T_building_base = physics_->BodyPose(base_body_);
   g.T_building_ee = physics_->BodyPose(ee_body_);
   g.T_building_marker_tip = physics_->BodyPose(marker_tip_body_);
   g.T_building_lidar = physics_->BodyPose(lidar_body_);
-  const int free = physics_->JointId("base_free");
-  const mjtNum* v = d->qvel + m->jnt_dofadr[free];
+  const mjtNum* v = d->qvel + base_free_dof_;
   g.v_building_base_mps = Eigen::Vector3d(v[0], v[1], v[2]);
   g.omega_building_base_radps = g.T_building_base.linear() * Eigen::Vector3d(v[3], v[4], v[5]);
   for (int j = 0; j < hal::kNumArmJoints; ++j) {

@@ -146,6 +146,7 @@ class SimRobot final : public hal::RobotInterface {
 
   // Ids.
   int base_body_ = -1, ee_body_ = -1, lidar_body_ = -1, marker_tip_body_ = -1;
+  int base_free_dof_ = -1;   // first velocity index of the base's free joint
   std::array<int, hal::kNumWheels> wheel_joint_{}, wheel_act_{};
   std::array<int, hal::kNumArmJoints> arm_joint_{}, arm_act_{};
   std::array<int, hal::kNumLaserSensors> lds_body_{};
