@@ -39,6 +39,7 @@ add_subdirectory(common)
 add_subdirectory(hal_iface)
 add_subdirectory(stack)
 add_subdirectory(sim)
+add_subdirectory(drivers)
 add_subdirectory(render)
 # Simulated data for the tests and the benchmarks (sim_sweeps): above sim and the
 # stack, below apps.

@@ -6,3 +6,7 @@ waco_module(waco_sim
           src/sensors/laser_distance_model.cpp src/sim_robot.cpp
   DEPS waco_common waco_hal_iface mujoco::mujoco
   PRIVATE_DEPS spdlog::spdlog)
+
+# The device emulator (waco emulate): the simulated devices behind their real
+# wire protocols (docs/hil_wire.md).
+add_subdirectory(emulator)

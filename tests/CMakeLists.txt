@@ -14,6 +14,7 @@ waco_test(test_robot_models
 
 waco_test(test_common
   SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp common/stats_test.cpp
+          common/posix_io_test.cpp
   DEPS waco_common waco_test_support)
 
 waco_test(test_concurrency
@@ -43,9 +44,17 @@ foreach(module planning mpc control arm_motion fine_localization task_interface 
   endif()
 endforeach()
 
+# The drivers (tests/drivers/<device>/CMakeLists.txt) and the device emulator
+# (tests/emulator/*.cmake) register their tests by existing.
+file(GLOB _driver_test_lists ${CMAKE_CURRENT_SOURCE_DIR}/drivers/*/CMakeLists.txt)
+file(GLOB _emulator_test_lists ${CMAKE_CURRENT_SOURCE_DIR}/emulator/*.cmake)
+foreach(list IN LISTS _driver_test_lists _emulator_test_lists)
+  include(${list})
+endforeach()
+
 waco_test(test_apps
   SOURCES apps/scenario_test.cpp apps/determinism_test.cpp apps/report_test.cpp apps/operator_link_test.cpp
-          apps/bench_mpc_test.cpp
+          apps/bench_mpc_test.cpp apps/realtime_test.cpp
   DEPS waco_runner waco_test_support waco_rosbridge_websocketpp)
 
 # The command line: errors name file, field and value, with a non-zero exit.
@@ -55,6 +64,22 @@ add_test(NAME cli.bad_scenario_is_named
   COMMAND ${EXPECT} 2 "bad_scenario.yaml:6: driver\\[1\\].*'fly'" ${WACO_CLI} run ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/bad)
 add_test(NAME cli.missing_scenario_file
   COMMAND ${EXPECT} 2 "does not exist" ${WACO_CLI} run /no/such/scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/none)
+add_test(NAME cli.emulate_serves_for_its_duration
+  COMMAND ${EXPECT} 0 "\"emulator\":.*\"end_reason\":\"duration\".*\"vlp16_packets\":[1-9]"
+          ${WACO_CLI} emulate ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml --free-run --duration 0.5 -q
+          --vlp16-udp 127.0.0.1:2399 --vlp16-position-udp 127.0.0.1:2398 --arm-state-udp 127.0.0.1:2397 --arm-cmd-udp 127.0.0.1:0 --truth-tcp 127.0.0.1:0)
+add_test(NAME cli.sigterm_ends_a_lockstep_run_with_its_results
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh ${WACO_CLI} ${CMAKE_BINARY_DIR}/test_out/interrupted_sim
+          ${WACO_SOURCE_DIR}/scenarios/paper_experiment.yaml --no-render)
+add_test(NAME cli.sigterm_ends_a_hil_run_with_its_results
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh ${WACO_CLI} ${CMAKE_BINARY_DIR}/test_out/interrupted_hil
+          ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml --no-render --robot hil)
+set_tests_properties(cli.sigterm_ends_a_hil_run_with_its_results PROPERTIES LABELS hil)
+add_test(NAME cli.hil_cut_is_named
+  COMMAND ${EXPECT} 2 "--cut 'radar@3'.*DEVICE one of imu, base, lidar" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml
+          --robot hil --hil-cut radar@3 --out ${CMAKE_BINARY_DIR}/test_out/bad_cut)
+add_test(NAME cli.bench_hil_json
+  COMMAND ${EXPECT} 0 "\"latency_ms_p99\":.*\"mtdata2_decode_us\":.*\"packets_lost\":.*\"vlp16_packet_decode_us\":" ${WACO_CLI} bench hil --json --sim-seconds 2)
 add_test(NAME cli.bench_localization_json
   COMMAND ${EXPECT} 0 "\"icp_ms_median\":.*\"mhe_update_ms_median\":" ${WACO_CLI} bench localization --json --sim-seconds 1)
 add_test(NAME cli.bench_hal_json
@@ -126,6 +151,26 @@ waco_scenario_test(e2e_short)
 waco_scenario_test(navigation_dynamic_obstacle)
 waco_scenario_test(navigation_no_model)
 waco_scenario_test(navigation_random_goals)
+# Hardware-in-the-loop (issue #21, docs/hil.md): the same e2e_short mission with
+# the drivers against the device emulator (a child process) in real time, about
+# two minutes of wall time; and two link losses: the LiDAR stream cut at 20 s,
+# and the emulator killed at 15 s. Each must end in a named safe stop.
+waco_scenario_test(e2e_short_hil SCENARIO e2e_short ARGS --robot hil --no-render TIMEOUT 400 LABELS hil)
+foreach(loss "lidar_cut;--hil-cut;lidar@20;device_lost" "emulator_crash;--hil-crash-at;15;link_lost")
+  list(GET loss 0 name)
+  list(GET loss 1 flag)
+  list(GET loss 2 value)
+  list(GET loss 3 status)
+  add_test(NAME scenario.hil_${name}.run
+    COMMAND ${EXPECT} 3 ", ${status}; results in" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml
+            --robot hil --no-render ${flag} ${value} --out ${CMAKE_BINARY_DIR}/test_out/hil_${name})
+  add_test(NAME scenario.hil_${name}.check
+    COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/hil_${name}/results.json
+            -r ${WACO_SOURCE_DIR}/scenarios/reference/hil_${name}.json)
+  set_tests_properties(scenario.hil_${name}.run PROPERTIES FIXTURES_SETUP hil_${name}_run TIMEOUT 300 LABELS hil)
+  set_tests_properties(scenario.hil_${name}.check PROPERTIES FIXTURES_REQUIRED hil_${name}_run LABELS hil)
+endforeach()
+
 # The README's headline figures: a reduced run of each paper scenario (two runs
 # per location) in the default set, the full 30 runs under the label `long`
 # (./scripts/test.sh -L long; about 10 minutes each, docs/testing.md).

@@ -1,7 +1,10 @@
 // waco: the command-line front end of waco-twin.
-//   waco run <scenario.yaml> --out DIR     run a scenario headless, write results and pictures
+//   waco run <scenario.yaml> --out DIR [--robot sim|hil]   run a scenario headless (lockstep, or
+//                                          in real time over the wire against the device emulator)
+//   waco emulate <scenario.yaml>           serve the scenario's simulated devices over their wire
+//                                          protocols (docs/hil_wire.md); prints a JSON ready line
 //   waco validate <scenario.yaml>          load and check a scenario, print what it would run
-//   waco bench sim|localization|hal|planning|mpc [--json]   speed figures
+//   waco bench sim|localization|hal|planning|mpc|hil [--json]   speed figures
 //   waco export-mjcf <scenario.yaml> -o F  write the generated MuJoCo model (for MuJoCo's viewer)
 //   waco check <results.json> -r REF       compare a run with a committed reference
 //   waco report DIR                        write DIR/report.html from DIR/results.json
@@ -16,6 +19,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <optional>
 
 #include "waco/common/config.hpp"
@@ -24,6 +29,7 @@
 #include "waco/runner/bench.hpp"
 #include "waco/common/data_path.hpp"
 #include "waco/runner/check.hpp"
+#include "waco/runner/hil.hpp"
 #include "waco/runner/report.hpp"
 #include "waco/runner/run.hpp"
 #include "waco/runner/scenario.hpp"
@@ -33,13 +39,17 @@
 namespace {
 
 int CmdRun(const std::string& scenario_path, const std::string& out, bool no_render, bool quiet,
-           const std::optional<std::uint64_t>& seed, const std::vector<std::string>& overrides) {
+           const std::optional<std::uint64_t>& seed, const std::vector<std::string>& overrides,
+           waco::runner::RobotKind robot, const std::vector<std::string>& cuts, double crash_at_s) {
   waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path, overrides);
   if (seed) s.seed = *seed;   // the scenario's own seed otherwise
   waco::runner::RunOptions opt;
   opt.out_dir = out;
   opt.render = !no_render;
   opt.progress = !quiet;
+  opt.robot = robot;
+  for (const auto& c : cuts) opt.hil_cuts.push_back(waco::runner::ParseStreamCut(c));
+  opt.hil_crash_at_s = crash_at_s;
   const auto r = waco::runner::RunScenario(s, opt);
   // The report is a view of results.json: a failure to write it is reported,
   // never allowed to change the run's result.
@@ -61,6 +71,38 @@ int CmdRun(const std::string& scenario_path, const std::string& out, bool no_ren
                 s.name.c_str(), r["sim_time_s"].get<double>(), r["wall_time_s"].get<double>(),
                 r["real_time_factor"].get<double>(), r["status"].get<std::string>().c_str(), out.c_str());
   return r["status"] == "ok" ? 0 : 3;
+}
+
+struct EmulateArgs {
+  std::string vlp16 = "127.0.0.1:2368", vlp16_position = "127.0.0.1:8308", arm_state = "127.0.0.1:7502",
+              arm_cmd = "127.0.0.1:7501", truth = "127.0.0.1:7500";
+  std::string imu_link, base_link, laser_link;
+  double rate = 1.0, duration_s = 0.0;
+  double crash_at_s = std::numeric_limits<double>::infinity();
+  bool free_run = false;
+  std::vector<std::string> cuts;
+};
+
+int CmdEmulate(const std::string& scenario_path, const std::optional<std::uint64_t>& seed,
+               const std::vector<std::string>& overrides, const EmulateArgs& a) {
+  waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path, overrides);
+  if (seed) s.seed = *seed;
+  waco::emulator::EmulatorParams p;
+  using waco::common::Endpoint;
+  p.endpoints.vlp16_data = Endpoint::Parse(a.vlp16, "--vlp16-udp");
+  p.endpoints.vlp16_position = Endpoint::Parse(a.vlp16_position, "--vlp16-position-udp");
+  p.endpoints.arm_state = Endpoint::Parse(a.arm_state, "--arm-state-udp");
+  p.endpoints.arm_cmd = Endpoint::Parse(a.arm_cmd, "--arm-cmd-udp");
+  p.endpoints.truth = Endpoint::Parse(a.truth, "--truth-tcp");
+  p.endpoints.imu_link = a.imu_link;
+  p.endpoints.base_link = a.base_link;
+  p.endpoints.laser_link = a.laser_link;
+  p.rate = a.rate;
+  p.crash_at_s = a.crash_at_s;
+  p.wait_for_truth = !a.free_run;
+  p.duration_s = a.duration_s > 0 ? a.duration_s : s.duration_s;
+  for (const auto& c : a.cuts) p.cuts.push_back(waco::runner::ParseStreamCut(c));
+  return waco::runner::Emulate(s, p);
 }
 
 int CmdValidate(const std::string& scenario_path) {
@@ -109,6 +151,7 @@ int CmdBench(const std::string& what, const waco::runner::BenchOptions& opt, boo
                  : what == "localization" ? waco::runner::BenchLocalization(opt)
                  : what == "planning"     ? waco::runner::BenchPlanning(opt)
                  : what == "mpc"          ? waco::runner::BenchMpc(opt)
+                 : what == "hil"          ? waco::runner::BenchHil(opt)
                                           : waco::runner::BenchHal(opt);
   if (json) std::cout << r.dump() << std::endl;
   else std::cout << r.dump(2) << std::endl;
@@ -133,15 +176,45 @@ int main(int argc, char** argv) {
   run->add_option("--seed", seed, "replace the scenario's seed (every random stream derives from it)");
   std::vector<std::string> overrides;
   run->add_option("--set", overrides, "override a scenario key before loading: dotted.key=value (YAML value), repeatable");
+  waco::runner::RobotKind robot = waco::runner::RobotKind::kSim;
+  const std::map<std::string, waco::runner::RobotKind> robots = {{"sim", waco::runner::RobotKind::kSim},
+                                                                  {"hil", waco::runner::RobotKind::kHil},
+                                                                  {"hardware", waco::runner::RobotKind::kHardware}};
+  run->add_option("--robot", robot, "sim: in-process lockstep; hil: drivers against the device emulator in real time")
+      ->transform(CLI::CheckedTransformer(robots, CLI::ignore_case));
+  std::vector<std::string> cuts;
+  run->add_option("--hil-cut", cuts, "hil: the emulator silences DEVICE at SECONDS (DEVICE@SECONDS), repeatable");
+  double hil_crash_at_s = std::numeric_limits<double>::infinity();
+  run->add_option("--hil-crash-at", hil_crash_at_s, "hil: the emulator dies at this simulated time");
+
+  EmulateArgs ea;
+  auto* emulate = app.add_subcommand("emulate", "serve a scenario's simulated devices over their wire protocols");
+  emulate->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  emulate->add_option("--rate", ea.rate, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
+  emulate->add_option("--duration", ea.duration_s, "stop after this much simulated time (default: the scenario's)");
+  emulate->add_option("--vlp16-udp", ea.vlp16, "where the VLP-16 data packets go (HOST:PORT)");
+  emulate->add_option("--vlp16-position-udp", ea.vlp16_position, "where the VLP-16 position packets go");
+  emulate->add_option("--imu-link", ea.imu_link, "symlink to the MTi's pseudo-terminal");
+  emulate->add_option("--base-link", ea.base_link, "symlink to the motor controller's pseudo-terminal");
+  emulate->add_option("--laser-link", ea.laser_link, "symlink to the laser head's pseudo-terminal");
+  emulate->add_option("--arm-state-udp", ea.arm_state, "where the arm's state frames go");
+  emulate->add_option("--arm-cmd-udp", ea.arm_cmd, "where the arm listens for commands (port 0: any)");
+  emulate->add_option("--truth-tcp", ea.truth, "the ground-truth listener (port 0: any)");
+  emulate->add_option("--cut", ea.cuts, "silence DEVICE at SECONDS (DEVICE@SECONDS), repeatable");
+  emulate->add_option("--crash-at", ea.crash_at_s, "die at this simulated time, as if it crashed (link-loss tests)");
+  emulate->add_flag("--free-run", ea.free_run, "start the clock at once (default: when a scoring client connects to --truth-tcp)");
+  emulate->add_option("--seed", seed, "replace the scenario's seed");
+  emulate->add_option("--set", overrides, "override a scenario key: dotted.key=value, repeatable");
+  emulate->add_flag("--quiet,-q", quiet, "no log output");
 
   auto* validate = app.add_subcommand("validate", "check a scenario file without running it");
   validate->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
 
   auto* bench = app.add_subcommand("bench", "print speed figures measured on this machine");
   int queries = 20, ipopt_samples = 5;
-  bench->add_option("what", what, "sim | localization | hal | planning | mpc")
+  bench->add_option("what", what, "sim | localization | hal | planning | mpc | hil")
       ->required()
-      ->check(CLI::IsMember({"sim", "localization", "hal", "planning", "mpc"}));
+      ->check(CLI::IsMember({"sim", "localization", "hal", "planning", "mpc", "hil"}));
   bench->add_flag("--json", json, "one JSON object on stdout");
   bench->add_option("--sim-seconds", sim_seconds, "simulated time of the real-time-factor run (mpc: closed-loop time)");
   bench->add_option("--queries", queries, "planning: RRT* queries timed")->check(CLI::Range(1, 1000));
@@ -168,7 +241,14 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    if (*run) return CmdRun(scenario, out, no_render, quiet, seed, overrides);
+    // A run or the emulator ends on SIGINT/SIGTERM through its loop (robot
+    // deactivated, results written); other commands keep the default.
+    if (*run || *emulate) waco::runner::InstallStopSignals();
+    if (*run) return CmdRun(scenario, out, no_render, quiet, seed, overrides, robot, cuts, hil_crash_at_s);
+    if (*emulate) {
+      if (quiet) spdlog::set_level(spdlog::level::warn);
+      return CmdEmulate(scenario, seed, overrides, ea);
+    }
     if (*validate) return CmdValidate(scenario);
     if (*mjcf) return CmdExportMjcf(scenario, out);
     if (*check) return CmdCheck(out, reference);

@@ -62,6 +62,7 @@ Status MockRobot::Read(Readings& out) noexcept {
   std::swap(out, pending_);
   pending_.Clear();
   out.t_s = t_s_;
+  out.devices = health_;
   return Status::kOk;
 }
 
@@ -70,20 +71,26 @@ Status MockRobot::Write(const Commands& commands) noexcept {
     last_error_ = "Write() while not active";
     return Status::kNotActive;
   }
-  std::string why = ValidateCommand(commands);
+  std::string why = ValidateCommand(commands, Info());
   if (!why.empty()) {
     last_error_ = why;
     return Status::kInvalidCommand;
   }
   if (commands.wheels) wheel_cmd_ = *commands.wheels;
   if (commands.arm) arm_cmd_ = *commands.arm;
-  if (commands.trigger_laser_distance) {
-    LaserDistanceReading r;
-    r.t_s = t_s_;
-    r.trigger_id = ++trigger_count_;
-    r.range_m = laser_ranges_;
-    pending_.laser_distances.push_back(r);
+  return Status::kOk;
+}
+
+Status MockRobot::TriggerLaserDistance(std::uint32_t& id) noexcept {
+  if (state_ != LifecycleState::kActive) {
+    last_error_ = "TriggerLaserDistance() while not active";
+    return Status::kNotActive;
   }
+  LaserDistanceReading r;
+  r.t_s = r.t_arrival_s = t_s_;
+  r.trigger_id = id = ++trigger_count_;
+  r.range_m = laser_ranges_;
+  pending_.laser_distances.push_back(r);
   return Status::kOk;
 }
 
@@ -115,13 +122,13 @@ void MockRobot::Advance(double dt_s) {
   const double eps = 1e-9;
   while (imu_count_ / params_.imu_rate_hz <= t_s_ + eps) {
     ImuSample s;
-    s.t_s = imu_count_++ / params_.imu_rate_hz;
+    s.t_s = s.t_arrival_s = imu_count_++ / params_.imu_rate_hz;
     s.specific_force_mps2 = {0.0, 0.0, kGravity_mps2};
     pending_.imu.push_back(s);
   }
   while (enc_count_ / params_.wheel_encoder_rate_hz <= t_s_ + eps) {
     WheelEncoderSample s;
-    s.t_s = enc_count_++ / params_.wheel_encoder_rate_hz;
+    s.t_s = s.t_arrival_s = enc_count_++ / params_.wheel_encoder_rate_hz;
     for (int i = 0; i < kNumWheels; ++i)
       s.ticks[i] = static_cast<std::int64_t>(
           std::floor(wheel_angle_rad_[i] / kTwoPi * params_.wheel_encoder_ticks_per_rev));
@@ -129,7 +136,7 @@ void MockRobot::Advance(double dt_s) {
   }
   while (arm_count_ / params_.arm_state_rate_hz <= t_s_ + eps) {
     ArmJointState a;
-    a.t_s = arm_count_++ / params_.arm_state_rate_hz;
+    a.t_s = a.t_arrival_s = arm_count_++ / params_.arm_state_rate_hz;
     a.position_rad = arm_q_;
     a.velocity_radps = arm_dq_;
     a.torque_Nm = arm_cmd_.mode == ArmMode::kTorque ? arm_cmd_.torque_Nm : ArmVector{};

@@ -16,10 +16,12 @@ class Multiplexer::Client final : public RobotInterface {
     const Status st = mux_.Pull();
     std::swap(out, buffer_);
     buffer_.Clear();
+    buffer_.devices = out.devices;
     out.t_s = mux_.robot_.Now();
     return st;
   }
   Status Write(const Commands& commands) noexcept override { return mux_.robot_.Write(commands); }
+  Status TriggerLaserDistance(std::uint32_t& id) noexcept override { return mux_.robot_.TriggerLaserDistance(id); }
   double Now() const noexcept override { return mux_.robot_.Now(); }
   HardwareInfo Info() const override { return mux_.robot_.Info(); }
   LifecycleState State() const noexcept override { return mux_.robot_.State(); }
@@ -31,6 +33,7 @@ class Multiplexer::Client final : public RobotInterface {
     buffer_.lidar_scans.insert(buffer_.lidar_scans.end(), r.lidar_scans.begin(), r.lidar_scans.end());
     buffer_.laser_distances.insert(buffer_.laser_distances.end(), r.laser_distances.begin(), r.laser_distances.end());
     if (r.arm) buffer_.arm = r.arm;
+    buffer_.devices = r.devices;   // a state: the latest
   }
 
  private:

@@ -70,7 +70,23 @@ SimRobot::SimRobot(const common::RobotModel& robot, const sim::DriveParams& driv
     const auto& J = robot.joints()[robot.JointIndex(kArmJoints[j])];
     vel_limit_[j] = J.velocity_limit;
     torque_limit_[j] = J.effort_limit;
+    if (J.Limited()) {
+      info_.arm_position_lower_rad[j] = J.lower;
+      info_.arm_position_upper_rad[j] = J.upper;
+    }
+    info_.arm_velocity_limit_radps[j] = J.velocity_limit;
+    info_.arm_torque_limit_Nm[j] = J.effort_limit;
   }
+  info_.implementation = "sim";
+  info_.wheel_encoder_ticks_per_rev = params_.sensors.wheel_encoders.ticks_per_rev;
+  info_.imu_rate_hz = params_.sensors.imu.rate_hz;
+  info_.wheel_encoder_rate_hz = params_.sensors.wheel_encoders.rate_hz;
+  info_.lidar_rate_hz = params_.sensors.lidar.rate_hz;
+  info_.arm_state_rate_hz = params_.sensors.arm_state.rate_hz;
+  info_.wheel_joint_names = kWheelJoints;
+  info_.arm_joint_names = kArmJoints;
+  info_.command_timeout_s = params_.command_timeout_s;
+  info_.wheel_velocity_limit_radps = drives_.wheels.max_velocity_radps;
   for (int i = 0; i < hal::kNumLaserSensors; ++i) lds_body_[i] = physics_->BodyId("lds_" + std::to_string(i));
   gyro_adr_ = physics_->SensorAdr("imu_gyro");
   accel_adr_ = physics_->SensorAdr("imu_accel");
@@ -125,6 +141,11 @@ hal::Status SimRobot::Activate() {
     last_error_ = "Activate() before Configure()";
     return hal::Status::kNotConfigured;
   }
+  if (state_ != hal::LifecycleState::kActive) {
+    activate_step_ = steps_;
+    last_wheel_cmd_s_ = last_arm_cmd_s_ = 0.0;
+    last_arrival_s_.fill(0.0);
+  }
   state_ = hal::LifecycleState::kActive;
   return hal::Status::kOk;
 }
@@ -147,11 +168,51 @@ hal::Status SimRobot::Read(hal::Readings& out) noexcept {
   std::swap(out, ready_);
   ready_.Clear();
   out.t_s = Now();
-  if (mujoco_warnings() > 0) {
-    last_error_ = "simulation reported: " + LastMujocoWarning();
-    return hal::Status::kDeviceError;
-  }
+  out.devices = Health(out.t_s);
   return hal::Status::kOk;
+}
+
+hal::DeviceStatuses SimRobot::Health(double t) const {
+  hal::DeviceStatuses st{};
+  if (mujoco_warnings() > 0) {
+    // The simulated robot as a whole is broken: every device is at fault.
+    for (auto& d : st) d = {hal::DeviceHealth::kFault, "simulation reported: " + LastMujocoWarning()};
+    return st;
+  }
+  const auto& lim = params_.stale_after;
+  const std::array<std::pair<hal::Device, double>, 4> streams = {
+      {{hal::Device::kImu, lim.imu_s}, {hal::Device::kBase, lim.base_s},
+       {hal::Device::kLidar, params_.sensors.lidar_enabled ? lim.lidar_s + 1.0 / params_.sensors.lidar.rate_hz : 0.0},
+       {hal::Device::kArm, lim.arm_s}}};
+  for (const auto& [dev, limit] : streams) {
+    const double silent = t - last_arrival_s_[static_cast<int>(dev)];
+    if (limit > 0 && silent > limit)
+      st[static_cast<int>(dev)] = {hal::DeviceHealth::kStale, "nothing for " + std::to_string(silent) + " s"};
+  }
+  if (wheels_holding_ && st[static_cast<int>(hal::Device::kBase)].health == hal::DeviceHealth::kOk)
+    st[static_cast<int>(hal::Device::kBase)] = {hal::DeviceHealth::kHolding, "no wheel command: wheels stopped"};
+  if (arm_holding_ && st[static_cast<int>(hal::Device::kArm)].health == hal::DeviceHealth::kOk)
+    st[static_cast<int>(hal::Device::kArm)] = {hal::DeviceHealth::kHolding, "no arm command: holding"};
+  return st;
+}
+
+void SimRobot::ApplyWatchdog(double t) {
+  const double timeout = params_.command_timeout_s;
+  if (timeout <= 0) return;
+  if (!wheels_holding_ && t - last_wheel_cmd_s_ > timeout + 1e-9) {
+    wheels_holding_ = true;
+    wheel_cmd_.fill(0.0);
+  }
+  if (!arm_holding_ && t - last_arm_cmd_s_ > timeout + 1e-9) {
+    arm_holding_ = true;
+    if (arm_cmd_.mode == hal::ArmMode::kTorque) {
+      for (int j = 0; j < hal::kNumArmJoints; ++j) q_ref_internal_[j] = physics_->JointPosition(arm_joint_[j]);
+      arm_cmd_.position_rad = q_ref_internal_;
+      integral_.fill(0.0);
+    }
+    arm_cmd_.mode = hal::ArmMode::kJointPosition;
+    arm_cmd_.velocity_radps.fill(0.0);
+  }
 }
 
 hal::Status SimRobot::Write(const hal::Commands& c) noexcept {
@@ -159,13 +220,19 @@ hal::Status SimRobot::Write(const hal::Commands& c) noexcept {
     last_error_ = "Write() while not active";
     return hal::Status::kNotActive;
   }
-  const std::string why = hal::ValidateCommand(c);
+  const std::string why = hal::ValidateCommand(c, info_);
   if (!why.empty()) {
     last_error_ = why;
     return hal::Status::kInvalidCommand;
   }
-  if (c.wheels) wheel_cmd_ = c.wheels->velocity_radps;
+  if (c.wheels) {
+    wheel_cmd_ = c.wheels->velocity_radps;
+    last_wheel_cmd_s_ = Now();
+    wheels_holding_ = false;
+  }
   if (c.arm) {
+    last_arm_cmd_s_ = Now();
+    arm_holding_ = false;
     if (c.arm->mode != arm_cmd_.mode && c.arm->mode == hal::ArmMode::kJointPosition) {
       // Bumpless switch into position mode: start from where the arm is.
       for (int j = 0; j < hal::kNumArmJoints; ++j) q_ref_internal_[j] = physics_->JointPosition(arm_joint_[j]);
@@ -173,24 +240,20 @@ hal::Status SimRobot::Write(const hal::Commands& c) noexcept {
     }
     arm_cmd_ = *c.arm;
   }
-  if (c.trigger_laser_distance) {
-    pending_triggers_.push_back({Now() + params_.sensors.laser_distance.latency_s, ++trigger_count_});
-  }
   return hal::Status::kOk;
 }
 
-hal::HardwareInfo SimRobot::Info() const {
-  hal::HardwareInfo info;
-  info.implementation = "sim";
-  info.wheel_encoder_ticks_per_rev = params_.sensors.wheel_encoders.ticks_per_rev;
-  info.imu_rate_hz = params_.sensors.imu.rate_hz;
-  info.wheel_encoder_rate_hz = params_.sensors.wheel_encoders.rate_hz;
-  info.lidar_rate_hz = params_.sensors.lidar.rate_hz;
-  info.arm_state_rate_hz = params_.sensors.arm_state.rate_hz;
-  info.wheel_joint_names = kWheelJoints;
-  info.arm_joint_names = kArmJoints;
-  return info;
+hal::Status SimRobot::TriggerLaserDistance(std::uint32_t& id) noexcept {
+  if (state_ != hal::LifecycleState::kActive) {
+    last_error_ = "TriggerLaserDistance() while not active";
+    return hal::Status::kNotActive;
+  }
+  id = ++trigger_count_;
+  pending_triggers_.push_back({Now() + params_.sensors.laser_distance.latency_s, id});
+  return hal::Status::kOk;
 }
+
+hal::HardwareInfo SimRobot::Info() const { return info_; }
 
 void SimRobot::ApplyArmFirmware() {
   mjData* d = physics_->data();
@@ -250,6 +313,7 @@ void SimRobot::Step() {
     d->mocap_quat[4 * mocap + 2] = 0.0;
     d->mocap_quat[4 * mocap + 3] = std::sin(0.5 * pose.z());
   }
+  if (state_ == hal::LifecycleState::kActive) ApplyWatchdog(t0);
   ApplyArmFirmware();
   physics_->Step();
   ++steps_;
@@ -266,6 +330,8 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
     truth.angular_velocity_radps = Eigen::Vector3d(d->sensordata + gyro_adr_);
     truth.specific_force_mps2 = Eigen::Vector3d(d->sensordata + accel_adr_);
     ready_.imu.push_back(imu_->Sample(t, truth, rng_imu_));
+    ready_.imu.back().t_arrival_s = t;
+    last_arrival_s_[static_cast<int>(hal::Device::kImu)] = t;
   } else if (steps_ % imu_every_ == 0) {
     // The bias keeps walking while no samples arrive.
     imu_->Sample(t, ImuTruth{}, rng_imu_);
@@ -274,6 +340,8 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
     std::array<double, hal::kNumWheels> angle{};
     for (int i = 0; i < hal::kNumWheels; ++i) angle[i] = physics_->JointPosition(wheel_joint_[i]);
     ready_.wheel_encoders.push_back(SampleWheelEncoders(params_.sensors.wheel_encoders, t, angle));
+    ready_.wheel_encoders.back().t_arrival_s = t;
+    last_arrival_s_[static_cast<int>(hal::Device::kBase)] = t;
   }
   if (steps_ % arm_every_ == 0 && !InDropout(params_.sensors.arm_state.dropouts_s, t)) {
     ArmTruth truth;
@@ -284,6 +352,8 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
     }
     truth.position_mode = arm_cmd_.mode == hal::ArmMode::kJointPosition;
     ready_.arm = SampleArmState(params_.sensors.arm_state, t, truth, rng_arm_);
+    ready_.arm->t_arrival_s = t;
+    last_arrival_s_[static_cast<int>(hal::Device::kArm)] = t;
   }
   if (params_.sensors.lidar_enabled) {
     const auto start = std::chrono::steady_clock::now();
@@ -294,6 +364,8 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
   }
   for (auto it = pending_scans_.begin(); it != pending_scans_.end();) {
     if (it->arrival_s <= t + 1e-12) {
+      it->scan.t_arrival_s = t;
+      last_arrival_s_[static_cast<int>(hal::Device::kLidar)] = t;
       ready_.lidar_scans.push_back(std::move(it->scan));
       it = pending_scans_.erase(it);
     } else {
@@ -308,6 +380,7 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
     if (!InDropout(params_.sensors.laser_distance.dropouts_s, t)) {
       hal::LaserDistanceReading r;
       r.t_s = t;
+      r.t_arrival_s = t;
       r.trigger_id = it->id;
       for (int i = 0; i < hal::kNumLaserSensors; ++i)
         r.range_m[i] = lds_->Measure(i, physics_->BodyPose(lds_body_[i]), t, *world_, &rng_lds_);

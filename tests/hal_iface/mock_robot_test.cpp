@@ -29,9 +29,11 @@ TEST(MockRobot, MirrorsCommandsIntoStates) {
   ArmCommand arm;
   arm.position_rad = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
   c.arm = arm;
-  c.trigger_laser_distance = true;
   r.SetLaserRanges({1.5, std::nullopt, 0.9});
   ASSERT_EQ(r.Write(c), Status::kOk);
+  std::uint32_t id = 0;
+  ASSERT_EQ(r.TriggerLaserDistance(id), Status::kOk);
+  EXPECT_EQ(id, 1u);
   for (int i = 0; i < 100; ++i) r.Advance(0.01);
   Readings rd;
   ASSERT_EQ(r.Read(rd), Status::kOk);
@@ -42,6 +44,7 @@ TEST(MockRobot, MirrorsCommandsIntoStates) {
   ASSERT_TRUE(rd.arm);
   EXPECT_EQ(rd.arm->position_rad, arm.position_rad);
   ASSERT_EQ(rd.laser_distances.size(), 1u);
+  EXPECT_EQ(rd.laser_distances[0].trigger_id, id);
   EXPECT_EQ(rd.laser_distances[0].range_m[0], 1.5);
   EXPECT_FALSE(rd.laser_distances[0].range_m[1]);
   EXPECT_EQ(rd.imu.size(), 251u);   // samples at t = 0, 4 ms, ..., 1 s
@@ -62,6 +65,51 @@ TEST(MockRobot, RejectsNonFiniteCommandsAndKeepsThePreviousOne) {
   EXPECT_EQ(r.Write(bad), Status::kInvalidCommand);
   EXPECT_NE(r.LastError().find("arm.torque_Nm[3]"), std::string::npos);
   EXPECT_EQ(r.LastWheelCommand().velocity_radps[0], 1.0);
+}
+
+TEST(ValidateCommand, RejectsValuesBeyondTheHardwareLimitsNamingFieldAndLimit) {
+  HardwareInfo info;
+  info.wheel_velocity_limit_radps = 6.0;
+  info.arm_position_lower_rad = HardwareInfo::Filled(-2.0);
+  info.arm_position_upper_rad = HardwareInfo::Filled(2.0);
+  info.arm_velocity_limit_radps = HardwareInfo::Filled(0.8);
+  info.arm_torque_limit_Nm = HardwareInfo::Filled(30.0);
+  Commands c;
+  c.wheels = WheelVelocityCommand{{6.0, -6.0, 0.0, 0.0}};
+  EXPECT_EQ(ValidateCommand(c, info), "") << "the limit itself is allowed";
+  c.wheels->velocity_radps[1] = -6.01;
+  EXPECT_NE(ValidateCommand(c, info).find("wheels.velocity_radps[1] = -6.01 is outside [-6, 6]"), std::string::npos);
+  c.wheels.reset();
+  ArmCommand a;
+  a.position_rad[2] = 2.5;
+  c.arm = a;
+  EXPECT_NE(ValidateCommand(c, info).find("arm.position_rad[2] = 2.5"), std::string::npos);
+  a.position_rad[2] = 0.0;
+  a.velocity_radps[5] = 0.9;
+  c.arm = a;
+  EXPECT_NE(ValidateCommand(c, info).find("arm.velocity_radps[5]"), std::string::npos);
+  a.velocity_radps[5] = 0.0;
+  a.mode = ArmMode::kTorque;
+  a.position_rad[0] = 99.0;   // ignored in torque mode
+  a.torque_Nm[4] = 31.0;
+  c.arm = a;
+  EXPECT_NE(ValidateCommand(c, info).find("arm.torque_Nm[4] = 31"), std::string::npos);
+  a.torque_Nm[4] = -30.0;
+  c.arm = a;
+  EXPECT_EQ(ValidateCommand(c, info), "");
+}
+
+TEST(DeviceHealth, WorstDeviceRanksEmergencyStopAboveFaultAboveStale) {
+  DeviceStatuses d{};
+  EXPECT_EQ(d[static_cast<int>(WorstDevice(d))].health, DeviceHealth::kOk);
+  d[static_cast<int>(Device::kArm)].health = DeviceHealth::kHolding;
+  d[static_cast<int>(Device::kLidar)].health = DeviceHealth::kStale;
+  EXPECT_EQ(WorstDevice(d), Device::kLidar);
+  d[static_cast<int>(Device::kImu)].health = DeviceHealth::kFault;
+  EXPECT_EQ(WorstDevice(d), Device::kImu);
+  d[static_cast<int>(Device::kLaserHead)].health = DeviceHealth::kEmergencyStop;
+  EXPECT_EQ(WorstDevice(d), Device::kLaserHead);
+  EXPECT_STREQ(ToString(DeviceHealth::kEmergencyStop), "emergency_stop");
 }
 
 }  // namespace
@@ -96,6 +144,30 @@ TEST(Multiplexer, EveryClientSeesEveryReadingOnce) {
   c.wheels = WheelVelocityCommand{{1, 2, 3, 4}};
   ASSERT_EQ(b.Write(c), Status::kOk);
   EXPECT_EQ(robot.LastWheelCommand().velocity_radps[3], 4.0);
+}
+
+TEST(Multiplexer, EveryClientSeesTheLatestDeviceHealthAndItsOwnTriggers) {
+  MockRobot robot;
+  Multiplexer mux(robot);
+  RobotInterface& a = mux.NewClient("a");
+  RobotInterface& b = mux.NewClient("b");
+  a.Configure();
+  a.Activate();
+  robot.SetHealth(Device::kLidar, {DeviceHealth::kStale, "nothing for 0.3 s"});
+  Readings ra, rb;
+  a.Read(ra);
+  b.Read(rb);
+  EXPECT_EQ(ra.device(Device::kLidar).health, DeviceHealth::kStale);
+  EXPECT_EQ(rb.device(Device::kLidar).health, DeviceHealth::kStale);
+  robot.SetHealth(Device::kLidar, {});
+  b.Read(rb);   // pulls: both buffers now hold kOk
+  a.Read(ra);
+  EXPECT_EQ(ra.device(Device::kLidar).health, DeviceHealth::kOk);
+  std::uint32_t id = 0;
+  ASSERT_EQ(b.TriggerLaserDistance(id), Status::kOk);
+  b.Read(rb);
+  ASSERT_EQ(rb.laser_distances.size(), 1u);
+  EXPECT_EQ(rb.laser_distances[0].trigger_id, id);
 }
 
 }  // namespace

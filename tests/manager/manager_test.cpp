@@ -188,10 +188,10 @@ class SilentLaserHead final : public hal::RobotInterface {
   hal::Status Activate() override { return r_.Activate(); }
   hal::Status Deactivate() override { return r_.Deactivate(); }
   hal::Status Read(hal::Readings& out) noexcept override { return r_.Read(out); }
-  hal::Status Write(const hal::Commands& c) noexcept override {
-    hal::Commands copy = c;
-    copy.trigger_laser_distance = false;
-    return r_.Write(copy);
+  hal::Status Write(const hal::Commands& c) noexcept override { return r_.Write(c); }
+  hal::Status TriggerLaserDistance(std::uint32_t& id) noexcept override {
+    id = ++ids_;   // accepted, never answered
+    return hal::Status::kOk;
   }
   double Now() const noexcept override { return r_.Now(); }
   hal::HardwareInfo Info() const override { return r_.Info(); }
@@ -200,6 +200,7 @@ class SilentLaserHead final : public hal::RobotInterface {
 
  private:
   hal::MockRobot& r_;
+  std::uint32_t ids_ = 0;
 };
 
 hal::MockRobot::Params FrozenArm() {

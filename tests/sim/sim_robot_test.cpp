@@ -14,7 +14,16 @@
 namespace waco::sim {
 namespace {
 
-std::unique_ptr<SimRobot> MakeRobot(double x, double y, double yaw, SimParams params = {}, std::uint64_t seed = 7) {
+// These tests write a command once and step: the drives' command watchdog
+// (tested on its own below) is off unless a test turns it on.
+SimParams NoWatchdog() {
+  SimParams p;
+  p.command_timeout_s = 0.0;
+  return p;
+}
+
+std::unique_ptr<SimRobot> MakeRobot(double x, double y, double yaw, SimParams params = NoWatchdog(),
+                                    std::uint64_t seed = 7) {
   StartPose start;
   start.x_m = x;
   start.y_m = y;
@@ -177,19 +186,27 @@ TEST(SimRobot, ArmPositionModeReachesTargetWithinVelocityLimits) {
   EXPECT_GT(max_ratio, 0.9) << "a 1.2 rad move in 5 s should run at the velocity limit";
 }
 
-TEST(SimRobot, ArmTorqueModeIsClampedToJacoLimits) {
+// Torque mode up to the Jaco's limits; beyond them the command is refused
+// (hal ValidateCommand) and the previous one stays in force.
+TEST(SimRobot, ArmTorqueModeTakesTheJacoLimitsAndRefusesMore) {
   auto r = MakeRobot(12.0, 8.5, 0.0);
+  const double limits[6] = {40, 80, 40, 20, 20, 20};
   hal::ArmCommand arm;
   arm.mode = hal::ArmMode::kTorque;
-  arm.torque_Nm = {100, -200, 100, 50, -50, 50};
+  arm.torque_Nm = {40, -80, 40, 20, -20, 20};
   hal::Commands c;
   c.arm = arm;
   ASSERT_EQ(r->Write(c), hal::Status::kOk);
   r->Step();
-  const double limits[6] = {40, 80, 40, 20, 20, 20};
-  const auto g = r->Truth();
+  auto g = r->Truth();
   for (int j = 0; j < 6; ++j) EXPECT_NEAR(std::abs(g.arm_tau_Nm[j]), limits[j], 1e-9);
   EXPECT_FALSE(g.arm_position_mode);
+  c.arm->torque_Nm = {100, -200, 100, 50, -50, 50};
+  EXPECT_EQ(r->Write(c), hal::Status::kInvalidCommand);
+  EXPECT_NE(r->LastError().find("arm.torque_Nm[0] = 100 is outside [-40, 40]"), std::string::npos) << r->LastError();
+  r->Step();
+  g = r->Truth();
+  for (int j = 0; j < 6; ++j) EXPECT_NEAR(std::abs(g.arm_tau_Nm[j]), limits[j], 1e-9) << "the previous command stays";
 }
 
 TEST(SimRobot, RejectsNonFiniteCommands) {
@@ -208,7 +225,7 @@ TEST(SimRobot, DrivingIntoAWallIsAGroundTruthContact) {
 }
 
 TEST(SimRobot, InjectedLidarDropoutDeliversNoScans) {
-  SimParams p;
+  SimParams p = NoWatchdog();
   p.sensors.lidar.dropouts_s = {{0.5, 1.5}};
   auto r = MakeRobot(5.0, 3.0, 0.0, p);
   hal::Readings all;
@@ -217,20 +234,88 @@ TEST(SimRobot, InjectedLidarDropoutDeliversNoScans) {
   EXPECT_EQ(all.lidar_scans.size(), 10u);   // 20 sweeps, the 10 starting in [0.5, 1.5) dropped
 }
 
-TEST(SimRobot, LaserReadingArrivesAfterLatency) {
+TEST(SimRobot, LaserReadingArrivesAfterLatencyWithItsTriggerId) {
   auto r = MakeRobot(5.0, 3.0, 0.0);
-  hal::Commands c;
-  c.trigger_laser_distance = true;
-  ASSERT_EQ(r->Write(c), hal::Status::kOk);
+  std::uint32_t first = 0, second = 0;
+  ASSERT_EQ(r->TriggerLaserDistance(first), hal::Status::kOk);
   const double t_trigger = r->Now();
+  r->Step();
+  ASSERT_EQ(r->TriggerLaserDistance(second), hal::Status::kOk);
+  EXPECT_EQ(second, first + 1);
   hal::Readings rd;
+  std::vector<hal::LaserDistanceReading> got;
   double t_arrival = -1;
-  for (int i = 0; i < 50 && t_arrival < 0; ++i) {
+  for (int i = 0; i < 50 && got.size() < 2; ++i) {
     r->Step();
     r->Read(rd);
-    if (!rd.laser_distances.empty()) t_arrival = rd.t_s;
+    for (const auto& x : rd.laser_distances) {
+      if (got.empty()) t_arrival = rd.t_s;
+      got.push_back(x);
+    }
   }
   EXPECT_NEAR(t_arrival - t_trigger, LaserDistanceParams{}.latency_s, 1e-9);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].trigger_id, first);
+  EXPECT_EQ(got[1].trigger_id, second);
+  EXPECT_DOUBLE_EQ(got[0].t_arrival_s, t_arrival);
+}
+
+TEST(SimRobot, CommandWatchdogStopsTheWheelsAndSaysSo) {
+  SimParams p;   // the default watchdog
+  ASSERT_GT(p.command_timeout_s, 0.0);
+  auto r = MakeRobot(5.0, 3.0, 0.0, p);
+  hal::Commands c;
+  c.wheels = hal::WheelVelocityCommand{{3.0, 3.0, 3.0, 3.0}};
+  ASSERT_EQ(r->Write(c), hal::Status::kOk);
+  hal::Readings rd;
+  for (int i = 0; i < 40; ++i) r->Step();   // 0.08 s: still driving
+  r->Read(rd);
+  EXPECT_EQ(rd.device(hal::Device::kBase).health, hal::DeviceHealth::kOk);
+  EXPECT_GT(r->Truth().wheel_velocity_radps[0], 1.0);
+  for (int i = 0; i < 200; ++i) r->Step();   // 0.48 s: the watchdog stopped the wheels
+  r->Read(rd);
+  EXPECT_EQ(rd.device(hal::Device::kBase).health, hal::DeviceHealth::kHolding);
+  EXPECT_NEAR(r->Truth().wheel_velocity_radps[0], 0.0, 0.2);
+  ASSERT_EQ(r->Write(c), hal::Status::kOk);   // a fresh command: driving again
+  r->Step();
+  r->Read(rd);
+  EXPECT_EQ(rd.device(hal::Device::kBase).health, hal::DeviceHealth::kOk);
+}
+
+TEST(SimRobot, RejectsCommandsBeyondTheUrdfAndDriveLimits) {
+  auto r = MakeRobot(5.0, 3.0, 0.0);
+  const hal::HardwareInfo info = r->Info();
+  hal::Commands c;
+  c.wheels = hal::WheelVelocityCommand{};
+  c.wheels->velocity_radps[2] = info.wheel_velocity_limit_radps * 1.01;
+  EXPECT_EQ(r->Write(c), hal::Status::kInvalidCommand);
+  EXPECT_NE(r->LastError().find("wheels.velocity_radps[2]"), std::string::npos);
+  hal::Commands a;
+  a.arm = hal::ArmCommand{};
+  a.arm->mode = hal::ArmMode::kTorque;
+  a.arm->torque_Nm[1] = info.arm_torque_limit_Nm[1] + 1.0;
+  EXPECT_EQ(r->Write(a), hal::Status::kInvalidCommand);
+  EXPECT_TRUE(std::isfinite(info.arm_torque_limit_Nm[1]));
+}
+
+TEST(SimRobot, LidarDropoutShowsAsStaleThenRecovers) {
+  SimParams p = NoWatchdog();
+  p.sensors.lidar.dropouts_s = {{0.5, 1.5}};
+  auto r = MakeRobot(5.0, 3.0, 0.0, p);
+  hal::Readings rd;
+  bool stale_seen = false, ok_after = false;
+  for (int i = 0; i < 1000; ++i) {   // 2 s
+    r->Step();
+    r->Read(rd);
+    const auto h = rd.device(hal::Device::kLidar).health;
+    if (r->Now() < 0.5) {
+      EXPECT_EQ(h, hal::DeviceHealth::kOk) << r->Now();
+    }
+    if (h == hal::DeviceHealth::kStale) stale_seen = true;
+    if (stale_seen && h == hal::DeviceHealth::kOk) ok_after = true;
+  }
+  EXPECT_TRUE(stale_seen);
+  EXPECT_TRUE(ok_after);
 }
 
 TEST(SimRobot, SameSeedSameReadings) {

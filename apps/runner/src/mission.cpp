@@ -3,6 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <functional>
 #include <memory>
 
 #include "mission_results.hpp"
@@ -12,7 +16,9 @@
 #include "support/truth_estimate.hpp"
 #include "waco/common/stats.hpp"
 #include "waco/fine_localization/calibration.hpp"
+#include "waco/runner/hil.hpp"
 #include "waco/runner/lockstep.hpp"
+#include "waco/runner/realtime.hpp"
 #include "waco/runner/operator_link.hpp"
 #include "waco/runner/recorder.hpp"
 #include "waco/runner/stack_components.hpp"
@@ -56,15 +62,17 @@ struct Localization {
   manager::EstimateSource source;
 };
 
-Localization MakeLocalization(const Scenario& s, const World& world, SimRig& rig) {
+Localization MakeLocalization(const Scenario& s, const World& world, hal::Multiplexer& mux,
+                              const hal::HardwareInfo& info, const sim::SimRobot* sim) {
   Localization loc;
   if (s.stack.localization == LocalizationSource::kEstimator) {
     loc.estimator = std::make_unique<EstimatorComponent>(
-        rig.mux.NewClient("estimator"), MakeEstimatorNode(s, world.robot, rig.sim.Info().wheel_encoder_ticks_per_rev));
+        mux.NewClient("estimator"), MakeEstimatorNode(s, world.robot, info.wheel_encoder_ticks_per_rev));
     const estimation::EstimatorNode* n = &loc.estimator->node();
     loc.source = [n](double t) { return n->Estimate(t); };
   } else {
-    loc.source = test::GroundTruthEstimate(rig.sim);
+    if (!sim) throw common::ConfigError(s.file + ": stack.localization: truth needs the in-process simulator (--robot sim)");
+    loc.source = test::GroundTruthEstimate(*sim);
   }
   return loc;
 }
@@ -81,11 +89,30 @@ std::unique_ptr<OperatorLink> MakeOperatorLink(const Scenario& s, manager::Manag
 
 }  // namespace
 
-std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
+// What a mission runs on: the robot (recorded) and its clients, the ground
+// truth it is scored against, the executor, and how the strict limit count
+// sees every physics step.
+struct MissionRig {
+  hal::RobotInterface& robot;
+  hal::Multiplexer& mux;
+  TruthView& truth;
+  Executor& exec;
+  const sim::SimRobot* sim = nullptr;                        // in-process only
+  std::function<void(MotionMetrics&)> attach_motion;         // every physics step's truth to the count
+  std::function<std::string()> link_lost;                    // non-empty: the run must end (why)
+};
+
+namespace {
+
+// After the emulator's ground-truth channel closed: how long the stack has to
+// notice its devices are gone and stop before the run ends.
+constexpr double kLinkLostGraceS = 1.0;
+// After a device stop: how long the run watches the robot stand before it ends.
+constexpr double kDeviceStopDwellS = 1.5;
+
+std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& world, MissionRig& rig, json& r) {
   const std::string log_dir = opt.out_dir + "/log";
-  const World world = LoadWorld(s);
-  SimRig rig(world, s.sim, s.start, s.seed, s.record, log_dir);
-  const Localization loc = MakeLocalization(s, world, rig);
+  const Localization loc = MakeLocalization(s, world, rig.mux, rig.robot.Info(), rig.sim);
   manager::Manager mgr(rig.mux.NewClient("manager"), rig.mux.NewClient("station"), world.robot, &s.site.model,
                        s.stack.mpc, s.stack.control, s.stack.manager, loc.source);
   if (!s.stack.calibration_file.empty())
@@ -93,47 +120,155 @@ std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
   const task_interface::TaskInterface ti = MakeTaskInterface(s.site.model);
   const json rejected = AssembleMission(s, *world.as_built, ti, mgr);
 
-  // The lockstep components; the live operator endpoint after the manager's
-  // step in each cycle, so a command acts at the next one.
-  GroundTruthRecorder gt(rig.sim, log_dir);
+  // The components; the live operator endpoint after the manager's step in
+  // each cycle, so a command acts at the next one.
+  GroundTruthRecorder gt(rig.truth, log_dir);
   const double joint_velocity_max_radps = common::Max(world.robot.Chain("arm_base", "ee").velocity_limit());
-  MotionMetrics motion(rig.sim, world.robot, s.stack.mpc.limits.base_speed_max_mps,
-                       LimitTolerance::FromIntegrator(rig.sim.timestep_s(), s.stack.control.arm.max_accel_radps2,
+  MotionMetrics motion(rig.truth, world.robot, s.stack.mpc.limits.base_speed_max_mps,
+                       LimitTolerance::FromIntegrator(rig.truth.timestep_s(), s.stack.control.arm.max_accel_radps2,
                                                       s.stack.manager.navigation.planner.limits.a_max_mps2,
                                                       joint_velocity_max_radps));
   ManagerComponent mc(mgr, s.mission.operator_commands);
   const std::unique_ptr<OperatorLink> link = MakeOperatorLink(s, mgr, ti, loc.source);
-  LockstepExecutor exec(rig.sim);
   std::unique_ptr<EstimatorMetrics> est_metrics;
   if (loc.estimator) {
-    exec.Add("estimator", loc.estimator.get(), 0.01);
-    est_metrics = std::make_unique<EstimatorMetrics>(rig.sim, loc.estimator->node(), s.metrics, log_dir);
-    exec.Add("estimator_metrics", est_metrics.get(), 0.02);
+    rig.exec.Add("estimator", loc.estimator.get(), 0.01);
+    est_metrics = std::make_unique<EstimatorMetrics>(rig.truth, loc.estimator->node(), s.metrics, log_dir);
+    rig.exec.Add("estimator_metrics", est_metrics.get(), 0.02);
   }
-  exec.Add("manager", &mc, s.stack.manager.cycle_s);
-  if (link) exec.Add("operator_link", link.get(), s.stack.manager.cycle_s);
-  exec.Add("motion_metrics", &motion, rig.sim.timestep_s());   // every physics step: a one-step overshoot counts
-  exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
+  rig.exec.Add("manager", &mc, s.stack.manager.cycle_s);
+  if (link) rig.exec.Add("operator_link", link.get(), s.stack.manager.cycle_s);
+  rig.attach_motion(motion);
+  rig.exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
 
-  MissionTrace trace(s, opt, rig.sim, mgr, loc.source);
+  MissionTrace trace(s, opt, rig.truth, mgr, loc.source);
   std::string status = "ok";
-  exec.RunUntil(s.duration_s, [&]() {
+  rig.exec.RunUntil(s.duration_s, [&]() {
     trace.Tick();
-    if (rig.sim.mujoco_warnings() > 0) {
+    if (rig.truth.mujoco_warnings() > 0) {
       status = "sim_error";
       return true;
     }
+    if (StopRequested()) {
+      status = "interrupted";
+      return true;
+    }
+    if (const std::string why = rig.link_lost(); !why.empty()) {
+      // The devices' links went with it: let the stack notice and stop (its
+      // device policy), then end, however far the mission got.
+      if (!r.contains("link_lost")) r["link_lost"] = {{"t_s", rig.robot.Now()}, {"reason", why}};
+      if (rig.robot.Now() > r["link_lost"]["t_s"].get<double>() + kLinkLostGraceS) {
+        status = "link_lost";
+        return true;
+      }
+    }
+    if (!mgr.device_stop().empty()) {
+      // A device stop: watch the robot come to rest for a while, then end.
+      motion.WatchStopFrom(mgr.device_stop_t_s());
+      return rig.robot.Now() > mgr.device_stop_t_s() + kDeviceStopDwellS;
+    }
     return s.mission.stop_when_done && mgr.Done();
   });
-  rig.rec.Flush();
+  if (status == "ok" && !mgr.device_stop().empty()) status = "device_lost";
+  rig.robot.Deactivate();
   trace.RenderDotPatterns();
 
   trace.WriteTo(r);
-  const TaskTally tally = WriteTaskResults(s, mgr, rig.sim, trace, rejected, r);
-  WriteMotionResults(mgr, rig.sim, trace, gt, motion, tally, r);
+  const TaskTally tally = WriteTaskResults(s, mgr, rig.truth, trace, rejected, r);
+  WriteMotionResults(mgr, rig.truth, trace, gt, motion, tally, r);
   if (est_metrics) r["estimator"] = est_metrics->Summary();
   if (link) r["operator_link"] = link->Stats();
-  return MissionStatus(status, rig.sim, mgr, tally, rejected);
+  if (!mgr.device_stop().empty()) {
+    r["device_stop"] = {{"reason", mgr.device_stop()}, {"t_s", mgr.device_stop_t_s()}};
+    r["device_stop"]["motion"] = motion.StopSummary();
+  }
+  return MissionStatus(status, rig.truth, mgr, tally, rejected);
+}
+
+std::string RunMissionSim(const Scenario& s, const RunOptions& opt, json& r) {
+  const World world = LoadWorld(s);
+  SimRig rig(world, s.sim, s.start, s.seed, s.record, opt.out_dir + "/log");
+  SimTruth truth(rig.sim);
+  LockstepExecutor exec(rig.sim);
+  MissionRig m{rig.rec, rig.mux, truth, exec, &rig.sim, {}, {}};
+  // Every physics step: a one-step overshoot counts.
+  m.attach_motion = [&](MotionMetrics& motion) { exec.Add("motion_metrics", &motion, rig.sim.timestep_s()); };
+  m.link_lost = [] { return std::string(); };
+  const std::string status = MissionBody(s, opt, world, m, r);
+  rig.rec.Flush();
+  r["robot"] = "sim";
+  return status;
+}
+
+// Drains the emulator's ground truth into the scoring every cycle.
+class TruthPump final : public Component {
+ public:
+  explicit TruthPump(HilTruth& t) : t_(t) {}
+  void Tick(double) override { t_.Pump(); }
+
+ private:
+  HilTruth& t_;
+};
+
+std::string RunMissionHil(const Scenario& s, const RunOptions& opt, json& r) {
+  const World world = LoadWorld(s);
+  HilOptions ho;
+  ho.rate = 1.0;
+  ho.cuts = opt.hil_cuts;
+  ho.crash_at_s = opt.hil_crash_at_s;
+  HilRig rig(s, world, ho, opt.out_dir + "/log");
+  RealtimeExecutor exec(*rig.rec);
+  TruthPump pump(*rig.truth);
+  exec.Add("truth", &pump, s.stack.manager.cycle_s);
+  MissionRig m{*rig.rec, *rig.mux, *rig.truth, exec, nullptr, {}, {}};
+  m.attach_motion = [&](MotionMetrics& motion) {
+    rig.truth->AddObserver([&motion](const sim::GroundTruth& g) { motion.Observe(g); });
+  };
+  m.link_lost = [&]() -> std::string { return rig.truth->ended() ? rig.truth->end_reason() : std::string(); };
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunOptions o = opt;
+  o.render = false;   // the runner has no physics to render from; the emulator has
+  const std::string status = MissionBody(s, o, world, m, r);
+  r["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  rig.rec->Flush();
+  r["robot"] = "hil";
+  r["realtime"] = exec.Stats();
+  r["realtime"]["deadline_miss_ratio"] = exec.MissRatio("manager");
+  r["realtime"]["cycle_ms"] = r["realtime"]["components"]["manager"]["cycle_ms"];
+  r["realtime"]["links"] = rig.robot->LinkStats();
+  const auto& lat = rig.rec->sensor_to_command_ms();
+  r["realtime"]["sensor_to_command_ms"] = {{"p50", common::Percentile(lat, 0.5)},
+                                           {"p99", common::Percentile(lat, 0.99)},
+                                           {"max", common::Max(lat)},
+                                           {"commands", lat.size()}};
+  r["realtime"]["truth_samples"] = rig.truth->samples();
+  r["realtime"]["sim_to_robot_offset_s"] = rig.truth->offset_s();
+  // The injected losses on the robot clock, and how long the stack took to stop.
+  double first_loss_s = std::isfinite(ho.crash_at_s) ? ho.crash_at_s : std::numeric_limits<double>::infinity();
+  json cuts = json::array();
+  for (const auto& c : ho.cuts) {
+    cuts.push_back({{"device", hal::ToString(c.device)}, {"t_sim_s", c.t_s}, {"t_s", c.t_s + rig.truth->offset_s()}});
+    first_loss_s = std::min(first_loss_s, c.t_s);
+  }
+  if (std::isfinite(ho.crash_at_s))
+    cuts.push_back({{"device", "emulator"}, {"t_sim_s", ho.crash_at_s}, {"t_s", ho.crash_at_s + rig.truth->offset_s()}});
+  r["realtime"]["injected"] = cuts;
+  if (r.contains("device_stop") && std::isfinite(first_loss_s))
+    r["device_stop"]["after_loss_s"] = r["device_stop"]["t_s"].get<double>() - (first_loss_s + rig.truth->offset_s());
+  r["emulator"] = rig.Finish();
+  return status;
+}
+
+}  // namespace
+
+std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
+  switch (opt.robot) {
+    case RobotKind::kSim: return RunMissionSim(s, opt, r);
+    case RobotKind::kHil: return RunMissionHil(s, opt, r);
+    case RobotKind::kHardware: break;
+  }
+  throw common::ConfigError("--robot hardware: the mission needs device endpoints (a `hardware:` section), "
+                            "which this build does not read yet");
 }
 
 }  // namespace waco::runner

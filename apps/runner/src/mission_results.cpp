@@ -56,7 +56,7 @@ json StrayDots(const std::vector<sim::DotEvent>& dots, const std::vector<manager
 
 }  // namespace
 
-TaskTally WriteTaskResults(const Scenario& s, const manager::Manager& mgr, const sim::SimRobot& sim,
+TaskTally WriteTaskResults(const Scenario& s, const manager::Manager& mgr, const TruthView& sim,
                            const MissionTrace& trace, const json& rejected, json& r) {
   TaskTally tally;
   json task_list = json::array(), dots_json = json::array();
@@ -82,7 +82,7 @@ TaskTally WriteTaskResults(const Scenario& s, const manager::Manager& mgr, const
   return tally;
 }
 
-void WriteMotionResults(const manager::Manager& mgr, const sim::SimRobot& sim, const MissionTrace& trace,
+void WriteMotionResults(const manager::Manager& mgr, const TruthView& sim, const MissionTrace& trace,
                         const GroundTruthRecorder& gt, const MotionMetrics& motion, const TaskTally& tally, json& r) {
   // The simulator's probe (when enabled) measures every body; the ray probe the base.
   double min_clear = trace.base_clearance_m(), arm_min_clear = 1e9;
@@ -125,7 +125,7 @@ void WriteMotionResults(const manager::Manager& mgr, const sim::SimRobot& sim, c
   r["manager_mode"] = manager::ToString(mgr.mode());
 }
 
-std::string MissionStatus(const std::string& run_status, const sim::SimRobot& sim, const manager::Manager& mgr,
+std::string MissionStatus(const std::string& run_status, const TruthView& sim, const manager::Manager& mgr,
                           const TaskTally& tally, const json& rejected) {
   if (run_status != "ok") return run_status;
   if (!sim.contacts().empty()) return "collision";

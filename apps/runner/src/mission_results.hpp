@@ -13,6 +13,7 @@
 #include "waco/runner/recorder.hpp"
 #include "waco/runner/scenario.hpp"
 #include "waco/sim/sim_robot.hpp"
+#include "waco/runner/truth_view.hpp"
 
 namespace waco::runner {
 
@@ -26,18 +27,18 @@ struct TaskTally {
 
 // task_status, tasks (every mark with its dot), stray_dots, tasks_rejected and
 // the per-location summaries.
-TaskTally WriteTaskResults(const Scenario& scenario, const manager::Manager& manager, const sim::SimRobot& sim,
+TaskTally WriteTaskResults(const Scenario& scenario, const manager::Manager& manager, const TruthView& sim,
                            const MissionTrace& trace, const nlohmann::json& rejected, nlohmann::json& results);
 
 // navigation, mpc (motion metrics included), limits, events, contacts, sim_time_s,
 // mujoco_warnings, manager_mode.
-void WriteMotionResults(const manager::Manager& manager, const sim::SimRobot& sim, const MissionTrace& trace,
+void WriteMotionResults(const manager::Manager& manager, const TruthView& sim, const MissionTrace& trace,
                         const GroundTruthRecorder& ground_truth, const MotionMetrics& motion, const TaskTally& tally,
                         nlohmann::json& results);
 
 // The run's overall status: `run_status` when the run ended abnormally, else
 // collision, incomplete, tasks_failed, dots_missing or ok, first match first.
-std::string MissionStatus(const std::string& run_status, const sim::SimRobot& sim, const manager::Manager& manager,
+std::string MissionStatus(const std::string& run_status, const TruthView& sim, const manager::Manager& manager,
                           const TaskTally& tally, const nlohmann::json& rejected);
 
 }  // namespace waco::runner

@@ -139,7 +139,7 @@ bool Ended(manager::TaskStatus s) {
 
 }  // namespace
 
-MissionTrace::MissionTrace(const Scenario& s, const RunOptions& opt, const sim::SimRobot& sim,
+MissionTrace::MissionTrace(const Scenario& s, const RunOptions& opt, const TruthView& sim,
                            const manager::Manager& mgr, manager::EstimateSource estimate)
     : s_(s),
       opt_(opt),

@@ -21,6 +21,7 @@
 #include "waco/runner/run.hpp"
 #include "waco/runner/scenario.hpp"
 #include "waco/sim/sim_robot.hpp"
+#include "waco/runner/truth_view.hpp"
 
 namespace waco::runner {
 
@@ -28,7 +29,7 @@ class MissionTrace {
  public:
   // All references must outlive the trace; `estimate` is the manager's own
   // source (map snapshots are drawn at the estimated pose).
-  MissionTrace(const Scenario& scenario, const RunOptions& options, const sim::SimRobot& sim,
+  MissionTrace(const Scenario& scenario, const RunOptions& options, const TruthView& sim,
                const manager::Manager& manager, manager::EstimateSource estimate);
   // After every physics step.
   void Tick();
@@ -61,7 +62,7 @@ class MissionTrace {
 
   const Scenario& s_;
   const RunOptions& opt_;
-  const sim::SimRobot& sim_;
+  const TruthView& sim_;
   const manager::Manager& mgr_;
   manager::EstimateSource estimate_;
   planning::FootprintParams bare_footprint_;   // no margin: what the robot must not touch

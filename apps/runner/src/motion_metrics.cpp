@@ -21,7 +21,7 @@ LimitTolerance LimitTolerance::FromIntegrator(double dt, double joint_accel, dou
   return t;
 }
 
-MotionMetrics::MotionMetrics(const sim::SimRobot& sim, const common::RobotModel& robot, double base_speed_max_mps,
+MotionMetrics::MotionMetrics(const TruthView& sim, const common::RobotModel& robot, double base_speed_max_mps,
                              const LimitTolerance& tolerance)
     : sim_(sim), base_speed_max_mps_(base_speed_max_mps), tol_(tolerance) {
   const auto chain = robot.Chain("arm_base", "ee");
@@ -32,8 +32,8 @@ MotionMetrics::MotionMetrics(const sim::SimRobot& sim, const common::RobotModel&
   }
 }
 
-void MotionMetrics::Tick(double t) {
-  const sim::GroundTruth g = sim_.Truth();
+void MotionMetrics::Observe(const sim::GroundTruth& g) {
+  const double t = g.t_s;
   const double v = g.v_building_base_mps.head<2>().norm();
   double dq = 0;
   for (int j = 0; j < 6; ++j) {
@@ -62,6 +62,20 @@ void MotionMetrics::Tick(double t) {
   if (v > kMovingSpeedMps && dq > kMovingRateRadps) simultaneous_s_ += dt;
   if (v > kMovingSpeedMps) base_moving_s_ += dt;
   if (dq > kMovingRateRadps) arm_moving_s_ += dt;
+  if (stop_t_s_ >= 0 && t >= stop_t_s_) {
+    // After a safe stop: when did base and arm come to rest, and do they stay there?
+    if (v > kMovingSpeedMps || dq > kMovingRateRadps) last_moving_after_stop_s_ = t;
+    if (t >= stop_t_s_ + kStopSettleS) speed_after_stop_max_ = std::max(speed_after_stop_max_, v);
+  }
+}
+
+json MotionMetrics::StopSummary() const {
+  if (stop_t_s_ < 0) return nullptr;
+  return {{"stop_t_s", stop_t_s_},
+          {"at_rest_after_s", std::max(0.0, last_moving_after_stop_s_ - stop_t_s_)},
+          {"base_speed_max_after_settle_mps", speed_after_stop_max_},
+          {"settle_s", kStopSettleS},
+          {"rest", {{"base_speed_mps", kMovingSpeedMps}, {"joint_speed_radps", kMovingRateRadps}}}};
 }
 
 json MotionMetrics::Summary() const {

@@ -17,6 +17,7 @@
 #include "waco/common/robot_model.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/sim/sim_robot.hpp"
+#include "waco/runner/truth_view.hpp"
 
 namespace waco::runner {
 
@@ -36,9 +37,12 @@ class MotionMetrics final : public Component {
   // The arm's limits come from `robot` (chain arm_base -> ee); the base speed
   // limit is the stack's (base_speed_max_mps, horizontal speed of base_link).
   // `sim` must outlive this object. Tick it every physics step.
-  MotionMetrics(const sim::SimRobot& sim, const common::RobotModel& robot, double base_speed_max_mps,
+  MotionMetrics(const TruthView& sim, const common::RobotModel& robot, double base_speed_max_mps,
                 const LimitTolerance& tolerance);
-  void Tick(double t_s) override;
+  void Tick(double t_s) override { Observe(sim_.Truth()); }
+  // One physics step's truth (what Tick reads in lockstep; a hil run's ground
+  // truth channel delivers every step's sample here).
+  void Observe(const sim::GroundTruth& g);
   // mpc.motion: {joint_position_violations, joint_velocity_violations,
   // base_speed_violations, limit_violations, simultaneous_motion_s,
   // base_moving_s, arm_moving_s}
@@ -47,9 +51,15 @@ class MotionMetrics final : public Component {
   // measured value over its limit), the joint and time of each, violations (steps
   // over a limit plus its tolerance), the tolerances and the limits.
   nlohmann::json LimitsSummary() const;
+  // From robot time `t_s` on (a device stop): when base and arm came to rest
+  // and the base's largest speed once settled (StopSummary; null when unset).
+  void WatchStopFrom(double t_s) {
+    if (stop_t_s_ < 0) stop_t_s_ = last_moving_after_stop_s_ = t_s;
+  }
+  nlohmann::json StopSummary() const;
 
  private:
-  const sim::SimRobot& sim_;
+  const TruthView& sim_;
   double base_speed_max_mps_;
   LimitTolerance tol_;
   std::array<double, 6> lower_{}, upper_{}, vmax_{};
@@ -58,6 +68,8 @@ class MotionMetrics final : public Component {
   int joint_velocity_max_joint_ = -1;
   double joint_velocity_max_t_s_ = -1, base_speed_max_t_s_ = -1;
   double simultaneous_s_ = 0, base_moving_s_ = 0, arm_moving_s_ = 0, last_t_ = -1;
+  static constexpr double kStopSettleS = 0.5;   // braking from 0.5 m/s at the planner's deceleration
+  double stop_t_s_ = -1, last_moving_after_stop_s_ = -1, speed_after_stop_max_ = 0;
 };
 
 }  // namespace waco::runner

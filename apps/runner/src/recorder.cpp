@@ -1,6 +1,8 @@
 #include "waco/runner/recorder.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "waco/common/io.hpp"
@@ -51,6 +53,10 @@ void RecordingRobot::Flush() {
 
 hal::Status RecordingRobot::Read(hal::Readings& out) noexcept {
   const hal::Status st = inner_.Read(out);
+  // The freshest proprioceptive sample so far: what a command written next is based on.
+  for (const auto& s : out.imu) newest_arrival_s_ = std::max(newest_arrival_s_, s.t_arrival_s);
+  for (const auto& s : out.wheel_encoders) newest_arrival_s_ = std::max(newest_arrival_s_, s.t_arrival_s);
+  if (out.arm) newest_arrival_s_ = std::max(newest_arrival_s_, out.arm->t_arrival_s);
   try {
     for (const auto& s : out.imu) {
       ++counts_.imu;
@@ -105,6 +111,12 @@ hal::Status RecordingRobot::Read(hal::Readings& out) noexcept {
 hal::Status RecordingRobot::Write(const hal::Commands& c) noexcept {
   const hal::Status st = inner_.Write(c);
   ++counts_.commands;
+  if (newest_arrival_s_ > -std::numeric_limits<double>::infinity() && (c.wheels || c.arm)) {
+    try {
+      sensor_to_command_ms_.push_back(1e3 * (inner_.Now() - newest_arrival_s_));
+    } catch (...) {
+    }
+  }
   if (st == hal::Status::kInvalidCommand) ++counts_.rejected_commands;
   try {
     cmd_ << F(inner_.Now());
@@ -116,7 +128,18 @@ hal::Status RecordingRobot::Write(const hal::Commands& c) noexcept {
     } else {
       cmd_ << ",,,,,,,";
     }
-    cmd_ << "," << (c.trigger_laser_distance ? 1 : 0) << "," << hal::ToString(st) << "\n";
+    cmd_ << ",0," << hal::ToString(st) << "\n";
+  } catch (...) {
+  }
+  return st;
+}
+
+hal::Status RecordingRobot::TriggerLaserDistance(std::uint32_t& id) noexcept {
+  const hal::Status st = inner_.TriggerLaserDistance(id);
+  ++counts_.commands;
+  try {
+    // A trigger row: no wheel or arm command, the trigger id in its column.
+    cmd_ << F(inner_.Now()) << ",,,,,,,,,,,," << (st == hal::Status::kOk ? id : 0) << "," << hal::ToString(st) << "\n";
   } catch (...) {
   }
   return st;
@@ -139,7 +162,7 @@ void RecordingRobot::WriteScanPly(const hal::LidarScan& scan) {
   common::WriteFileAtomic(dir_ + name, out);
 }
 
-GroundTruthRecorder::GroundTruthRecorder(const sim::SimRobot& sim, const std::string& log_dir) : sim_(sim) {
+GroundTruthRecorder::GroundTruthRecorder(const TruthView& sim, const std::string& log_dir) : sim_(sim) {
   common::MakeDirectories(log_dir);
   std::string h = "t_s,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,wz_radps,ee_x_m,ee_y_m,ee_z_m";
   for (int j = 1; j <= 6; ++j) h += ",q" + std::to_string(j);

@@ -1,5 +1,7 @@
 #include "waco/runner/run.hpp"
 
+#include "waco/runner/hil.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -64,7 +66,7 @@ json SensorCounts(const StreamCounts& c) {
 }
 
 // `g`: the truth at the end of the run.
-json GroundTruthJson(const sim::SimRobot& sim, const sim::GroundTruth& g, const GroundTruthRecorder& gt) {
+json GroundTruthJson(const TruthView& sim, const sim::GroundTruth& g, const GroundTruthRecorder& gt) {
   json dots = json::array();
   for (const auto& d : sim.dots())
     dots.push_back({{"t_s", d.t_s}, {"p_building_m", {d.p_building_m.x(), d.p_building_m.y(), d.p_building_m.z()}},
@@ -83,7 +85,7 @@ json GroundTruthJson(const sim::SimRobot& sim, const sim::GroundTruth& g, const 
 
 // Steps the run to its end: a close-up of the tool at the first dot, progress
 // lines every tenth of a long run. Returns "ok" or "sim_error".
-std::string RunDriverLoop(const Scenario& s, const RunOptions& opt, const sim::SimRobot& sim, LockstepExecutor& exec,
+std::string RunDriverLoop(const Scenario& s, const RunOptions& opt, const TruthView& sim, LockstepExecutor& exec,
                           Renders& renders, bool& closeup_done) {
   constexpr double kProgressMinDurationS = 30.0;   // shorter runs log no progress
   std::size_t dots_seen = 0;
@@ -106,6 +108,10 @@ std::string RunDriverLoop(const Scenario& s, const RunOptions& opt, const sim::S
       status = "sim_error";
       return true;
     }
+    if (StopRequested()) {
+      status = "interrupted";
+      return true;
+    }
     return false;
   });
   return status;
@@ -120,7 +126,8 @@ std::string RunDriver(const Scenario& s, const RunOptions& opt, json& r) {
   const World world = LoadWorld(s);
   SimRig rig(world, s.sim, s.start, s.seed, s.record, log_dir);
   ScriptedDriver driver(rig.mux.NewClient("driver"), common::BaseGeometryFromModel(world.robot), s.driver);
-  GroundTruthRecorder gt(rig.sim, log_dir);
+  const SimTruth truth(rig.sim);
+  GroundTruthRecorder gt(truth, log_dir);
   LockstepExecutor exec(rig.sim);
   exec.Add("driver", &driver, 0.01);
   std::unique_ptr<EstimatorComponent> estimator;
@@ -129,16 +136,17 @@ std::string RunDriver(const Scenario& s, const RunOptions& opt, json& r) {
     estimator = std::make_unique<EstimatorComponent>(
         rig.mux.NewClient("estimator"), MakeEstimatorNode(s, world.robot, rig.sim.Info().wheel_encoder_ticks_per_rev));
     exec.Add("estimator", estimator.get(), 0.01);
-    est_metrics = std::make_unique<EstimatorMetrics>(rig.sim, estimator->node(), s.metrics, log_dir);
+    est_metrics = std::make_unique<EstimatorMetrics>(truth, estimator->node(), s.metrics, log_dir);
     exec.Add("estimator_metrics", est_metrics.get(), 0.02);
   }
   exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
 
-  Renders renders(s, rig.sim, opt.out_dir, opt.render);
+  Renders renders(s, truth, opt.out_dir, opt.render);
   bool closeup_done = false;
-  const std::string status = RunDriverLoop(s, opt, rig.sim, exec, renders, closeup_done);
+  const std::string status = RunDriverLoop(s, opt, truth, exec, renders, closeup_done);
   // Off-screen rendering is not simulation: its time is reported on its own.
   r["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall0).count() - renders.seconds();
+  rig.rec.Deactivate();   // wheels stopped, arm held: every way out of a run
   rig.rec.Flush();
   const sim::GroundTruth g = rig.sim.Truth();
   DriverPictures(s, g, renders);
@@ -150,7 +158,7 @@ std::string RunDriver(const Scenario& s, const RunOptions& opt, json& r) {
   r["render_wall_time_s"] = renders.seconds();
   r["physics_timestep_s"] = rig.sim.timestep_s();
   r["sensors"] = SensorCounts(rig.rec.counts());
-  r["ground_truth"] = GroundTruthJson(rig.sim, g, gt);
+  r["ground_truth"] = GroundTruthJson(truth, g, gt);
   r["driver"] = {{"steps_total", s.driver.size()}, {"completed", driver.Done()}, {"hal_errors", driver.hal_errors()}};
   if (est_metrics) r["estimator"] = est_metrics->Summary();
   r["mujoco_warnings"] = rig.sim.mujoco_warnings();

@@ -309,6 +309,7 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   if (!root.IsMap()) common::ThrowConfigError(ctx, root, "a scenario file must be a mapping");
   Scenario s;
   s.file = path;
+  s.overrides = overrides;
   const std::string site = ReadTopLevel(root, ctx, s);
   if (const YAML::Node stack = root["stack"]) ReadStack(stack, ctx.Child("stack"), path, s.stack);
   const std::optional<common::YamlSection> task_file = ReadTasks(root, ctx, path, s);

@@ -41,7 +41,7 @@ void DriverStep::Validate() const {
 
 ScriptedDriver::ScriptedDriver(hal::RobotInterface& robot, const common::BaseGeometry& base,
                                std::vector<DriverStep> steps)
-    : robot_(robot), base_(base), steps_(std::move(steps)) {}
+    : robot_(robot), info_(robot.Info()), base_(base), steps_(std::move(steps)) {}
 
 void ScriptedDriver::StartStep(double t_s) {
   started_ = true;
@@ -60,9 +60,12 @@ hal::ArmCommand ScriptedDriver::ArmTowards(const DriverStep& s, double elapsed) 
   const double dp = 30.0 * u * u * (1.0 - u) * (1.0 - u) / s.duration_s;
   hal::ArmCommand arm;
   arm.mode = hal::ArmMode::kJointPosition;
+  // The feed-forward within the joint's speed limit (the arm refuses more; its
+  // firmware clamps its reference's speed to the limit anyway).
+  const hal::ArmVector& vmax = info_.arm_velocity_limit_radps;
   for (int j = 0; j < hal::kNumArmJoints; ++j) {
     arm.position_rad[j] = q_from_[j] + p * (s.q_rad[j] - q_from_[j]);
-    arm.velocity_radps[j] = dp * (s.q_rad[j] - q_from_[j]);
+    arm.velocity_radps[j] = std::clamp(dp * (s.q_rad[j] - q_from_[j]), -vmax[j], vmax[j]);
   }
   return arm;
 }
@@ -70,7 +73,8 @@ hal::ArmCommand ScriptedDriver::ArmTowards(const DriverStep& s, double elapsed) 
 bool ScriptedDriver::LaserStep(const DriverStep& s, double t, double elapsed, hal::Commands& cmd, double& v) {
   const bool touch = s.action == DriverAction::kTouch;
   if (t - last_trigger_t_ >= 1.0 / s.trigger_hz - 1e-9 && (touch || triggers_sent_ < s.count)) {
-    cmd.trigger_laser_distance = true;
+    std::uint32_t id = 0;
+    if (robot_.TriggerLaserDistance(id) != hal::Status::kOk) ++hal_errors_;
     last_trigger_t_ = t;
     ++triggers_sent_;
   }

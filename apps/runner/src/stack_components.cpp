@@ -26,7 +26,7 @@ void EstimatorComponent::Tick(double t) {
   node_->Tick(t);
 }
 
-EstimatorMetrics::EstimatorMetrics(const sim::SimRobot& sim, const estimation::EstimatorNode& node,
+EstimatorMetrics::EstimatorMetrics(const TruthView& sim, const estimation::EstimatorNode& node,
                                    const MetricsParams& params, const std::string& log_dir)
     : sim_(sim), node_(node), params_(params) {
   common::MakeDirectories(log_dir);
@@ -37,9 +37,12 @@ EstimatorMetrics::EstimatorMetrics(const sim::SimRobot& sim, const estimation::E
 }
 
 void EstimatorMetrics::Tick(double t) {
+  // The estimate at the truth's own time (in lockstep that is t; over the
+  // wire the newest truth is a step or two old).
+  const sim::GroundTruth g = sim_.Truth();
+  t = g.t_s;
   const auto e = node_.Estimate(t);
   if (!e) return;
-  const sim::GroundTruth g = sim_.Truth();
   const Eigen::Vector3d p_true = g.T_building_base.translation();
   const double pos_err = (e->T_building_base.p - p_true).norm();
   const double yaw_err = common::WrapAngle(common::YawOf(e->T_building_base.R) - common::YawOf(g.T_building_base.linear()));
@@ -99,6 +102,7 @@ nlohmann::json EstimatorMetrics::Summary() const {
                         {"position_error_after_recovery_m", after}, {"recovery_time_s", params_.recovery_time_s}});
   }
   j["dropouts"] = dropouts;
+  j["ignored_samples"] = node_.stats().ignored_samples;   // from devices at fault (docs/hal_iface.md)
   const auto& st = node_.stats();
   j["icp"] = {{"scans", st.scans},         {"ok", st.icp_ok},
               {"failed", st.icp_failed},   {"rejected_by_estimator", st.icp_rejected},

@@ -1,5 +1,7 @@
 #include "waco/runner/stations.hpp"
 
+#include "waco/runner/hil.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -174,15 +176,18 @@ void RunStation(const Scenario& s, const RunOptions& opt, const World& world, co
   exec.SetBasePose(T0);
   QueueJobs(s, st, g, exec);
   ExecutorComponent comp(exec);
-  GroundTruthRecorder gt(rig.sim, log_dir);
+  const SimTruth truth(rig.sim);
+  GroundTruthRecorder gt(truth, log_dir);
   LockstepExecutor lock(rig.sim);
   lock.Add("station", &comp, 0.01);
   lock.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
   lock.RunUntil(st.duration_s, [&]() {
     return exec.state() == manager::StationState::kDone || exec.state() == manager::StationState::kFailed ||
-           rig.sim.mujoco_warnings() > 0;
+           rig.sim.mujoco_warnings() > 0 || StopRequested();
   });
+  if (StopRequested()) acc.overall = "interrupted";
   acc.sim_time_s += rig.sim.Now();
+  rig.rec.Deactivate();
   rig.rec.Flush();
   const bool done = exec.state() == manager::StationState::kDone;
   if (!done) acc.overall = "station_failed";

@@ -108,6 +108,7 @@ void Vlp16Model::Advance(double t0, double t1, const Eigen::Isometry3d& T0, cons
       current_.sequence = static_cast<std::uint32_t>(k / per_rev);
       current_.points.reserve(static_cast<std::size_t>(per_rev) * hal::kNumLidarRings);
       current_dropped_ = InDropout(params_.dropouts_s, t_fire);
+      sweep_open_ = true;
     }
     if (!current_dropped_) {
       const double s = span > 0 ? std::clamp((t_fire - t0) / span, 0.0, 1.0) : 0.0;
@@ -125,6 +126,7 @@ void Vlp16Model::Advance(double t0, double t1, const Eigen::Isometry3d& T0, cons
       current_.t_end_s = t_fire + (hal::kNumLidarRings - 1) * params_.laser_spacing_s;
       if (!current_dropped_) done.push_back(std::move(current_));
       current_ = hal::LidarScan{};
+      sweep_open_ = false;
     }
   }
   flush();

@@ -16,6 +16,7 @@ void ArmControllerParams::Validate() const {
   common::RequirePositive(max_tracking_error_rad, "max_tracking_error_rad");
   common::RequireInRange(torque_limit_scale, 1e-3, 1.0, "torque_limit_scale");
   common::RequireInRange(velocity_guard_scale, 0.5, 1.0, "velocity_guard_scale");
+  common::RequireInRange(command_latency_s, 0.0, 0.1, "command_latency_s");
 }
 
 ArmTorqueController::ArmTorqueController(const ArmDynamics& dynamics, const ArmControllerParams& params)
@@ -81,7 +82,8 @@ ArmVec ArmTorqueController::GuardVelocity(const ArmVec& q, const ArmVec& dq, dou
   for (int j = 0; j < kArmDof; ++j) {
     const double cap = params_.velocity_guard_scale * dyn_.velocity_limit()[j];
     if (dt > 0.0) {
-      const double clamped = std::clamp(ddq[j], (-cap - dq[j]) / dt, (cap - dq[j]) / dt);
+      const double horizon = dt + params_.command_latency_s;
+      const double clamped = std::clamp(ddq[j], (-cap - dq[j]) / horizon, (cap - dq[j]) / horizon);
       guarded_ = guarded_ || clamped != ddq[j];
       ddq[j] = clamped;
     }

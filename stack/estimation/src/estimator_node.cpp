@@ -58,13 +58,33 @@ EstimatorNode::EstimatorNode(const EstimatorNodeParams& params, const common::Bu
 
 void EstimatorNode::Initialize(double t, const common::Rigidd& T_building_base) { mhe_.Initialize(t, T_building_base); }
 
+namespace {
+// A device at fault (or in emergency stop) delivers nothing the estimator trusts.
+bool Trusted(const hal::Readings& r, hal::Device d) {
+  const hal::DeviceHealth h = r.device(d).health;
+  return h != hal::DeviceHealth::kFault && h != hal::DeviceHealth::kEmergencyStop;
+}
+}  // namespace
+
 void EstimatorNode::Ingest(const hal::Readings& r) {
-  for (const auto& s : r.imu) {
-    mhe_.AddImu(s);
-    last_imu_ = s;
+  if (Trusted(r, hal::Device::kImu)) {
+    for (const auto& s : r.imu) {
+      mhe_.AddImu(s);
+      last_imu_ = s;
+    }
+  } else {
+    stats_.ignored_samples += static_cast<int>(r.imu.size());
   }
-  for (const auto& s : r.wheel_encoders) mhe_.AddWheelEncoders(s);
-  for (const auto& s : r.lidar_scans) scans_.emplace_back(r.t_s, s);
+  if (Trusted(r, hal::Device::kBase)) {
+    for (const auto& s : r.wheel_encoders) mhe_.AddWheelEncoders(s);
+  } else {
+    stats_.ignored_samples += static_cast<int>(r.wheel_encoders.size());
+  }
+  if (Trusted(r, hal::Device::kLidar)) {
+    for (const auto& s : r.lidar_scans) scans_.emplace_back(r.t_s, s);
+  } else {
+    stats_.ignored_samples += static_cast<int>(r.lidar_scans.size());
+  }
 }
 
 void EstimatorNode::ProcessScan(hal::LidarScan scan, double now) {

@@ -14,6 +14,14 @@
 namespace waco::manager {
 
 namespace {
+// The arm's velocity guard allows for the robot's command latency.
+control::WholeBodyControllerParams WithRobotLatency(control::WholeBodyControllerParams p, const hal::HardwareInfo& info) {
+  p.arm.command_latency_s = std::max(p.arm.command_latency_s, info.command_latency_s);
+  return p;
+}
+}  // namespace
+
+namespace {
 
 std::string Mm(double m) {
   std::ostringstream s;
@@ -86,7 +94,7 @@ Manager::Manager(hal::RobotInterface& robot, hal::RobotInterface& station_robot,
       as_planned_(as_planned),
       params_(params),
       estimate_(std::move(estimate)),
-      motion_(std::make_unique<WholeBodyMotion>(model, mpc, control, params.motion)),
+      motion_(std::make_unique<WholeBodyMotion>(model, mpc, WithRobotLatency(control, robot.Info()), params.motion)),
       navigator_(std::make_unique<planning::Navigator>(params.navigation,
                                                        params.seed_map_from_model ? as_planned : nullptr)),
       hold_controller_(model, control),
@@ -130,7 +138,12 @@ bool Manager::EstimateOk(double t, estimation::BaseEstimate* out, std::string* w
 }
 
 void Manager::ReadRobot(double t) {
-  if (robot_.Read(readings_) != hal::Status::kOk) return;
+  if (robot_.Read(readings_) != hal::Status::kOk) {
+    // Not active (or gone): nothing arrived, and nothing can be trusted.
+    readings_.devices[static_cast<int>(hal::Device::kBase)] = {hal::DeviceHealth::kFault,
+                                                               "robot: " + robot_.LastError()};
+    return;
+  }
   if (readings_.arm) {
     arm_ = *readings_.arm;
   }
@@ -452,8 +465,28 @@ void Manager::Abort(double t, const std::string& why) {
 // Tick: the estimate's watch, then one handler per mode. Planning and
 // navigating share the plan check (a re-plan while navigating can lose the
 // path): TickPlanning, then, with a plan to follow, TickNavigating.
+bool Manager::CheckDevices(double t) {
+  if (mode_ == Mode::kDone && !device_stop_.empty()) {
+    WriteHold();
+    return true;
+  }
+  for (const hal::Device d : {hal::Device::kImu, hal::Device::kBase, hal::Device::kLidar, hal::Device::kArm}) {
+    const hal::DeviceStatus& st = readings_.device(d);
+    if (st.health == hal::DeviceHealth::kOk || st.health == hal::DeviceHealth::kHolding) continue;
+    device_stop_ = std::string(hal::ToString(d)) + " " + hal::ToString(st.health) +
+                   (st.detail.empty() ? "" : ": " + st.detail);
+    device_stop_t_s_ = t;
+    if (current_ >= 0 && current_ < static_cast<int>(tasks_.size()) && tasks_[current_].status == TaskStatus::kActive)
+      FinishTask(t, TaskStatus::kFailed, "device lost: " + device_stop_);
+    Abort(t, "device lost: " + device_stop_);
+    return true;
+  }
+  return false;
+}
+
 void Manager::Tick(double t) {
   ReadRobot(t);
+  if (CheckDevices(t)) return;
   if (!WatchEstimate(t)) return;
   switch (mode_) {
     case Mode::kIdle:

@@ -1,5 +1,6 @@
 #include "waco/manager/station_executor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -358,27 +359,33 @@ void StationExecutor::AddWait(double seconds) {
 }
 
 void StationExecutor::AddMeasure(std::vector<LaserMeasurement>* out, int pose_index) {
-  auto t0 = std::make_shared<double>(0.0);
+  struct Pending {
+    double t0 = 0.0;
+    std::uint32_t trigger_id = 0;
+  };
+  auto p = std::make_shared<Pending>();
   steps_.push_back({"measure",
-                    [this, t0](double t) {
-                      *t0 = t;
+                    [this, p](double t) {
+                      p->t0 = t;
                       laser_.clear();
-                      hal::Commands c;
-                      c.trigger_laser_distance = true;
-                      robot_.Write(c);
+                      if (robot_.TriggerLaserDistance(p->trigger_id) != hal::Status::kOk)
+                        Fail(t, "the laser head refused a trigger: " + robot_.LastError());
                     },
-                    [this, t0, out, pose_index](double t) {
-                      if (laser_.empty()) {
-                        if (t > *t0 + params_.measure_timeout_s) Fail(t, "the laser head did not answer a trigger");
+                    [this, p, out, pose_index](double t) {
+                      // The reading that answers this trigger, whatever else arrived.
+                      const auto r = std::find_if(laser_.begin(), laser_.end(), [&](const hal::LaserDistanceReading& x) {
+                        return x.trigger_id == p->trigger_id;
+                      });
+                      if (r == laser_.end()) {
+                        if (t > p->t0 + params_.measure_timeout_s) Fail(t, "the laser head did not answer a trigger");
                         return false;
                       }
-                      const hal::LaserDistanceReading& r = laser_.front();
                       std::vector<double> q(arm_->position_rad.begin(), arm_->position_rad.end());
                       for (int s = 0; s < 3; ++s) {
                         LaserMeasurement m;
                         // The calibration scan is taken with the nominal (URDF) head.
                         m.T_base_lds = out == &calibration_beams_ ? chain_lds_[s].Pose(q.data()) : SensorPose(s, q);
-                        m.range_m = r.range_m[s];
+                        m.range_m = r->range_m[s];
                         m.sensor = s;
                         m.pose_index = pose_index;
                         out->push_back(m);
@@ -655,10 +662,11 @@ void StationExecutor::QueueStow() {
 
 void StationExecutor::Tick(double t) {
   t_now_ = t;
-  if (robot_.Read(readings_) == hal::Status::kOk || !readings_.imu.empty()) {
-    if (readings_.arm) arm_ = readings_.arm;
-    for (const auto& r : readings_.laser_distances) laser_.push_back(r);
-  }
+  // Readings are taken whatever the status (a non-ok Read delivers nothing);
+  // device health is the manager's business (docs/hal_iface.md).
+  robot_.Read(readings_);
+  if (readings_.arm) arm_ = readings_.arm;
+  for (const auto& r : readings_.laser_distances) laser_.push_back(r);
   if (!arm_) return;
   if (q_cmd_.empty()) {
     q_cmd_.assign(arm_->position_rad.begin(), arm_->position_rad.end());

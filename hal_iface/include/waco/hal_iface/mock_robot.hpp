@@ -6,7 +6,8 @@
 //     reports the commanded velocity; in torque mode each joint integrates
 //     ddq = tau / unit_inertia;
 //   - IMU samples read gravity and zero rate (level and still, whatever the wheels do);
-//   - a laser trigger answers with the ranges set by SetLaserRanges().
+//   - a laser trigger answers at once with the ranges set by SetLaserRanges();
+//   - every device reports the health set by SetHealth() (kOk by default).
 // Time advances only through Advance(dt), so tests are exact.
 
 #include <array>
@@ -35,6 +36,7 @@ class MockRobot final : public RobotInterface {
   Status Deactivate() override;
   Status Read(Readings& out) noexcept override;
   Status Write(const Commands& commands) noexcept override;
+  Status TriggerLaserDistance(std::uint32_t& id) noexcept override;
   double Now() const noexcept override { return t_s_; }
   HardwareInfo Info() const override;
   LifecycleState State() const noexcept override { return state_; }
@@ -44,6 +46,7 @@ class MockRobot final : public RobotInterface {
   void Advance(double dt_s);
   void SetLaserRanges(const std::array<std::optional<double>, kNumLaserSensors>& r) { laser_ranges_ = r; }
   void SetArmPosition(const ArmVector& q) { arm_q_ = q; }
+  void SetHealth(Device d, DeviceStatus s) { health_[static_cast<int>(d)] = std::move(s); }
   const ArmCommand& LastArmCommand() const { return arm_cmd_; }
   const WheelVelocityCommand& LastWheelCommand() const { return wheel_cmd_; }
 
@@ -60,6 +63,7 @@ class MockRobot final : public RobotInterface {
   std::array<std::optional<double>, kNumLaserSensors> laser_ranges_{};
   std::uint32_t trigger_count_ = 0;
   Readings pending_;
+  DeviceStatuses health_{};
 };
 
 }  // namespace waco::hal

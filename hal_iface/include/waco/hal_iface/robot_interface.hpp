@@ -8,13 +8,18 @@
 // socket, a serial port); the stack owns nothing of it and holds it by reference.
 //
 // Implementations in this repository:
-//   - sim::SimRobot     (sim/)        in-process MuJoCo world and sensor models
-//   - hal::MockRobot    (hal_iface/)  mirrors commands into states, for unit tests
-// An out-of-process or real-hardware implementation (hil, drivers) derives from
-// RobotInterface, talks to its devices in Read/Write (or in its own threads,
-// buffering samples between reads); the application picks the implementation
-// (apps/). See docs/hal_iface.md.
+//   - sim::SimRobot            (sim/)        in-process MuJoCo world and sensor models, lockstep
+//   - drivers::HardwareRobot   (drivers/)    the five device drivers, against the device
+//                                            emulator (hil) or the robot's devices (hardware)
+//   - hal::MockRobot           (hal_iface/)  mirrors commands into states, for unit tests
+// The application picks the implementation (apps/, `waco run --robot`). See
+// docs/hal_iface.md for the device-health policy and docs/hil_wire.md for the wire.
+//
+// Threads: one thread at a time calls an implementation (the executor's); an
+// implementation with I/O threads of its own synchronizes with them inside.
+// Every way out of a run (normal end, error, SIGINT/SIGTERM) calls Deactivate().
 
+#include <cstdint>
 #include <string>
 
 #include "waco/hal_iface/types.hpp"
@@ -42,15 +47,19 @@ class RobotInterface {
 
   // Opens devices and checks they answer; kInactive on success.
   virtual Status Configure() = 0;
-  // Starts streaming; the clock starts at 0. kActive on success.
+  // Starts streaming; the robot clock (Now()) starts at 0. kActive on success.
   virtual Status Activate() = 0;
   // Stops the base, holds the arm in position, stops streaming.
   virtual Status Deactivate() = 0;
 
   // Moves everything received since the last Read into `out` (cleared first).
   virtual Status Read(Readings& out) noexcept = 0;
-  // Sends commands; invalid values are rejected with kInvalidCommand.
+  // Sends commands; invalid values are rejected with kInvalidCommand
+  // (ValidateCommand against Info()) and the previous command stays in force.
   virtual Status Write(const Commands& commands) noexcept = 0;
+  // Asks the laser head for one measurement of all three sensors; `id` is the
+  // trigger id its LaserDistanceReading will carry (ids grow from 1).
+  virtual Status TriggerLaserDistance(std::uint32_t& id) noexcept = 0;
 
   // Robot clock, seconds since Activate.
   virtual double Now() const noexcept = 0;
@@ -60,7 +69,13 @@ class RobotInterface {
   virtual std::string LastError() const = 0;
 };
 
-// Checks a command for NaN/Inf; returns an explanation, or empty when valid.
-std::string ValidateCommand(const Commands& commands);
+// Checks a command for NaN/Inf and against the limits in `info` (wheel speed,
+// arm joint range in position mode, joint speed, joint torque in torque mode);
+// returns an explanation naming the field, value and limit, or empty when valid.
+std::string ValidateCommand(const Commands& commands, const HardwareInfo& info);
+
+// The worst health among the devices (the order of DeviceHealth), and the
+// first device that has it.
+Device WorstDevice(const DeviceStatuses& devices);
 
 }  // namespace waco::hal

@@ -6,8 +6,8 @@
 // joint-position control with velocity limits, or pass-through torque mode; all
 // clamped to the torque limits), and the ground truth.
 //
-// Time: the robot clock is steps * timestep since construction; the executor
-// calls Step() once per physics step. Readings become visible to Read() when they
+// Time: the robot clock is steps * timestep since Activate() (the settling
+// before it is not counted); the executor calls Step() once per physics step. Readings become visible to Read() when they
 // would arrive on the real robot (scans at the end of their sweep plus latency,
 // laser distances a latency after the trigger). Ground truth is exposed only
 // through Truth()/dots()/contacts(), never through the hal interface.
@@ -48,15 +48,39 @@ struct SensorParams {
   }
 };
 
+// How long a device may stay silent before the robot reports it stale (the
+// simulated streams fall silent only in their scripted dropouts).
+struct StaleLimits {
+  double imu_s = 0.05;
+  double base_s = 0.1;
+  double lidar_s = 0.25;
+  double arm_s = 0.05;
+  template <class V>
+  void VisitFields(V& v) {
+    v("imu_s", imu_s);
+    v("base_s", base_s);
+    v("lidar_s", lidar_s);
+    v("arm_s", arm_s);
+  }
+};
+
 struct SimParams {
   PhysicsParams physics;
   SensorParams sensors;
   double settle_time_s = 0.3;   // physics run before the clock starts, so the base rests on its wheels
+  // The drives' command watchdog (the Roboteq's RWD, the arm's 100 Hz command
+  // loop): without a fresh wheel command the wheels stop; without a fresh arm
+  // command the arm holds (position mode: the last set-point, no feed-forward;
+  // torque mode: switches to position mode where it is). 0: off.
+  double command_timeout_s = 0.1;
+  StaleLimits stale_after;
   template <class V>
   void VisitFields(V& v) {
     v("physics", physics);
     v("sensors", sensors);
     v("settle_time_s", settle_time_s);
+    v("command_timeout_s", command_timeout_s);
+    v("stale_after", stale_after);
   }
   void Validate() const;   // also checks that sensor rates fall on physics steps
 };
@@ -103,7 +127,8 @@ class SimRobot final : public hal::RobotInterface {
   hal::Status Deactivate() override;
   hal::Status Read(hal::Readings& out) noexcept override;
   hal::Status Write(const hal::Commands& commands) noexcept override;
-  double Now() const noexcept override { return static_cast<double>(steps_) * dt_; }
+  hal::Status TriggerLaserDistance(std::uint32_t& id) noexcept override;
+  double Now() const noexcept override { return static_cast<double>(steps_ - activate_step_) * dt_; }
   hal::HardwareInfo Info() const override;
   hal::LifecycleState State() const noexcept override { return state_; }
   std::string LastError() const override { return last_error_; }
@@ -126,12 +151,19 @@ class SimRobot final : public hal::RobotInterface {
   int mujoco_warnings() const { return MujocoWarningCount() - warnings_at_start_; }
   // Wall-clock seconds spent in the LiDAR model (for benchmarks).
   double lidar_compute_s() const { return lidar_compute_s_; }
+  // The LiDAR sweep being fired (null when none, or the LiDAR is off), and the
+  // firings per revolution: the device emulator packs sweeps into packets as
+  // they grow.
+  const hal::LidarScan* LidarSweepInProgress() const { return lidar_ ? lidar_->SweepInProgress() : nullptr; }
+  int LidarFiringsPerRevolution() const { return lidar_ ? lidar_->FiringsPerRevolution() : 0; }
 
  private:
   void ApplyArmFirmware();
   void SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0);
   void CheckContacts();
   void CheckMarker();
+  void ApplyWatchdog(double t);
+  hal::DeviceStatuses Health(double t) const;
 
   std::shared_ptr<const AsBuiltWorld> world_;
   SimParams params_;
@@ -140,6 +172,7 @@ class SimRobot final : public hal::RobotInterface {
   std::unique_ptr<Physics> physics_;
   double dt_ = 0.002;
   std::uint64_t steps_ = 0;
+  std::uint64_t activate_step_ = 0;
   hal::LifecycleState state_ = hal::LifecycleState::kUnconfigured;
   std::string last_error_;
   int warnings_at_start_ = 0;
@@ -162,6 +195,11 @@ class SimRobot final : public hal::RobotInterface {
   hal::ArmVector q_ref_internal_{}, integral_{};
   std::array<double, hal::kNumArmJoints> vel_limit_{}, torque_limit_{};
   std::array<double, hal::kNumWheels> wheel_cmd_{}, wheel_integral_{};
+  double last_wheel_cmd_s_ = 0.0, last_arm_cmd_s_ = 0.0;
+  bool wheels_holding_ = false, arm_holding_ = false;
+  // Last arrival per device (hal::Device order), for the staleness in Health().
+  std::array<double, hal::kNumDevices> last_arrival_s_{};
+  hal::HardwareInfo info_;
 
   // Sensors.
   common::Rng rng_imu_, rng_arm_, rng_lidar_, rng_lds_;

@@ -39,4 +39,10 @@ nlohmann::json BenchPlanning(const BenchOptions& options);
 // IPOPT solve of the same problems.
 nlohmann::json BenchMpc(const BenchOptions& options);
 
+// Hardware-in-the-loop (bench_hil.cpp): decode time per VLP-16 data packet and
+// per MTData2 message, and a live run of the device emulator read back over
+// loopback for `sim_seconds`: its CPU per simulated second, the packet latency
+// (median, p99) from due time to arrival, and the packets lost.
+nlohmann::json BenchHil(const BenchOptions& options);
+
 }  // namespace waco::runner

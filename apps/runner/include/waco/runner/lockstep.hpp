@@ -22,13 +22,23 @@ class Component {
   virtual void Tick(double t_s) = 0;
 };
 
-class LockstepExecutor {
+// What runs the components: lockstep with the simulator (below) or against the
+// wall clock (realtime.hpp). Components are ticked in the order they were added.
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  virtual void Add(const std::string& name, Component* component, double period_s) = 0;
+  // Runs until the robot clock reaches t_end_s or `stop()` returns true.
+  virtual void RunUntil(double t_end_s, const std::function<bool()>& stop = {}) = 0;
+};
+
+class LockstepExecutor final : public Executor {
  public:
   explicit LockstepExecutor(sim::SimRobot& sim) : sim_(sim) {}
   // `period_s` must be a whole number of physics steps (throws otherwise).
-  void Add(const std::string& name, Component* component, double period_s);
+  void Add(const std::string& name, Component* component, double period_s) override;
   // Steps until Now() >= t_end_s or `stop()` returns true (checked every step).
-  void RunUntil(double t_end_s, const std::function<bool()>& stop = {});
+  void RunUntil(double t_end_s, const std::function<bool()>& stop = {}) override;
 
  private:
   struct Entry {

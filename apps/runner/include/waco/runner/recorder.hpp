@@ -6,12 +6,15 @@
 // point clouds, in DIR/log/. See docs/logs.md for the columns.
 
 #include <fstream>
+#include <limits>
+#include <vector>
 #include <memory>
 #include <string>
 
 #include "waco/hal_iface/robot_interface.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/scenario.hpp"
+#include "waco/runner/truth_view.hpp"
 
 namespace waco::runner {
 
@@ -31,12 +34,16 @@ class RecordingRobot final : public hal::RobotInterface {
   hal::Status Deactivate() override { return inner_.Deactivate(); }
   hal::Status Read(hal::Readings& out) noexcept override;
   hal::Status Write(const hal::Commands& commands) noexcept override;
+  hal::Status TriggerLaserDistance(std::uint32_t& id) noexcept override;
   double Now() const noexcept override { return inner_.Now(); }
   hal::HardwareInfo Info() const override { return inner_.Info(); }
   hal::LifecycleState State() const noexcept override { return inner_.State(); }
   std::string LastError() const override { return inner_.LastError(); }
 
   const StreamCounts& counts() const { return counts_; }
+  // Per wheel or arm command: its write time minus the arrival of the newest
+  // IMU, encoder or arm sample read before it (robot clock, ms).
+  const std::vector<double>& sensor_to_command_ms() const { return sensor_to_command_ms_; }
   void Flush();
 
  private:
@@ -46,17 +53,19 @@ class RecordingRobot final : public hal::RobotInterface {
   std::string dir_;
   std::ofstream imu_, enc_, arm_, lds_, scans_, cmd_;
   StreamCounts counts_;
+  double newest_arrival_s_ = -std::numeric_limits<double>::infinity();
+  std::vector<double> sensor_to_command_ms_;
 };
 
 // Samples simulator ground truth at a fixed rate into ground_truth.csv.
 class GroundTruthRecorder final : public Component {
  public:
-  GroundTruthRecorder(const sim::SimRobot& sim, const std::string& log_dir);
+  GroundTruthRecorder(const TruthView& sim, const std::string& log_dir);
   void Tick(double t_s) override;
   double distance_travelled_m() const { return distance_m_; }
 
  private:
-  const sim::SimRobot& sim_;
+  const TruthView& sim_;
   std::ofstream out_;
   bool have_last_ = false;
   Eigen::Vector3d last_p_ = Eigen::Vector3d::Zero();

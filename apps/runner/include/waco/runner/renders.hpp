@@ -13,12 +13,13 @@
 #include "waco/render/offscreen.hpp"
 #include "waco/runner/scenario.hpp"
 #include "waco/sim/sim_robot.hpp"
+#include "waco/runner/truth_view.hpp"
 
 namespace waco::runner {
 
 class Renders {
  public:
-  Renders(const Scenario& s, const sim::SimRobot& sim, const std::string& dir, bool enabled)
+  Renders(const Scenario& s, const TruthView& sim, const std::string& dir, bool enabled)
       : s_(s), sim_(sim), dir_(dir), enabled_(enabled && s.render.enabled) {}
 
   void Shot(const std::string& name, const render::CameraView& view, const std::vector<render::Decoration>& extra = {}) {
@@ -30,9 +31,11 @@ class Renders {
       ~AddTime() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
     } add{t0, seconds_};
     try {
+      const sim::Physics* physics = sim_.physics();
+      if (!physics) throw std::runtime_error("no physics to render from in this run");
       if (!renderer_)
-        renderer_ = std::make_unique<render::OffscreenRenderer>(sim_.physics().model(), s_.render.width, s_.render.height);
-      render::Image img = renderer_->Render(sim_.physics().data(), view, extra);
+        renderer_ = std::make_unique<render::OffscreenRenderer>(physics->model(), s_.render.width, s_.render.height);
+      render::Image img = renderer_->Render(physics->data(), view, extra);
       render::WritePng(img, dir_ + "/" + name + ".png");
       written_.push_back(name + ".png");
     } catch (const std::exception& e) {
@@ -71,7 +74,7 @@ class Renders {
 
  private:
   const Scenario& s_;
-  const sim::SimRobot& sim_;
+  const TruthView& sim_;
   std::string dir_;
   bool enabled_;
   std::unique_ptr<render::OffscreenRenderer> renderer_;

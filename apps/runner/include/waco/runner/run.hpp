@@ -5,16 +5,29 @@
 // DIR/results.json (atomically) plus DIR/log/ and DIR/*.png.
 
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <string>
+#include <vector>
+
+#include "waco/emulator/emulator.hpp"
 
 #include "waco/runner/scenario.hpp"
 
 namespace waco::runner {
 
+// Which robot a run drives (docs/hal_iface.md): the in-process simulator in
+// lockstep; the drivers against the device emulator (a child process) in real
+// time; the drivers against the robot's devices.
+enum class RobotKind { kSim, kHil, kHardware };
+inline const char* ToString(RobotKind k) { return k == RobotKind::kSim ? "sim" : k == RobotKind::kHil ? "hil" : "hardware"; }
+
 struct RunOptions {
   std::string out_dir;
   bool render = true;            // AND-ed with the scenario's render.enabled
   bool progress = true;          // log progress lines for long runs
+  RobotKind robot = RobotKind::kSim;
+  std::vector<emulator::StreamCut> hil_cuts;   // hil: streams the emulator cuts (link-loss tests)
+  double hil_crash_at_s = std::numeric_limits<double>::infinity();   // hil: the emulator dies then
 };
 
 // Returns the results JSON it wrote. Throws std::runtime_error on I/O failures;

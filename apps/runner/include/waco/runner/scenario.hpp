@@ -281,6 +281,7 @@ struct MetricsParams {
 
 struct Scenario {
   std::string file;              // the scenario YAML
+  std::vector<std::string> overrides;   // the --set assignments it was loaded with
   std::string name;
   std::string description;
   std::uint64_t seed = 0;

@@ -91,6 +91,7 @@ class ScriptedDriver final : public Component {
   // forward speed `v_mps`); returns whether the step is over.
   bool LaserStep(const DriverStep& step, double t_s, double elapsed_s, hal::Commands& cmd, double& v_mps);
   hal::RobotInterface& robot_;
+  hal::HardwareInfo info_;   // the robot's limits, read once
   common::BaseGeometry base_;
   std::vector<DriverStep> steps_;
   std::size_t index_ = 0;

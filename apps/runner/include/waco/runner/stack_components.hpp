@@ -12,6 +12,7 @@
 #include "waco/hal_iface/robot_interface.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/scenario.hpp"
+#include "waco/runner/truth_view.hpp"
 
 namespace waco::runner {
 
@@ -38,7 +39,7 @@ class EstimatorComponent final : public Component {
 // and writes log/estimate.csv.
 class EstimatorMetrics final : public Component {
  public:
-  EstimatorMetrics(const sim::SimRobot& sim, const estimation::EstimatorNode& node, const MetricsParams& params,
+  EstimatorMetrics(const TruthView& sim, const estimation::EstimatorNode& node, const MetricsParams& params,
                    const std::string& log_dir);
   void Tick(double t_s) override;
   nlohmann::json Summary() const;
@@ -48,7 +49,7 @@ class EstimatorMetrics final : public Component {
     double t, pos_err, yaw_err;
     Eigen::Vector3d p_est;
   };
-  const sim::SimRobot& sim_;
+  const TruthView& sim_;
   const estimation::EstimatorNode& node_;
   MetricsParams params_;
   std::ofstream out_;

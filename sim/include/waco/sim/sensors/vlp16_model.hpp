@@ -56,6 +56,10 @@ class Vlp16Model {
   static int RingOfLaser(int laser);
 
   int FiringsPerRevolution() const { return firings_per_rev_; }
+  // The sweep being fired (every firing before the last Advance's t1), or null
+  // between sweeps and in a dropout. The device emulator packs it into packets
+  // as it grows.
+  const hal::LidarScan* SweepInProgress() const { return sweep_open_ && !current_dropped_ ? &current_ : nullptr; }
   const Vlp16Params& params() const { return params_; }
 
   // Fires every firing sequence whose time lies in [t0, t1), with the sensor pose
@@ -85,6 +89,7 @@ class Vlp16Model {
   std::uint64_t next_firing_ = 0;
   hal::LidarScan current_;
   bool current_dropped_ = false;
+  bool sweep_open_ = false;   // between a sweep's first and last firing
 };
 
 }  // namespace waco::sim

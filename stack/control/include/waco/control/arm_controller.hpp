@@ -51,6 +51,11 @@ struct ArmControllerParams {
   double torque_limit_scale = 1.0;         // of the URDF effort limits (40/80/40/20/20/20 N m)
   // The velocity guard's bound v_cap, as a fraction of the URDF velocity limits.
   double velocity_guard_scale = 1.0;
+  // The longest time a torque command may stay applied beyond its cycle (the
+  // robot's command latency and the executor's lateness): the velocity guard
+  // keeps the joint speed under v_cap over dt plus this. 0 in lockstep; the
+  // manager raises it to the robot's hal::HardwareInfo::command_latency_s.
+  double command_latency_s = 0.0;
   template <class V>
   void VisitFields(V& v) {
     v("kp_Nm_per_rad", kp_Nm_per_rad);
@@ -60,6 +65,7 @@ struct ArmControllerParams {
     v("max_tracking_error_rad", max_tracking_error_rad);
     v("torque_limit_scale", torque_limit_scale);
     v("velocity_guard_scale", velocity_guard_scale);
+    v("command_latency_s", command_latency_s);
   }
   void Validate() const;
 };

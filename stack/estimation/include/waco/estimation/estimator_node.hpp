@@ -57,6 +57,9 @@ struct EstimatorNodeStats {
   std::vector<double> solve_ms, covariance_ms, iterations;
   int scans = 0, icp_ok = 0, icp_failed = 0, icp_rejected = 0;
   std::map<std::string, int> icp_status;
+  // Samples not fused because their device reported a fault or an emergency
+  // stop at the time of the read (docs/hal_iface.md, device-health policy).
+  int ignored_samples = 0;
 };
 
 class EstimatorNode {

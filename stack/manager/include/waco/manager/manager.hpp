@@ -197,8 +197,16 @@ class Manager {
   const ManagerStats& stats() const { return stats_; }
   const WholeBodyMotion& motion() const { return *motion_; }
   const planning::Navigator& navigator() const { return *navigator_; }
+  // Why the mission ended early because a device failed ("lidar stale: ..."),
+  // empty otherwise (docs/hal_iface.md, device-health policy).
+  const std::string& device_stop() const { return device_stop_; }
+  double device_stop_t_s() const { return device_stop_t_s_; }   // when (robot clock); -1: none
 
  private:
+  // The device-health policy: a stale, faulty or emergency-stopped IMU, base,
+  // LiDAR or arm stops the base, holds the arm, fails the active task and ends
+  // the mission with the device and its state as the reason. True when it did.
+  bool CheckDevices(double t);
   void StartTask(double t);
   // A reach or mark task's tool pre-pose, the MPC's rest state for it, the rest
   // and approach poses; false (the task failed) when out of reach or blocked.
@@ -230,6 +238,8 @@ class Manager {
   void WriteMotion(double t, const estimation::BaseEstimate& est);
   void WriteHold();
 
+  std::string device_stop_;
+  double device_stop_t_s_ = -1.0;
   hal::RobotInterface& robot_;
   hal::RobotInterface& station_robot_;
   const common::RobotModel& model_;

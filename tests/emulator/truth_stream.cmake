@@ -1,0 +1,1 @@
+waco_test(test_emulator_truth_stream SOURCES emulator/truth_stream_test.cpp DEPS waco_emulator)
