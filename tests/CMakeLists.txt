@@ -74,7 +74,7 @@ add_test(NAME cli.sigterm_ends_a_lockstep_run_with_its_results
 add_test(NAME cli.sigterm_ends_a_hil_run_with_its_results
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh ${WACO_CLI} ${CMAKE_BINARY_DIR}/test_out/interrupted_hil
           ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml --no-render --robot hil)
-set_tests_properties(cli.sigterm_ends_a_hil_run_with_its_results PROPERTIES LABELS hil)
+set_tests_properties(cli.sigterm_ends_a_hil_run_with_its_results PROPERTIES LABELS hil RUN_SERIAL TRUE)
 add_test(NAME cli.hil_cut_is_named
   COMMAND ${EXPECT} 2 "--cut 'radar@3'.*DEVICE one of imu, base, lidar" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml
           --robot hil --hil-cut radar@3 --out ${CMAKE_BINARY_DIR}/test_out/bad_cut)
@@ -155,7 +155,10 @@ waco_scenario_test(navigation_random_goals)
 # the drivers against the device emulator (a child process) in real time, about
 # two minutes of wall time; and two link losses: the LiDAR stream cut at 20 s,
 # and the emulator killed at 15 s. Each must end in a named safe stop.
+# The hil runs are real time: each runs alone (RUN_SERIAL), as on a test bench,
+# not beside another job of the suite on the 2 cores.
 waco_scenario_test(e2e_short_hil SCENARIO e2e_short ARGS --robot hil --no-render TIMEOUT 400 LABELS hil)
+set_tests_properties(scenario.e2e_short_hil.run PROPERTIES RUN_SERIAL TRUE)
 foreach(loss "lidar_cut;--hil-cut;lidar@20;device_lost" "emulator_crash;--hil-crash-at;15;link_lost")
   list(GET loss 0 name)
   list(GET loss 1 flag)
@@ -167,9 +170,28 @@ foreach(loss "lidar_cut;--hil-cut;lidar@20;device_lost" "emulator_crash;--hil-cr
   add_test(NAME scenario.hil_${name}.check
     COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/hil_${name}/results.json
             -r ${WACO_SOURCE_DIR}/scenarios/reference/hil_${name}.json)
-  set_tests_properties(scenario.hil_${name}.run PROPERTIES FIXTURES_SETUP hil_${name}_run TIMEOUT 300 LABELS hil)
+  set_tests_properties(scenario.hil_${name}.run PROPERTIES FIXTURES_SETUP hil_${name}_run TIMEOUT 300 LABELS hil
+                       RUN_SERIAL TRUE)
   set_tests_properties(scenario.hil_${name}.check PROPERTIES FIXTURES_REQUIRED hil_${name}_run LABELS hil)
 endforeach()
+
+# --robot hardware: the drivers configured by a `hardware:` section, against an
+# emulator started by hand on fixed endpoints (ports 2381-2385).
+add_test(NAME scenario.hardware_against_emulator.run
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/hardware_against_emulator.sh ${WACO_CLI}
+          ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml ${CMAKE_BINARY_DIR}/test_out/hardware_against_emulator)
+add_test(NAME scenario.hardware_against_emulator.check
+  COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/hardware_against_emulator/results.json
+          -r ${WACO_SOURCE_DIR}/scenarios/reference/hardware_against_emulator.json)
+set_tests_properties(scenario.hardware_against_emulator.run PROPERTIES FIXTURES_SETUP hardware_run TIMEOUT 120 LABELS hil
+                     RUN_SERIAL TRUE)
+set_tests_properties(scenario.hardware_against_emulator.check PROPERTIES FIXTURES_REQUIRED hardware_run LABELS hil)
+add_test(NAME cli.hardware_without_truth_is_refused
+  COMMAND ${EXPECT} 2 "without hardware.truth_tcp" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml
+          --robot hardware --out ${CMAKE_BINARY_DIR}/test_out/hw_no_truth)
+add_test(NAME cli.hil_refuses_a_driver_scenario
+  COMMAND ${EXPECT} 2 "--robot hil runs missions.*scripted driver" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/smoke.yaml
+          --robot hil --out ${CMAKE_BINARY_DIR}/test_out/hil_driver)
 
 # The README's headline figures: a reduced run of each paper scenario (two runs
 # per location) in the default set, the full 30 runs under the label `long`

@@ -158,81 +158,122 @@ int CmdBench(const std::string& what, const waco::runner::BenchOptions& opt, boo
   return 0;
 }
 
+// Every value the command line sets, and the subcommands.
+struct Args {
+  std::string scenario, out, what, reference, report_dir;
+  bool no_render = false, quiet = false, json = false;
+  double sim_seconds = 20.0;
+  int queries = 20, ipopt_samples = 5;
+  std::optional<std::uint64_t> seed;
+  std::vector<std::string> overrides, cuts;
+  waco::runner::RobotKind robot = waco::runner::RobotKind::kSim;
+  double hil_crash_at_s = std::numeric_limits<double>::infinity();
+  EmulateArgs emulate;
+  CLI::App *run = nullptr, *emu = nullptr, *validate = nullptr, *bench = nullptr, *check = nullptr,
+           *report = nullptr, *mjcf = nullptr;
+};
+
+void AddRun(CLI::App& app, Args& a) {
+  a.run = app.add_subcommand("run", "run a scenario headless (lockstep, or --robot hil: in real time over the wire)");
+  CLI::App* run = a.run;
+  run->add_option("scenario", a.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  run->add_option("--out,-o", a.out, "output directory (results.json, log/, *.png)")->required();
+  run->add_flag("--no-render", a.no_render, "skip the off-screen pictures");
+  run->add_flag("--quiet,-q", a.quiet, "no progress output");
+  run->add_option("--seed", a.seed, "replace the scenario's seed (every random stream derives from it)");
+  run->add_option("--set", a.overrides, "override a scenario key before loading: dotted.key=value (YAML value), repeatable");
+  const std::map<std::string, waco::runner::RobotKind> robots = {{"sim", waco::runner::RobotKind::kSim},
+                                                                  {"hil", waco::runner::RobotKind::kHil},
+                                                                  {"hardware", waco::runner::RobotKind::kHardware}};
+  run->add_option("--robot", a.robot, "sim: in-process lockstep; hil: drivers against the device emulator in real time")
+      ->transform(CLI::CheckedTransformer(robots, CLI::ignore_case));
+  run->add_option("--hil-cut", a.cuts, "hil: the emulator silences DEVICE at SECONDS (DEVICE@SECONDS), repeatable");
+  run->add_option("--hil-crash-at", a.hil_crash_at_s, "hil: the emulator dies at this simulated time");
+}
+
+void AddEmulate(CLI::App& app, Args& a) {
+  a.emu = app.add_subcommand("emulate", "serve a scenario's simulated devices over their wire protocols");
+  CLI::App* e = a.emu;
+  EmulateArgs& ea = a.emulate;
+  e->add_option("scenario", a.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  e->add_option("--rate", ea.rate, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
+  e->add_option("--duration", ea.duration_s, "stop after this much simulated time (default: the scenario's)");
+  e->add_option("--vlp16-udp", ea.vlp16, "where the VLP-16 data packets go (HOST:PORT)");
+  e->add_option("--vlp16-position-udp", ea.vlp16_position, "where the VLP-16 position packets go");
+  e->add_option("--imu-link", ea.imu_link, "symlink to the MTi's pseudo-terminal");
+  e->add_option("--base-link", ea.base_link, "symlink to the motor controller's pseudo-terminal");
+  e->add_option("--laser-link", ea.laser_link, "symlink to the laser head's pseudo-terminal");
+  e->add_option("--arm-state-udp", ea.arm_state, "where the arm's state frames go");
+  e->add_option("--arm-cmd-udp", ea.arm_cmd, "where the arm listens for commands (port 0: any)");
+  e->add_option("--truth-tcp", ea.truth, "the ground-truth listener (port 0: any)");
+  e->add_option("--cut", ea.cuts, "silence DEVICE at SECONDS (DEVICE@SECONDS), repeatable");
+  e->add_option("--crash-at", ea.crash_at_s, "die at this simulated time, as if it crashed (link-loss tests)");
+  e->add_flag("--free-run", ea.free_run, "start the clock at once (default: when a scoring client connects to --truth-tcp)");
+  e->add_option("--seed", a.seed, "replace the scenario's seed");
+  e->add_option("--set", a.overrides, "override a scenario key: dotted.key=value, repeatable");
+  e->add_flag("--quiet,-q", a.quiet, "no log output");
+}
+
+void AddOthers(CLI::App& app, Args& a) {
+  a.validate = app.add_subcommand("validate", "check a scenario file without running it");
+  a.validate->add_option("scenario", a.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  a.bench = app.add_subcommand("bench", "print speed figures measured on this machine");
+  a.bench->add_option("what", a.what, "sim | localization | hal | planning | mpc | hil")
+      ->required()
+      ->check(CLI::IsMember({"sim", "localization", "hal", "planning", "mpc", "hil"}));
+  a.bench->add_flag("--json", a.json, "one JSON object on stdout");
+  a.bench->add_option("--sim-seconds", a.sim_seconds,
+                      "simulated time of the real-time-factor run (mpc: closed-loop time; hil: live seconds)");
+  a.bench->add_option("--queries", a.queries, "planning: RRT* queries timed")->check(CLI::Range(1, 1000));
+  a.bench->add_option("--ipopt-samples", a.ipopt_samples, "mpc: cycles also solved by IPOPT (0: none)")
+      ->check(CLI::Range(0, 100));
+  a.check = app.add_subcommand("check", "compare a results.json with a committed reference");
+  a.check->add_option("results", a.out, "results.json of a run")->required()->check(CLI::ExistingFile);
+  a.check->add_option("--reference,-r", a.reference, "reference JSON (scenarios/reference/)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  a.report = app.add_subcommand("report", "write DIR/report.html (self-contained) from a run directory");
+  a.report->add_option("dir", a.report_dir, "run directory holding results.json and *.png")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  a.mjcf = app.add_subcommand("export-mjcf", "write the generated MuJoCo model of a scenario");
+  a.mjcf->add_option("scenario", a.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
+  a.mjcf->add_option("--out,-o", a.out, "output MJCF file")->required();
+}
+
+int Dispatch(const Args& a) {
+  // A run or the emulator ends on SIGINT/SIGTERM through its loop (robot
+  // deactivated, results written); other commands keep the default.
+  if (*a.run || *a.emu) waco::runner::InstallStopSignals();
+  if (*a.run) return CmdRun(a.scenario, a.out, a.no_render, a.quiet, a.seed, a.overrides, a.robot, a.cuts, a.hil_crash_at_s);
+  if (*a.emu) {
+    if (a.quiet) spdlog::set_level(spdlog::level::warn);
+    return CmdEmulate(a.scenario, a.seed, a.overrides, a.emulate);
+  }
+  if (*a.validate) return CmdValidate(a.scenario);
+  if (*a.mjcf) return CmdExportMjcf(a.scenario, a.out);
+  if (*a.check) return CmdCheck(a.out, a.reference);
+  if (*a.report) {
+    waco::runner::WriteReport(a.report_dir);
+    std::printf("wrote %s/report.html\n", a.report_dir.c_str());
+    return 0;
+  }
+  waco::runner::BenchOptions opt;
+  opt.sim_seconds = a.sim_seconds;
+  opt.planning_queries = a.queries;
+  opt.mpc_ipopt_samples = a.ipopt_samples;
+  return CmdBench(a.what, opt, a.json);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"waco-twin: digital twin and autonomy stack of the Waco construction robot"};
   app.require_subcommand(1);
-  std::string scenario, out, what;
-  bool no_render = false, quiet = false, json = false;
-  double sim_seconds = 20.0;
-
-  auto* run = app.add_subcommand("run", "run a scenario headless in deterministic lockstep");
-  run->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
-  run->add_option("--out,-o", out, "output directory (results.json, log/, *.png)")->required();
-  run->add_flag("--no-render", no_render, "skip the off-screen pictures");
-  run->add_flag("--quiet,-q", quiet, "no progress output");
-  std::optional<std::uint64_t> seed;
-  run->add_option("--seed", seed, "replace the scenario's seed (every random stream derives from it)");
-  std::vector<std::string> overrides;
-  run->add_option("--set", overrides, "override a scenario key before loading: dotted.key=value (YAML value), repeatable");
-  waco::runner::RobotKind robot = waco::runner::RobotKind::kSim;
-  const std::map<std::string, waco::runner::RobotKind> robots = {{"sim", waco::runner::RobotKind::kSim},
-                                                                  {"hil", waco::runner::RobotKind::kHil},
-                                                                  {"hardware", waco::runner::RobotKind::kHardware}};
-  run->add_option("--robot", robot, "sim: in-process lockstep; hil: drivers against the device emulator in real time")
-      ->transform(CLI::CheckedTransformer(robots, CLI::ignore_case));
-  std::vector<std::string> cuts;
-  run->add_option("--hil-cut", cuts, "hil: the emulator silences DEVICE at SECONDS (DEVICE@SECONDS), repeatable");
-  double hil_crash_at_s = std::numeric_limits<double>::infinity();
-  run->add_option("--hil-crash-at", hil_crash_at_s, "hil: the emulator dies at this simulated time");
-
-  EmulateArgs ea;
-  auto* emulate = app.add_subcommand("emulate", "serve a scenario's simulated devices over their wire protocols");
-  emulate->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
-  emulate->add_option("--rate", ea.rate, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
-  emulate->add_option("--duration", ea.duration_s, "stop after this much simulated time (default: the scenario's)");
-  emulate->add_option("--vlp16-udp", ea.vlp16, "where the VLP-16 data packets go (HOST:PORT)");
-  emulate->add_option("--vlp16-position-udp", ea.vlp16_position, "where the VLP-16 position packets go");
-  emulate->add_option("--imu-link", ea.imu_link, "symlink to the MTi's pseudo-terminal");
-  emulate->add_option("--base-link", ea.base_link, "symlink to the motor controller's pseudo-terminal");
-  emulate->add_option("--laser-link", ea.laser_link, "symlink to the laser head's pseudo-terminal");
-  emulate->add_option("--arm-state-udp", ea.arm_state, "where the arm's state frames go");
-  emulate->add_option("--arm-cmd-udp", ea.arm_cmd, "where the arm listens for commands (port 0: any)");
-  emulate->add_option("--truth-tcp", ea.truth, "the ground-truth listener (port 0: any)");
-  emulate->add_option("--cut", ea.cuts, "silence DEVICE at SECONDS (DEVICE@SECONDS), repeatable");
-  emulate->add_option("--crash-at", ea.crash_at_s, "die at this simulated time, as if it crashed (link-loss tests)");
-  emulate->add_flag("--free-run", ea.free_run, "start the clock at once (default: when a scoring client connects to --truth-tcp)");
-  emulate->add_option("--seed", seed, "replace the scenario's seed");
-  emulate->add_option("--set", overrides, "override a scenario key: dotted.key=value, repeatable");
-  emulate->add_flag("--quiet,-q", quiet, "no log output");
-
-  auto* validate = app.add_subcommand("validate", "check a scenario file without running it");
-  validate->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
-
-  auto* bench = app.add_subcommand("bench", "print speed figures measured on this machine");
-  int queries = 20, ipopt_samples = 5;
-  bench->add_option("what", what, "sim | localization | hal | planning | mpc | hil")
-      ->required()
-      ->check(CLI::IsMember({"sim", "localization", "hal", "planning", "mpc", "hil"}));
-  bench->add_flag("--json", json, "one JSON object on stdout");
-  bench->add_option("--sim-seconds", sim_seconds, "simulated time of the real-time-factor run (mpc: closed-loop time)");
-  bench->add_option("--queries", queries, "planning: RRT* queries timed")->check(CLI::Range(1, 1000));
-  bench->add_option("--ipopt-samples", ipopt_samples, "mpc: cycles also solved by IPOPT (0: none)")->check(CLI::Range(0, 100));
-
-  std::string reference;
-  auto* check = app.add_subcommand("check", "compare a results.json with a committed reference");
-  check->add_option("results", out, "results.json of a run")->required()->check(CLI::ExistingFile);
-  check->add_option("--reference,-r", reference, "reference JSON (scenarios/reference/)")->required()->check(CLI::ExistingFile);
-
-  std::string report_dir;
-  auto* report = app.add_subcommand("report", "write DIR/report.html (self-contained) from a run directory");
-  report->add_option("dir", report_dir, "run directory holding results.json and *.png")->required()->check(CLI::ExistingDirectory);
-
-  auto* mjcf = app.add_subcommand("export-mjcf", "write the generated MuJoCo model of a scenario");
-  mjcf->add_option("scenario", scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
-  mjcf->add_option("--out,-o", out, "output MJCF file")->required();
-
+  Args a;
+  AddRun(app, a);
+  AddEmulate(app, a);
+  AddOthers(app, a);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -241,29 +282,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    // A run or the emulator ends on SIGINT/SIGTERM through its loop (robot
-    // deactivated, results written); other commands keep the default.
-    if (*run || *emulate) waco::runner::InstallStopSignals();
-    if (*run) return CmdRun(scenario, out, no_render, quiet, seed, overrides, robot, cuts, hil_crash_at_s);
-    if (*emulate) {
-      if (quiet) spdlog::set_level(spdlog::level::warn);
-      return CmdEmulate(scenario, seed, overrides, ea);
-    }
-    if (*validate) return CmdValidate(scenario);
-    if (*mjcf) return CmdExportMjcf(scenario, out);
-    if (*check) return CmdCheck(out, reference);
-    if (*report) {
-      waco::runner::WriteReport(report_dir);
-      std::printf("wrote %s/report.html\n", report_dir.c_str());
-      return 0;
-    }
-    if (*bench) {
-      waco::runner::BenchOptions opt;
-      opt.sim_seconds = sim_seconds;
-      opt.planning_queries = queries;
-      opt.mpc_ipopt_samples = ipopt_samples;
-      return CmdBench(what, opt, json);
-    }
+    return Dispatch(a);
   } catch (const waco::common::ConfigError& e) {
     std::fprintf(stderr, "waco: configuration error: %s\n", e.what());
     return 2;
@@ -271,5 +290,4 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "waco: error: %s\n", e.what());
     return 1;
   }
-  return 0;
 }

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <algorithm>
 #include <thread>
 
 #include "waco/common/config.hpp"
@@ -29,10 +30,27 @@ constexpr double kEmulatorEndGrace_s = 5.0;
 // may start up to a period late before the executor skips it (lateness p99
 // 3.7 ms alone on the machine, 4.9 ms and a 9.8 ms maximum beside another job).
 constexpr double kHilCommandLatency_s = 0.012;
+// When a silent (or late) stream counts as lost. The devices' own defaults
+// (five IMU or arm samples, 50 ms) assume a host that is never preempted; on
+// these 2 cores the emulator and the stack share the CPU with the planner,
+// and a 55 ms gap in the arm's frames was seen in a healthy run. 0.15 s still
+// lets the stack notice a lost stream within 0.3 s (docs/hil.md).
+constexpr double kStaleAfter_s = 0.15;
+
+// The staleness limits of every stream, for hil and hardware alike.
+void SetStaleLimits(drivers::HardwareRobotParams& p) {
+  p.imu.stale_after_s = kStaleAfter_s;
+  p.base.stale_after_s = kStaleAfter_s;
+  p.arm.stale_after_s = kStaleAfter_s;
+  p.lidar.stale_after_s = std::max(p.lidar.stale_after_s, kStaleAfter_s);
+  p.max_reading_age_s = kStaleAfter_s;
+}
 
 // A free loopback UDP port (bound, read, released): the drivers bind it at
 // Configure, after the emulator was told to send there.
 int FreeUdpPort() { return common::UdpSocket::Bind({"127.0.0.1", 0}).port(); }
+
+}  // namespace
 
 hal::HardwareInfo WacoHardwareInfo(const World& world, const sim::SimParams& sp) {
   hal::HardwareInfo info;
@@ -56,6 +74,8 @@ hal::HardwareInfo WacoHardwareInfo(const World& world, const sim::SimParams& sp)
   return info;
 }
 
+namespace {
+
 std::string Text(const json& j, const char* a, const char* b = nullptr) {
   const json& v = b ? j.at(a).at(b) : j.at(a);
   return v.get<std::string>();
@@ -77,6 +97,7 @@ drivers::HardwareRobotParams HilRobotParams(const Scenario& s, const World& worl
   p.arm.command = common::Endpoint::Parse(Text(ready, "arm_cmd_udp"), "emulator ready line arm_cmd_udp");
   p.info = WacoHardwareInfo(world, s.sim);
   p.info.command_latency_s = kHilCommandLatency_s;
+  SetStaleLimits(p);
   return p;
 }
 
@@ -161,12 +182,44 @@ HilRig::HilRig(const Scenario& s, const World& world, const HilOptions& o, const
     throw std::runtime_error("emulator: its ready line is not JSON: '" + line + "'");
   }
   spdlog::info("{}: device emulator (pid {}) ready: {}", s.name, emulator->pid(), ready.dump());
-  robot = std::make_unique<drivers::HardwareRobot>(HilRobotParams(s, world, ready, lidar_port, arm_state_port));
+  BringUp(s, world, HilRobotParams(s, world, ready, lidar_port, arm_state_port),
+          common::Endpoint::Parse(Text(ready, "truth_tcp"), "emulator truth_tcp"), log_dir);
+}
+
+HilRig::HilRig(const Scenario& s, const World& world, const std::string& log_dir) {
+  const HardwareEndpoints& h = s.hardware;
+  if (h.truth_tcp.empty())
+    throw common::ConfigError(s.file + ": --robot hardware without hardware.truth_tcp: a run not scored against "
+                              "ground truth is not supported yet (give a twin emulator's --truth-tcp endpoint)");
+  drivers::HardwareRobotParams p;
+  p.implementation = "hardware";
+  p.lidar.data = common::Endpoint::Parse(h.lidar_udp, "hardware.lidar_udp");
+  p.lidar.source_host = h.lidar_source;
+  p.lidar.position.reset();
+  p.imu.device_path = h.imu_device;
+  p.imu.baud = h.imu_baud;
+  p.imu.imu_rate_hz = s.sim.sensors.imu.rate_hz;
+  p.base.device_path = h.base_device;
+  p.base.baud = h.base_baud;
+  p.base.max_wheel_speed_radps = world.drives.wheels.max_velocity_radps;
+  p.base.encoder_rate_hz = s.sim.sensors.wheel_encoders.rate_hz;
+  p.laser_head.device_path = h.laser_device;
+  p.laser_head.baud = h.laser_baud;
+  p.arm.state = common::Endpoint::Parse(h.arm_state_udp, "hardware.arm_state_udp");
+  p.arm.command = common::Endpoint::Parse(h.arm_cmd_udp, "hardware.arm_cmd_udp");
+  p.info = WacoHardwareInfo(world, s.sim);
+  p.info.command_latency_s = kHilCommandLatency_s;
+  SetStaleLimits(p);
+  BringUp(s, world, p, common::Endpoint::Parse(h.truth_tcp, "hardware.truth_tcp"), log_dir);
+}
+
+void HilRig::BringUp(const Scenario& s, const World& world, const drivers::HardwareRobotParams& p,
+                     const common::Endpoint& truth_endpoint, const std::string& log_dir) {
+  robot = std::make_unique<drivers::HardwareRobot>(p);
   rec = std::make_unique<RecordingRobot>(*robot, s.record, log_dir);
-  truth = std::make_unique<HilTruth>(common::Endpoint::Parse(Text(ready, "truth_tcp"), "emulator truth_tcp"),
-                                     world.as_built, *rec, s.sim.physics.timestep_s);
-  if (rec->Configure() != hal::Status::kOk) throw std::runtime_error("hil robot: " + rec->LastError());
-  if (rec->Activate() != hal::Status::kOk) throw std::runtime_error("hil robot: " + rec->LastError());
+  truth = std::make_unique<HilTruth>(truth_endpoint, world.as_built, *rec, s.sim.physics.timestep_s);
+  if (rec->Configure() != hal::Status::kOk) throw std::runtime_error(p.implementation + " robot: " + rec->LastError());
+  if (rec->Activate() != hal::Status::kOk) throw std::runtime_error(p.implementation + " robot: " + rec->LastError());
   mux = std::make_unique<hal::Multiplexer>(*rec);
 }
 
@@ -177,6 +230,7 @@ HilRig::~HilRig() {
 
 json HilRig::Finish() {
   rec->Deactivate();   // wheels stopped and the arm held before the devices go
+  if (!emulator) return nullptr;   // hardware: nobody else's process to end
   const int code = emulator->Terminate(kEmulatorEndGrace_s);
   json stats;
   try {

@@ -210,13 +210,17 @@ class TruthPump final : public Component {
   HilTruth& t_;
 };
 
-std::string RunMissionHil(const Scenario& s, const RunOptions& opt, json& r) {
+// hil (the emulator as a child) and hardware (the devices of `hardware:`).
+std::string RunMissionWire(const Scenario& s, const RunOptions& opt, json& r) {
   const World world = LoadWorld(s);
   HilOptions ho;
   ho.rate = 1.0;
   ho.cuts = opt.hil_cuts;
   ho.crash_at_s = opt.hil_crash_at_s;
-  HilRig rig(s, world, ho, opt.out_dir + "/log");
+  std::unique_ptr<HilRig> rig_ptr = opt.robot == RobotKind::kHil
+                                        ? std::make_unique<HilRig>(s, world, ho, opt.out_dir + "/log")
+                                        : std::make_unique<HilRig>(s, world, opt.out_dir + "/log");
+  HilRig& rig = *rig_ptr;
   RealtimeExecutor exec(*rig.rec);
   TruthPump pump(*rig.truth);
   exec.Add("truth", &pump, s.stack.manager.cycle_s);
@@ -231,7 +235,7 @@ std::string RunMissionHil(const Scenario& s, const RunOptions& opt, json& r) {
   const std::string status = MissionBody(s, o, world, m, r);
   r["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   rig.rec->Flush();
-  r["robot"] = "hil";
+  r["robot"] = ToString(opt.robot);
   r["realtime"] = exec.Stats();
   r["realtime"]["deadline_miss_ratio"] = exec.MissRatio("manager");
   r["realtime"]["cycle_ms"] = r["realtime"]["components"]["manager"]["cycle_ms"];
@@ -262,13 +266,7 @@ std::string RunMissionHil(const Scenario& s, const RunOptions& opt, json& r) {
 }  // namespace
 
 std::string RunMission(const Scenario& s, const RunOptions& opt, json& r) {
-  switch (opt.robot) {
-    case RobotKind::kSim: return RunMissionSim(s, opt, r);
-    case RobotKind::kHil: return RunMissionHil(s, opt, r);
-    case RobotKind::kHardware: break;
-  }
-  throw common::ConfigError("--robot hardware: the mission needs device endpoints (a `hardware:` section), "
-                            "which this build does not read yet");
+  return opt.robot == RobotKind::kSim ? RunMissionSim(s, opt, r) : RunMissionWire(s, opt, r);
 }
 
 }  // namespace waco::runner

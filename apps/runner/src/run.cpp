@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "waco/common/base_geometry.hpp"
+#include "waco/common/config.hpp"
 #include "waco/common/io.hpp"
 #include "waco/render/offscreen.hpp"
 #include "waco/runner/lockstep.hpp"
@@ -189,6 +190,11 @@ json RunAndWrite(const Scenario& s, const RunOptions& opt,
 }  // namespace
 
 json RunScenario(const Scenario& s, const RunOptions& opt) {
+  const bool mission = s.stations.empty() && (!s.mission.empty() || s.operator_link);
+  if (opt.robot != RobotKind::kSim && !mission)
+    throw common::ConfigError(s.file + ": --robot " + ToString(opt.robot) +
+                              " runs missions (tasks, goals, experiment); this scenario is a " +
+                              (s.stations.empty() ? "scripted driver" : "stations") + " run: use --robot sim");
   common::MakeDirectories(opt.out_dir);
   if (!s.stations.empty()) return RunAndWrite(s, opt, RunStations);
   if (!s.mission.empty() || s.operator_link) return RunAndWrite(s, opt, RunMission);

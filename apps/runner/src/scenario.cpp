@@ -1,5 +1,7 @@
 #include "waco/runner/scenario.hpp"
 
+#include "waco/common/posix_io.hpp"
+
 #include <optional>
 #include <sstream>
 #include <set>
@@ -143,6 +145,7 @@ std::string ReadTopLevel(const YAML::Node& root, const ConfigContext& ctx, Scena
   r("experiment", s.mission.experiment);
   r("operator", s.mission.operator_commands);
   r("stop_when_done", s.mission.stop_when_done);
+  r("hardware", s.hardware);
   if (root["operator_link"]) {
     OperatorLinkParams link;
     r("operator_link", link);
@@ -300,6 +303,24 @@ void ResolveTasks(const YAML::Node& root, const ConfigContext& ctx, const std::o
 }
 
 }  // namespace
+
+void HardwareEndpoints::Validate() const {
+  for (const auto& [name, text] : {std::pair<const char*, const std::string*>{"lidar_udp", &lidar_udp},
+                                   {"arm_state_udp", &arm_state_udp},
+                                   {"arm_cmd_udp", &arm_cmd_udp}})
+    (void)common::Endpoint::Parse(*text, name);
+  if (!truth_tcp.empty()) (void)common::Endpoint::Parse(truth_tcp, "truth_tcp");
+  for (const auto& [name, baud] : {std::pair<const char*, int>{"imu_baud", imu_baud},
+                                   {"base_baud", base_baud},
+                                   {"laser_baud", laser_baud}})
+    if (baud != 9600 && baud != 19200 && baud != 38400 && baud != 57600 && baud != 115200 && baud != 230400 &&
+        baud != 460800 && baud != 921600)
+      throw std::invalid_argument(std::string(name) + " = " + std::to_string(baud) + ": not a serial baud rate");
+  for (const auto& [name, path] : {std::pair<const char*, const std::string*>{"imu_device", &imu_device},
+                                   {"base_device", &base_device},
+                                   {"laser_device", &laser_device}})
+    if (path->empty()) throw std::invalid_argument(std::string(name) + " is empty");
+}
 
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
   YAML::Node root = common::LoadYamlFile(path);

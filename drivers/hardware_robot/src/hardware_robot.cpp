@@ -14,6 +14,9 @@ void HardwareRobotParams::Validate() const {
   base.Validate();
   laser_head.Validate();
   arm.Validate();
+  if (!(max_reading_age_s > 0))
+    throw std::invalid_argument("HardwareRobotParams.max_reading_age_s = " + std::to_string(max_reading_age_s) +
+                                ": must be positive");
   if (!(info.wheel_encoder_ticks_per_rev > 0))
     throw std::invalid_argument("HardwareRobotParams.info.wheel_encoder_ticks_per_rev = " +
                                 std::to_string(info.wheel_encoder_ticks_per_rev) + ": must be positive");
@@ -140,7 +143,25 @@ hal::Status HardwareRobot::Read(hal::Readings& out) noexcept {
   out.devices[static_cast<int>(hal::Device::kLidar)] = lidar_->Health(now);
   out.devices[static_cast<int>(hal::Device::kArm)] = arm_->Health(now);
   out.devices[static_cast<int>(hal::Device::kLaserHead)] = laser_->Health(now);
+  CheckAges(out);
   return hal::Status::kOk;
+}
+
+void HardwareRobot::CheckAges(hal::Readings& r) const {
+  auto mark = [&](hal::Device d, double age_s) {
+    hal::DeviceStatus& st = r.devices[static_cast<int>(d)];
+    if (age_s <= params_.max_reading_age_s || st.health != hal::DeviceHealth::kOk) return;
+    st = {hal::DeviceHealth::kStale, "readings arrive " + std::to_string(age_s) + " s after their measurement (over " +
+                                         std::to_string(params_.max_reading_age_s) + " s): the device lags"};
+  };
+  double imu = 0, enc = 0, lidar = 0;
+  for (const auto& s : r.imu) imu = std::max(imu, s.t_arrival_s - s.t_s);
+  for (const auto& s : r.wheel_encoders) enc = std::max(enc, s.t_arrival_s - s.t_s);
+  for (const auto& s : r.lidar_scans) lidar = std::max(lidar, s.t_arrival_s - s.t_end_s);
+  mark(hal::Device::kImu, imu);
+  mark(hal::Device::kBase, enc);
+  mark(hal::Device::kLidar, lidar);
+  if (r.arm) mark(hal::Device::kArm, r.arm->t_arrival_s - r.arm->t_s);
 }
 
 hal::Status HardwareRobot::Write(const hal::Commands& c) noexcept {

@@ -34,6 +34,7 @@ constexpr int kCrashExitCode = 70;                 // EX_SOFTWARE: the injected 
 
 void EmulatorParams::Validate() const {
   common::RequirePositive(rate, "rate");
+  common::RequireInRange(max_catch_up, 1.0, 10.0, "max_catch_up");
   common::RequirePositive(duration_s, "duration_s");
   common::RequireNonNegative(vlp16_clock_offset_s, "vlp16_clock_offset_s");
   common::RequireNonNegative(mti_clock_offset_s, "mti_clock_offset_s");
@@ -299,6 +300,7 @@ EmulatorStats Emulator::Run() {
   started_at_ns_.store(std::chrono::duration_cast<std::chrono::nanoseconds>(wall0.time_since_epoch()).count());
   const double cpu0 = common::ThreadCpuMs();
   m.stats.end_reason = "stopped";
+  auto last_step = wall0;
   while (!stop_.load()) {
     const double t = m.sim.Now();
     if (t >= m.p.duration_s - 1e-9) {
@@ -315,10 +317,14 @@ EmulatorStats Emulator::Run() {
     const auto target =
         wall0 + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(t_next / m.p.rate));
     const auto now = SteadyClock::now();
-    if (now < target)
-      std::this_thread::sleep_until(target);
-    else
+    if (now > target)
       m.stats.max_lateness_s = std::max(m.stats.max_lateness_s, std::chrono::duration<double>(now - target).count());
+    // Behind or not, a step takes at least its time at the catch-up rate.
+    const auto earliest = last_step + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(
+                                          m.sim.timestep_s() / (m.p.rate * m.p.max_catch_up)));
+    const auto wake = std::max(target, earliest);
+    if (now < wake) std::this_thread::sleep_until(wake);
+    last_step = SteadyClock::now();
     m.ServeInputs(t);
     m.ApplyCommands(t);
     m.sim.Step();

@@ -51,9 +51,15 @@ struct HilOptions {
 };
 
 struct HilRig {
+  // --robot hil: starts the emulator as a child and talks to it.
   HilRig(const Scenario& s, const World& world, const HilOptions& options, const std::string& log_dir);
+  // --robot hardware: the drivers against the devices of `s.hardware` (no
+  // child); scored against ground truth only when `hardware.truth_tcp` names
+  // a twin's emulator (throws common::ConfigError otherwise: an unscored run
+  // is not supported yet).
+  HilRig(const Scenario& s, const World& world, const std::string& log_dir);
   ~HilRig();
-  std::unique_ptr<ChildProcess> emulator;
+  std::unique_ptr<ChildProcess> emulator;   // null in hardware mode
   nlohmann::json ready;                      // the emulator's ready line
   std::unique_ptr<drivers::HardwareRobot> robot;
   std::unique_ptr<RecordingRobot> rec;
@@ -61,7 +67,15 @@ struct HilRig {
   std::unique_ptr<HilTruth> truth;
   // Ends the emulator and returns its statistics line (null when it printed none).
   nlohmann::json Finish();
+
+ private:
+  void BringUp(const Scenario& s, const World& world, const drivers::HardwareRobotParams& p,
+               const common::Endpoint& truth_endpoint, const std::string& log_dir);
 };
+
+// Waco's HardwareInfo from the robot model, drives.yaml and the scenario's
+// sensor rates (what the drivers cannot ask the devices).
+hal::HardwareInfo WacoHardwareInfo(const World& world, const sim::SimParams& sensors);
 
 // Parses "device@t_s" (device: imu, base, lidar, arm, laser_head); throws
 // common::ConfigError naming the text.

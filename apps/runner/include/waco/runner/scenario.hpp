@@ -279,6 +279,41 @@ struct MetricsParams {
   }
 };
 
+// `hardware:` where the robot's devices are, for `waco run --robot hardware`
+// (docs/hil.md): serial devices by path, UDP endpoints as HOST:PORT. The
+// defaults are the devices' factory settings; the same drivers serve `hil`
+// with the emulator's endpoints.
+struct HardwareEndpoints {
+  std::string imu_device = "/dev/ttyUSB0";        // Xsens MTi-100 (USB serial)
+  int imu_baud = 921600;
+  std::string base_device = "/dev/ttyACM0";       // the base's motor controller
+  int base_baud = 115200;
+  std::string laser_device = "/dev/ttyUSB1";      // the laser head's RS-422 line
+  int laser_baud = 115200;
+  std::string lidar_udp = "0.0.0.0:2368";         // where the VLP-16 sends its data packets
+  std::string lidar_source = "192.168.1.201";     // the VLP-16's address (factory default; "" any sender)
+  std::string arm_state_udp = "0.0.0.0:7502";     // where the arm bridge sends state frames
+  std::string arm_cmd_udp = "192.168.1.10:7501";  // where the arm bridge takes commands
+  // A twin's ground truth (a `waco emulate` started by hand); "" none. A run
+  // without it is not scored against ground truth.
+  std::string truth_tcp;
+  template <class V>
+  void VisitFields(V& v) {
+    v("imu_device", imu_device);
+    v("imu_baud", imu_baud);
+    v("base_device", base_device);
+    v("base_baud", base_baud);
+    v("laser_device", laser_device);
+    v("laser_baud", laser_baud);
+    v("lidar_udp", lidar_udp);
+    v("lidar_source", lidar_source);
+    v("arm_state_udp", arm_state_udp);
+    v("arm_cmd_udp", arm_cmd_udp);
+    v("truth_tcp", truth_tcp);
+  }
+  void Validate() const;   // endpoints parse, baud rates are serial rates
+};
+
 struct Scenario {
   std::string file;              // the scenario YAML
   std::vector<std::string> overrides;   // the --set assignments it was loaded with
@@ -299,6 +334,7 @@ struct Scenario {
   std::vector<Station> stations;   // when present, the run is these sub-runs
   MissionConfig mission;           // when present, the manager runs it
   std::optional<OperatorLinkParams> operator_link;   // the live operator endpoint of a mission
+  HardwareEndpoints hardware;                        // --robot hardware: the devices' endpoints
 };
 
 // Throws common::ConfigError (file:line: field: message) or std::runtime_error

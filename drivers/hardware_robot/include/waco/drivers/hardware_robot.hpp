@@ -41,6 +41,11 @@ struct HardwareRobotParams {
   // What the stack must know to read the readings and keep to the limits (from
   // the URDF and drives.yaml; the application fills them).
   hal::HardwareInfo info;
+  // A reading that arrives later than this after its measurement time marks its
+  // device stale: a device (or the emulator) that falls behind delivers old
+  // data at a normal rate, which arrival gaps alone do not show. Normal ages
+  // over the wire are under 3 ms (docs/hil.md).
+  double max_reading_age_s = 0.1;
   void Validate() const;
 };
 
@@ -68,6 +73,7 @@ class HardwareRobot final : public hal::RobotInterface {
 
  private:
   void Shift(hal::Readings& r, double t0) const;
+  void CheckAges(hal::Readings& r) const;
   HardwareRobotParams params_;
   RobotClock clock_;
   double t_activate_s_ = 0.0;   // on the drivers' clock

@@ -16,7 +16,8 @@
 // simulated robot (the devices' own watchdogs stop the base and hold the arm),
 // step the physics, then encode what the simulated sensors produced and send
 // it, and the ground truth. Pacing: simulated time runs at `rate` x wall time;
-// when the loop falls behind it does not skip steps (it counts the lateness).
+// when the loop falls behind it does not skip steps: it counts the lateness and
+// catches up at no more than `max_catch_up` x `rate`.
 //
 // Threads: Run() on one thread; Stop() from any thread (a signal handler sets
 // the flag Run watches).
@@ -51,6 +52,10 @@ struct StreamCut {
 
 struct EmulatorParams {
   double rate = 1.0;                      // simulated seconds per wall-clock second
+  // After the process was starved (the loop fell behind the pacing), it
+  // catches up at most this much faster than `rate`: a command then stays in
+  // force at most this factor longer in simulated time than on the wall clock.
+  double max_catch_up = 1.2;
   double duration_s = 1e9;                // stops after this much simulated time
   double vlp16_clock_offset_s = 3590.0;   // device clock = simulated time + offset (docs/hil_wire.md)
   double mti_clock_offset_s = 86390.0;
