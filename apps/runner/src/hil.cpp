@@ -1,5 +1,6 @@
 #include "waco/runner/hil.hpp"
 
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -144,6 +145,11 @@ sim::SimParams HilSimParams(const sim::SimParams& scenario) {
 }
 
 int Emulate(const Scenario& s, const emulator::EmulatorParams& params) {
+  // stdout carries the ready and statistics lines only (a parent reads them
+  // from a pipe it does not drain meanwhile): the log goes to stderr.
+  const auto level = spdlog::get_level();
+  spdlog::set_default_logger(spdlog::stderr_color_mt("emulator"));
+  spdlog::set_level(level);
   const World world = LoadWorld(s);
   sim::SimRobot sim(world.robot, world.drives, world.as_built, HilSimParams(s.sim), s.start, s.seed);
   if (sim.Configure() != hal::Status::kOk) throw std::runtime_error("emulator: " + sim.LastError());
