@@ -85,6 +85,7 @@ RunInfo ReadInfo(const json& r) {
   info.scenario = Str(r, "scenario", "");
   info.status = Str(r, "status", "");
   info.scenario_file = Str(r, "scenario_file", "");
+  info.robot = Str(r, "robot", "");
   if (const json* b = Obj(r, "build", "")) info.build_git = Str(*b, "git", "build");
   const json* seed = Get(r, "seed");
   if (seed && !seed->is_number()) Wrong("seed", "a number", *seed);
@@ -440,6 +441,10 @@ RunResults ReadResults(const json& r) {
   out.navigation = Figures(r, "navigation");
   out.mpc = Figures(r, "mpc");
   out.estimator = Figures(r, "estimator");
+  out.realtime = Figures(r, "realtime");
+  out.device_stop = Figures(r, "device_stop");
+  // The per-component tables are long; the card shows the manager's and the links'.
+  if (out.realtime.is_object()) out.realtime.erase("components");
   ReadTasks(r, out);
   out.surface_offsets = ReadSurfaceOffsets(r);
   ReadEvents(r, out);

@@ -25,7 +25,7 @@ using XyPoint = std::pair<double, double>;  // building frame [m] unless named o
 
 // The header: what ran, with which seed, how long.
 struct RunInfo {
-  std::optional<std::string> scenario, status, scenario_file, build_git;
+  std::optional<std::string> scenario, status, scenario_file, build_git, robot;   // robot: sim, hil, hardware
   std::optional<std::string> seed;  // as results.json writes it
   std::optional<double> sim_time_s, wall_time_s, real_time_factor;
 };
@@ -113,6 +113,9 @@ struct RunResults {
   Site site;
   std::vector<Path> paths;
   nlohmann::json navigation, mpc, estimator;  // nested figures as written; null when absent
+  // A run over the wire (hil, hardware): the executor's and the links' figures,
+  // and a device stop; null when absent (lockstep runs).
+  nlohmann::json realtime, device_stop;
   std::vector<TaskRow> tasks;
   std::vector<StationRow> stations;
   std::vector<SurfaceOffsets> surface_offsets;  // sorted by location, component

@@ -493,6 +493,11 @@ void Figures(std::ostringstream& h, const RunResults& r) {
   h << "<h2 id=\"figures\">Navigation, MPC and estimator</h2><div class=\"cols\">"
     << FiguresCard(r.navigation, "Navigation") << FiguresCard(r.mpc, "Whole-body MPC")
     << FiguresCard(r.estimator, "State estimator") << "</div>";
+  if (r.realtime.is_null() && r.device_stop.is_null()) return;
+  h << "<h2 id=\"realtime\">Over the wire (" << Esc(r.info.robot.value_or("?")) << ")</h2><div class=\"cols\">"
+    << FiguresCard(r.realtime, "Real-time executor and links");
+  if (!r.device_stop.is_null()) h << FiguresCard(r.device_stop, "Device stop");
+  h << "</div>";
 }
 
 // ---------------------------------------------------------------------------
