@@ -151,6 +151,30 @@ TEST(Report, EmbedsRendersAsDataUris) {
 // HAL's surface offsets (fused with the estimator) become a table per location
 // and surface; a mean beyond the tolerance is marked; HAL runs without a prior
 // add nothing.
+TEST(Report, AHilRunShowsTheExecutorTheLinksAndADeviceStop) {
+  const std::string dir = Dir("hil");
+  json r = Results();
+  r["robot"] = "hil";
+  r["realtime"] = {{"deadline_miss_ratio", 0.0073},
+                   {"cycle_ms", {{"p50", 0.03}, {"p99", 0.52}, {"max", 194.0}}},
+                   {"components", {{"manager", {{"cycles", 11000}}}}},
+                   {"links", {{"lidar", {{"frames", 83227}, {"gaps", 0}}}}}};
+  r["device_stop"] = {{"reason", "lidar stale: no valid VLP-16 data packet for 0.207 s"}, {"t_s", 20.17}};
+  Write(dir + "/results.json", r.dump());
+  WriteReport(dir);
+  const std::string html = Read(dir + "/report.html");
+  EXPECT_NE(html.find("Over the wire (hil)"), std::string::npos);
+  EXPECT_NE(html.find("deadline miss ratio"), std::string::npos);
+  EXPECT_NE(html.find("links \xC2\xB7 lidar \xC2\xB7 frames</th><td>83227"), std::string::npos);
+  EXPECT_NE(html.find("lidar stale"), std::string::npos);
+  EXPECT_EQ(html.find("components"), std::string::npos) << "the per-component tables stay in results.json";
+  // A lockstep run has no such section.
+  const std::string sim_dir = Dir("sim_run");
+  Write(sim_dir + "/results.json", Results().dump());
+  WriteReport(sim_dir);
+  EXPECT_EQ(Read(sim_dir + "/report.html").find("Over the wire"), std::string::npos);
+}
+
 TEST(Report, ListsTheSurfaceOffsetsHalFound) {
   const std::string dir = Dir("deviations");
   json r = Results();
