@@ -7,8 +7,9 @@
 // Lifecycle: Configure() opens every link and runs each device's handshake
 // (throws nothing: a failure is kDeviceError with LastError() naming the device,
 // its endpoint and what did not answer); Activate() starts the robot clock at 0;
-// Deactivate() commands zero wheel speed and an arm hold at its last angles,
-// then stops the I/O threads. The destructor deactivates.
+// Deactivate() commands zero wheel speed and an arm hold at its last angles (the
+// links stay open, so the devices keep reporting). The destructor deactivates
+// and stops the I/O threads.
 //
 // Time: the drivers stamp on a clock started at Configure(); Read() shifts every
 // stamp so that 0 is Activate() (readings from before it are dropped).
