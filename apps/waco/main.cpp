@@ -79,6 +79,7 @@ struct EmulateArgs {
   std::string imu_link, base_link, laser_link;
   double rate = 1.0, duration_s = 0.0;
   double crash_at_s = std::numeric_limits<double>::infinity();
+  double vlp16_clock_offset_s = 3590.0, mti_clock_offset_s = 86390.0;   // docs/hil_wire.md, "Clocks"
   bool free_run = false;
   std::vector<std::string> cuts;
 };
@@ -99,6 +100,8 @@ int CmdEmulate(const std::string& scenario_path, const std::optional<std::uint64
   p.endpoints.laser_link = a.laser_link;
   p.rate = a.rate;
   p.crash_at_s = a.crash_at_s;
+  p.vlp16_clock_offset_s = a.vlp16_clock_offset_s;
+  p.mti_clock_offset_s = a.mti_clock_offset_s;
   p.wait_for_truth = !a.free_run;
   p.duration_s = a.duration_s > 0 ? a.duration_s : s.duration_s;
   for (const auto& c : a.cuts) p.cuts.push_back(waco::runner::ParseStreamCut(c));
@@ -208,6 +211,10 @@ void AddEmulate(CLI::App& app, Args& a) {
   e->add_option("--truth-tcp", ea.truth, "the ground-truth listener (port 0: any)");
   e->add_option("--cut", ea.cuts, "silence DEVICE at SECONDS (DEVICE@SECONDS), repeatable");
   e->add_option("--crash-at", ea.crash_at_s, "die at this simulated time, as if it crashed (link-loss tests)");
+  e->add_option("--vlp16-clock-offset-s", ea.vlp16_clock_offset_s, "the VLP-16's clock at simulated time 0 (s past the hour)")
+      ->check(CLI::Range(0.0, 3600.0));
+  e->add_option("--mti-clock-offset-s", ea.mti_clock_offset_s, "the MTi's SampleTimeFine at simulated time 0 (s of its day)")
+      ->check(CLI::Range(0.0, 86400.0));
   e->add_flag("--free-run", ea.free_run, "start the clock at once (default: when a scoring client connects to --truth-tcp)");
   e->add_option("--seed", a.seed, "replace the scenario's seed");
   e->add_option("--set", a.overrides, "override a scenario key: dotted.key=value, repeatable");
