@@ -23,6 +23,29 @@ std::uint64_t StepsPerSample(double rate_hz, double dt, const char* field) {
 }
 }  // namespace
 
+hal::HardwareInfo WacoHardwareInfo(const common::RobotModel& robot, const sim::DriveParams& drives,
+                                   const SimParams& params) {
+  hal::HardwareInfo info;
+  info.wheel_encoder_ticks_per_rev = params.sensors.wheel_encoders.ticks_per_rev;
+  info.imu_rate_hz = params.sensors.imu.rate_hz;
+  info.wheel_encoder_rate_hz = params.sensors.wheel_encoders.rate_hz;
+  info.lidar_rate_hz = params.sensors.lidar.rate_hz;
+  info.arm_state_rate_hz = params.sensors.arm_state.rate_hz;
+  info.wheel_joint_names = kWheelJoints;
+  info.arm_joint_names = kArmJoints;
+  info.wheel_velocity_limit_radps = drives.wheels.max_velocity_radps;
+  for (int j = 0; j < hal::kNumArmJoints; ++j) {
+    const auto& J = robot.joints()[robot.JointIndex(kArmJoints[j])];
+    if (J.Limited()) {
+      info.arm_position_lower_rad[j] = J.lower;
+      info.arm_position_upper_rad[j] = J.upper;
+    }
+    info.arm_velocity_limit_radps[j] = J.velocity_limit;
+    info.arm_torque_limit_Nm[j] = J.effort_limit;
+  }
+  return info;
+}
+
 void SimParams::Validate() const {
   physics.Validate();
   sensors.imu.Validate();
@@ -70,23 +93,10 @@ SimRobot::SimRobot(const common::RobotModel& robot, const sim::DriveParams& driv
     const auto& J = robot.joints()[robot.JointIndex(kArmJoints[j])];
     vel_limit_[j] = J.velocity_limit;
     torque_limit_[j] = J.effort_limit;
-    if (J.Limited()) {
-      info_.arm_position_lower_rad[j] = J.lower;
-      info_.arm_position_upper_rad[j] = J.upper;
-    }
-    info_.arm_velocity_limit_radps[j] = J.velocity_limit;
-    info_.arm_torque_limit_Nm[j] = J.effort_limit;
   }
+  info_ = WacoHardwareInfo(robot, drives_, params_);
   info_.implementation = "sim";
-  info_.wheel_encoder_ticks_per_rev = params_.sensors.wheel_encoders.ticks_per_rev;
-  info_.imu_rate_hz = params_.sensors.imu.rate_hz;
-  info_.wheel_encoder_rate_hz = params_.sensors.wheel_encoders.rate_hz;
-  info_.lidar_rate_hz = params_.sensors.lidar.rate_hz;
-  info_.arm_state_rate_hz = params_.sensors.arm_state.rate_hz;
-  info_.wheel_joint_names = kWheelJoints;
-  info_.arm_joint_names = kArmJoints;
   info_.command_timeout_s = params_.command_timeout_s;
-  info_.wheel_velocity_limit_radps = drives_.wheels.max_velocity_radps;
   for (int i = 0; i < hal::kNumLaserSensors; ++i) lds_body_[i] = physics_->BodyId("lds_" + std::to_string(i));
   gyro_adr_ = physics_->SensorAdr("imu_gyro");
   accel_adr_ = physics_->SensorAdr("imu_accel");

@@ -51,31 +51,6 @@ void SetStaleLimits(drivers::HardwareRobotParams& p) {
 // Configure, after the emulator was told to send there.
 int FreeUdpPort() { return common::UdpSocket::Bind({"127.0.0.1", 0}).port(); }
 
-}  // namespace
-
-hal::HardwareInfo WacoHardwareInfo(const World& world, const sim::SimParams& sp) {
-  hal::HardwareInfo info;
-  info.wheel_encoder_ticks_per_rev = sp.sensors.wheel_encoders.ticks_per_rev;
-  info.imu_rate_hz = sp.sensors.imu.rate_hz;
-  info.wheel_encoder_rate_hz = sp.sensors.wheel_encoders.rate_hz;
-  info.lidar_rate_hz = sp.sensors.lidar.rate_hz;
-  info.arm_state_rate_hz = sp.sensors.arm_state.rate_hz;
-  info.wheel_joint_names = {"wheel_front_left", "wheel_front_right", "wheel_rear_left", "wheel_rear_right"};
-  info.arm_joint_names = {"j1", "j2", "j3", "j4", "j5", "j6"};
-  info.wheel_velocity_limit_radps = world.drives.wheels.max_velocity_radps;
-  for (int j = 0; j < hal::kNumArmJoints; ++j) {
-    const auto& J = world.robot.joints()[world.robot.JointIndex(info.arm_joint_names[j])];
-    if (J.Limited()) {
-      info.arm_position_lower_rad[j] = J.lower;
-      info.arm_position_upper_rad[j] = J.upper;
-    }
-    info.arm_velocity_limit_radps[j] = J.velocity_limit;
-    info.arm_torque_limit_Nm[j] = J.effort_limit;
-  }
-  return info;
-}
-
-namespace {
 
 std::string Text(const json& j, const char* a, const char* b = nullptr) {
   const json& v = b ? j.at(a).at(b) : j.at(a);
@@ -96,7 +71,7 @@ drivers::HardwareRobotParams HilRobotParams(const Scenario& s, const World& worl
   p.laser_head.device_path = Text(ready, "laser_pty", "path");
   p.arm.state = {"127.0.0.1", arm_state_port};
   p.arm.command = common::Endpoint::Parse(Text(ready, "arm_cmd_udp"), "emulator ready line arm_cmd_udp");
-  p.info = WacoHardwareInfo(world, s.sim);
+  p.info = sim::WacoHardwareInfo(world.robot, world.drives, s.sim);
   p.info.command_latency_s = kHilCommandLatency_s;
   SetStaleLimits(p);
   return p;
@@ -213,7 +188,7 @@ HilRig::HilRig(const Scenario& s, const World& world, const std::string& log_dir
   p.laser_head.baud = h.laser_baud;
   p.arm.state = common::Endpoint::Parse(h.arm_state_udp, "hardware.arm_state_udp");
   p.arm.command = common::Endpoint::Parse(h.arm_cmd_udp, "hardware.arm_cmd_udp");
-  p.info = WacoHardwareInfo(world, s.sim);
+  p.info = sim::WacoHardwareInfo(world.robot, world.drives, s.sim);
   p.info.command_latency_s = kHilCommandLatency_s;
   SetStaleLimits(p);
   BringUp(s, world, p, common::Endpoint::Parse(h.truth_tcp, "hardware.truth_tcp"), log_dir);

@@ -68,9 +68,9 @@ struct Emulator::Impl {
   void Send(common::PseudoTerminal& pty, std::vector<std::uint8_t>& bytes);
   void ServeInputs(double t);
   void ApplyCommands(double t);
-  void Publish(double t);
+  void Publish(double t, const sim::GroundTruth& g);
   void PublishLidar(const hal::Readings& r, double t);
-  bool SendTruth(double t);
+  bool SendTruth(double t, const sim::GroundTruth& g);
 
   sim::SimRobot& sim;
   EmulatorParams p;
@@ -209,7 +209,7 @@ void Emulator::Impl::PublishLidar(const hal::Readings& r, double t) {
   }
 }
 
-void Emulator::Impl::Publish(double t) {
+void Emulator::Impl::Publish(double t, const sim::GroundTruth& g) {
   sim.Read(readings);
   for (const auto& s : readings.imu) mti.OnSample(s, out);
   if (!Cut(hal::Device::kImu, t)) {
@@ -220,7 +220,7 @@ void Emulator::Impl::Publish(double t) {
   if (!readings.wheel_encoders.empty()) {
     std::array<std::int64_t, 4> ticks{};
     for (int i = 0; i < 4; ++i) ticks[i] = readings.wheel_encoders.back().ticks[i];
-    base.SetState(ticks, sim.Truth().wheel_velocity_radps);
+    base.SetState(ticks, g.wheel_velocity_radps);
   }
   if (readings.arm) {
     last_arm = *readings.arm;
@@ -238,8 +238,8 @@ void Emulator::Impl::Publish(double t) {
   PublishLidar(readings, t);
 }
 
-bool Emulator::Impl::SendTruth(double t) {
-  truth_buffer = EncodeTruth(sim.Truth());
+bool Emulator::Impl::SendTruth(double t, const sim::GroundTruth& g) {
+  truth_buffer = EncodeTruth(g);
   const auto& dots = sim.dots();
   for (; dots_sent < dots.size(); ++dots_sent) truth_buffer += EncodeDot(dots[dots_sent]);
   const auto& contacts = sim.contacts();
@@ -329,8 +329,9 @@ EmulatorStats Emulator::Run() {
     m.ApplyCommands(t);
     m.sim.Step();
     ++m.stats.steps;
-    m.Publish(m.sim.Now());
-    if (m.truth.valid() && !m.SendTruth(m.sim.Now()) && m.p.stop_when_truth_closes) {
+    const sim::GroundTruth g = m.sim.Truth();   // once per step: the wheel speeds and the scoring's sample
+    m.Publish(m.sim.Now(), g);
+    if (m.truth.valid() && !m.SendTruth(m.sim.Now(), g) && m.p.stop_when_truth_closes) {
       m.stats.end_reason = "the scoring client left";
       break;
     }

@@ -85,6 +85,14 @@ struct SimParams {
   void Validate() const;   // also checks that sensor rates fall on physics steps
 };
 
+// What Waco's hardware tells the stack (hal::HardwareInfo) from the robot model,
+// drives.yaml and the sensor rates: joint names, encoder resolution, rates and
+// the command limits. The simulated robot reports it; the drivers' robot
+// (apps, hil and hardware) is given the same. `implementation` and
+// `command_timeout_s` are left to the implementation.
+hal::HardwareInfo WacoHardwareInfo(const common::RobotModel& robot, const sim::DriveParams& drives,
+                                   const SimParams& params);
+
 struct GroundTruth {
   double t_s = 0.0;
   Eigen::Isometry3d T_building_base = Eigen::Isometry3d::Identity();

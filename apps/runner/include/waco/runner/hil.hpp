@@ -73,10 +73,6 @@ struct HilRig {
                const common::Endpoint& truth_endpoint, const std::string& log_dir);
 };
 
-// Waco's HardwareInfo from the robot model, drives.yaml and the scenario's
-// sensor rates (what the drivers cannot ask the devices).
-hal::HardwareInfo WacoHardwareInfo(const World& world, const sim::SimParams& sensors);
-
 // Parses "device@t_s" (device: imu, base, lidar, arm, laser_head); throws
 // common::ConfigError naming the text.
 emulator::StreamCut ParseStreamCut(const std::string& text);
