@@ -5,7 +5,7 @@
 include(GoogleTest)
 
 waco_test(test_sim
-  SOURCES sim/site_test.cpp sim/as_built_test.cpp sim/sim_robot_test.cpp sim/vlp16_test.cpp sim/laser_distance_test.cpp sim/sensor_models_test.cpp
+  SOURCES sim/site_test.cpp sim/as_built_test.cpp sim/collision_pieces_test.cpp sim/sim_robot_test.cpp sim/vlp16_test.cpp sim/laser_distance_test.cpp sim/sensor_models_test.cpp
   DEPS waco_sim waco_test_support)
 
 waco_test(test_robot_models
@@ -14,7 +14,7 @@ waco_test(test_robot_models
 
 waco_test(test_common
   SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp common/stats_test.cpp
-          common/posix_io_test.cpp
+          common/posix_io_test.cpp common/ifc_file_test.cpp common/geometry_test.cpp
   DEPS waco_common waco_test_support)
 
 waco_test(test_concurrency
@@ -54,7 +54,7 @@ endforeach()
 
 waco_test(test_apps
   SOURCES apps/scenario_test.cpp apps/determinism_test.cpp apps/report_test.cpp apps/operator_link_test.cpp
-          apps/bench_mpc_test.cpp apps/realtime_test.cpp
+          apps/bench_mpc_test.cpp apps/realtime_test.cpp apps/site_info_test.cpp
   DEPS waco_runner waco_test_support waco_rosbridge_websocketpp)
 
 # The command line: errors name file, field and value, with a non-zero exit.
@@ -64,6 +64,13 @@ add_test(NAME cli.bad_scenario_is_named
   COMMAND ${EXPECT} 2 "bad_scenario.yaml:6: driver\\[1\\].*'fly'" ${WACO_CLI} run ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/bad)
 add_test(NAME cli.missing_scenario_file
   COMMAND ${EXPECT} 2 "does not exist" ${WACO_CLI} run /no/such/scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/none)
+# `waco site info` (issue #22): every element of the IFC house with its name and kind.
+add_test(NAME cli.site_info_json
+  COMMAND ${EXPECT} 0 "\"name\": \"Tür Küche\"" ${WACO_CLI} site info ${WACO_SOURCE_DIR}/scenes/house/site.yaml --json)
+add_test(NAME cli.site_info_names_a_missing_component
+  COMMAND ${EXPECT} 2 "bad_site.yaml:[0-9]+: component_materials.Fenster X: no component named" ${WACO_CLI} site info ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_site.yaml)
+add_test(NAME cli.validate_house
+  COMMAND ${EXPECT} 0 "ok .*storey Erdgeschoss" ${WACO_CLI} validate ${WACO_SOURCE_DIR}/scenarios/house_door_open.yaml)
 add_test(NAME cli.emulate_serves_for_its_duration
   COMMAND ${EXPECT} 0 "\"emulator\":.*\"end_reason\":\"duration\".*\"vlp16_packets\":[1-9]"
           ${WACO_CLI} emulate ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml --free-run --duration 0.5 -q
@@ -151,6 +158,18 @@ waco_scenario_test(e2e_short)
 waco_scenario_test(navigation_dynamic_obstacle)
 waco_scenario_test(navigation_no_model)
 waco_scenario_test(navigation_random_goals)
+# Issue #22: the two-storey IFC house, through its open door (ending at heading
+# 180 deg), and the same mission with the door closed (fails naming the door).
+waco_scenario_test(house_door_open TIMEOUT 300)
+waco_scenario_test(house_upper_floor TIMEOUT 300)
+add_test(NAME scenario.house_door_closed.run   # a failed task: exit code 3, by design
+  COMMAND ${EXPECT} 3 ", tasks_failed; results in" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/house_door_closed.yaml
+          --out ${CMAKE_BINARY_DIR}/test_out/house_door_closed)
+add_test(NAME scenario.house_door_closed.check
+  COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/house_door_closed/results.json
+          -r ${WACO_SOURCE_DIR}/scenarios/reference/house_door_closed.json)
+set_tests_properties(scenario.house_door_closed.run PROPERTIES FIXTURES_SETUP house_door_closed_run TIMEOUT 300)
+set_tests_properties(scenario.house_door_closed.check PROPERTIES FIXTURES_REQUIRED house_door_closed_run)
 # Hardware-in-the-loop (issue #21, docs/hil.md): the same e2e_short mission with
 # the drivers against the device emulator (a child process) in real time, about
 # two minutes of wall time; and two link losses: the LiDAR stream cut at 20 s,

@@ -4,6 +4,7 @@
 //   waco emulate <scenario.yaml>           serve the scenario's simulated devices over their wire
 //                                          protocols (docs/hil_wire.md); prints a JSON ready line
 //   waco validate <scenario.yaml>          load and check a scenario, print what it would run
+//   waco site info <site.yaml> [--json]    what a site loaded as: components, storeys, doors, warnings
 //   waco bench sim|localization|hal|planning|mpc|hil [--json]   speed figures
 //   waco export-mjcf <scenario.yaml> -o F  write the generated MuJoCo model (for MuJoCo's viewer)
 //   waco check <results.json> -r REF       compare a run with a committed reference
@@ -33,6 +34,8 @@
 #include "waco/runner/report.hpp"
 #include "waco/runner/run.hpp"
 #include "waco/runner/scenario.hpp"
+#include "waco/runner/site_info.hpp"
+#include "waco/sim/physics.hpp"
 #include "waco/runner/world.hpp"
 #include "waco/sim/mjcf_builder.hpp"
 
@@ -108,11 +111,38 @@ int CmdEmulate(const std::string& scenario_path, const std::optional<std::uint64
   return waco::runner::Emulate(s, p);
 }
 
+// Loads the scenario and builds what a run builds before its first step: the
+// as-built world (collision pieces) and the physics model (MuJoCo compiles
+// every convex hull), so a site that cannot run fails here.
 int CmdValidate(const std::string& scenario_path) {
   const waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path);
-  std::printf("%s: ok (site %s with %zu components, %zu driver steps, %.1f s, seed %llu; data from %s)\n",
-              scenario_path.c_str(), s.site.name.c_str(), s.site.model.components().size(), s.driver.size(),
-              s.duration_s, static_cast<unsigned long long>(s.seed), waco::common::DataRoot().c_str());
+  std::optional<waco::runner::World> world;
+  try {
+    world.emplace(waco::runner::LoadWorld(s));   // the collision pieces: a part that cannot be built is named
+  } catch (const std::runtime_error& e) {
+    throw waco::common::ConfigError(scenario_path + ": site " + s.site.yaml_path + ": " + e.what());
+  }
+  const waco::runner::World& w = *world;
+  try {
+    const waco::sim::Physics physics(waco::sim::BuildMjcf(w.robot, w.drives, *w.as_built, s.sim.physics).xml);
+  } catch (const std::exception& e) {
+    throw waco::common::ConfigError(scenario_path + ": site " + s.site.yaml_path +
+                                    ": the physics model does not compile: " + e.what());
+  }
+  const std::string storey = s.working_storey >= 0 ? s.site.model.storeys()[s.working_storey].name : "-";
+  std::printf("%s: ok (site %s with %zu components, storey %s, %zu driver steps, %.1f s, seed %llu; data from %s)\n",
+              scenario_path.c_str(), s.site.name.c_str(), s.site.model.components().size(), storey.c_str(),
+              s.driver.size(), s.duration_s, static_cast<unsigned long long>(s.seed), waco::common::DataRoot().c_str());
+  for (const auto& warning : s.site.model.warnings()) std::printf("warning: %s\n", warning.c_str());
+  return 0;
+}
+
+int CmdSiteInfo(const std::string& site_path, bool json) {
+  const waco::sim::Site site = waco::sim::LoadSite(site_path);
+  const waco::sim::AsBuiltWorld world(site, waco::sim::AsBuiltSpec{}, 1);
+  const nlohmann::json info = waco::runner::SiteInfo(site, world);
+  if (json) std::printf("%s\n", info.dump(2).c_str());
+  else std::fputs(waco::runner::SiteInfoText(info).c_str(), stdout);
   return 0;
 }
 
@@ -173,7 +203,8 @@ struct Args {
   double hil_crash_at_s = std::numeric_limits<double>::infinity();
   EmulateArgs emulate;
   CLI::App *run = nullptr, *emu = nullptr, *validate = nullptr, *bench = nullptr, *check = nullptr,
-           *report = nullptr, *mjcf = nullptr;
+           *report = nullptr, *mjcf = nullptr, *site = nullptr, *site_info = nullptr;
+  std::string site_file;
 };
 
 void AddRun(CLI::App& app, Args& a) {
@@ -243,6 +274,11 @@ void AddOthers(CLI::App& app, Args& a) {
   a.report->add_option("dir", a.report_dir, "run directory holding results.json and *.png")
       ->required()
       ->check(CLI::ExistingDirectory);
+  a.site = app.add_subcommand("site", "inspect a site file");
+  a.site->require_subcommand(1);
+  a.site_info = a.site->add_subcommand("info", "list what a site loaded as: components, storeys, doors, warnings");
+  a.site_info->add_option("site", a.site_file, "site YAML")->required()->check(CLI::ExistingFile);
+  a.site_info->add_flag("--json", a.json, "one JSON object on stdout");
   a.mjcf = app.add_subcommand("export-mjcf", "write the generated MuJoCo model of a scenario");
   a.mjcf->add_option("scenario", a.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
   a.mjcf->add_option("--out,-o", a.out, "output MJCF file")->required();
@@ -258,6 +294,7 @@ int Dispatch(const Args& a) {
     return CmdEmulate(a.scenario, a.seed, a.overrides, a.emulate);
   }
   if (*a.validate) return CmdValidate(a.scenario);
+  if (*a.site_info) return CmdSiteInfo(a.site_file, a.json);
   if (*a.mjcf) return CmdExportMjcf(a.scenario, a.out);
   if (*a.check) return CmdCheck(a.out, a.reference);
   if (*a.report) {

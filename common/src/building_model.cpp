@@ -1,5 +1,7 @@
 #include "waco/common/building_model.hpp"
 
+#include "waco/common/ifc_file.hpp"
+
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -13,37 +15,85 @@
 #include <numeric>
 #include <optional>
 #include <regex>
+#include <set>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
 namespace waco::common {
 
+namespace {
+constexpr std::pair<ComponentKind, const char*> kKindNames[] = {
+    {ComponentKind::kFloor, "floor"},     {ComponentKind::kWall, "wall"},         {ComponentKind::kColumn, "column"},
+    {ComponentKind::kOpening, "opening"}, {ComponentKind::kCeiling, "ceiling"},   {ComponentKind::kOther, "other"},
+    {ComponentKind::kDoor, "door"},       {ComponentKind::kWindow, "window"},     {ComponentKind::kRoof, "roof"},
+    {ComponentKind::kStair, "stair"},     {ComponentKind::kRailing, "railing"},   {ComponentKind::kFurniture, "furniture"},
+    {ComponentKind::kCovering, "covering"}, {ComponentKind::kSpace, "space"},     {ComponentKind::kBeam, "beam"},
+    {ComponentKind::kPlate, "plate"}};
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+}  // namespace
+
 const char* ToString(ComponentKind kind) {
-  switch (kind) {
-    case ComponentKind::kFloor: return "floor";
-    case ComponentKind::kWall: return "wall";
-    case ComponentKind::kColumn: return "column";
-    case ComponentKind::kOpening: return "opening";
-    case ComponentKind::kCeiling: return "ceiling";
-    case ComponentKind::kOther: return "other";
-  }
+  for (const auto& [k, name] : kKindNames)
+    if (k == kind) return name;
   return "other";
 }
 
+bool ParseComponentKind(const std::string& text, ComponentKind& kind) {
+  for (const auto& [k, name] : kKindNames)
+    if (text == name) {
+      kind = k;
+      return true;
+    }
+  return false;
+}
+
 ComponentKind GuessComponentKind(const std::string& name) {
-  std::string n = name;
-  std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return std::tolower(c); });
-  auto has = [&](const char* s) { return n.find(s) != std::string::npos; };
+  const std::string n = Lower(name);
   auto starts = [&](const char* s) { return n.rfind(s, 0) == 0; };
-  if (starts("floor") || starts("slab") || has("ifcslab")) return ComponentKind::kFloor;
-  if (starts("ceiling") || starts("roof") || has("ifcroof")) return ComponentKind::kCeiling;
-  if (starts("window") || starts("door") || starts("opening") || starts("glass") || has("ifcwindow") ||
-      has("ifcdoor"))
-    return ComponentKind::kOpening;
-  if (starts("column") || has("ifccolumn")) return ComponentKind::kColumn;
-  if (starts("wall") || has("ifcwall")) return ComponentKind::kWall;
+  if (starts("floor") || starts("slab")) return ComponentKind::kFloor;
+  if (starts("ceiling")) return ComponentKind::kCeiling;
+  if (starts("roof")) return ComponentKind::kRoof;
+  if (starts("door")) return ComponentKind::kDoor;
+  if (starts("window") || starts("glass")) return ComponentKind::kWindow;
+  if (starts("opening")) return ComponentKind::kOpening;
+  if (starts("column")) return ComponentKind::kColumn;
+  if (starts("wall")) return ComponentKind::kWall;
+  if (starts("stair")) return ComponentKind::kStair;
+  if (starts("railing")) return ComponentKind::kRailing;
   return ComponentKind::kOther;
 }
+
+ComponentKind IfcComponentKind(const std::string& entity, const std::string& predefined_type) {
+  const std::string e = Lower(entity), p = Lower(predefined_type);
+  auto is = [&](const char* s) { return e == s; };
+  if (is("ifcslab")) return p == "roof" ? ComponentKind::kRoof : ComponentKind::kFloor;   // FLOOR, BASESLAB, LANDING
+  if (e.rfind("ifcwall", 0) == 0 || is("ifccurtainwall")) return ComponentKind::kWall;
+  if (is("ifccolumn") || is("ifcfooting") || is("ifcpile")) return ComponentKind::kColumn;
+  if (is("ifcdoor")) return ComponentKind::kDoor;
+  if (is("ifcwindow")) return ComponentKind::kWindow;
+  if (is("ifcopeningelement")) return ComponentKind::kOpening;
+  if (is("ifcroof")) return ComponentKind::kRoof;
+  if (is("ifcstair") || is("ifcstairflight") || is("ifcramp") || is("ifcrampflight")) return ComponentKind::kStair;
+  if (is("ifcrailing")) return ComponentKind::kRailing;
+  if (is("ifcfurnishingelement") || is("ifcfurniture") || is("ifcsystemfurnitureelement"))
+    return ComponentKind::kFurniture;
+  if (is("ifccovering")) {
+    if (p == "ceiling") return ComponentKind::kCeiling;
+    if (p == "roofing") return ComponentKind::kRoof;
+    return ComponentKind::kCovering;   // FLOORING too: a finish on a slab, not the walking surface's owner
+  }
+  if (is("ifcspace")) return ComponentKind::kSpace;
+  if (is("ifcbeam") || is("ifcmember")) return ComponentKind::kBeam;
+  if (is("ifcplate")) return ComponentKind::kPlate;
+  return ComponentKind::kOther;
+}
+
+std::string Label(const Component& c) { return c.global_id.empty() ? c.name : c.name + " (" + c.global_id + ")"; }
 
 namespace {
 
@@ -66,6 +116,52 @@ std::optional<IfcNodeName> ParseIfcNodeName(const std::string& node) {
 
 }  // namespace
 
+namespace {
+
+// How one assimp mesh becomes (part of) a component.
+struct NodeComponent {
+  std::string name;
+  ComponentKind kind = ComponentKind::kOther;
+  const ifc::Product* product = nullptr;
+};
+
+// Loads the IFC metadata of `path`; the components take their names, kinds,
+// storeys and hosts from it, keyed by the GlobalId in assimp's node names.
+class IfcProducts {
+ public:
+  explicit IfcProducts(const std::string& path) : meta_(ifc::LoadMetadata(path)) {}
+  const ifc::Metadata& meta() const { return meta_; }
+  const ifc::Product* Find(const std::string& guid) const { return meta_.Find(guid); }
+  // The component of a product: its Name (its GlobalId when unnamed; with the
+  // GlobalId appended when another product has the same Name).
+  NodeComponent Component(const ifc::Product& p) {
+    NodeComponent c;
+    c.product = &p;
+    std::string name = p.name.empty() ? p.global_id : p.name;
+    auto it = guid_of_name_.emplace(name, p.global_id).first;
+    if (it->second != p.global_id) name += "#" + p.global_id;
+    c.name = name;
+    c.kind = IfcComponentKind(p.entity, p.predefined_type);
+    if (const ifc::Product* parent = p.parent_global_id.empty() ? nullptr : meta_.Find(p.parent_global_id)) {
+      const ComponentKind pk = IfcComponentKind(parent->entity, parent->predefined_type);
+      if (pk == ComponentKind::kRoof || pk == ComponentKind::kStair) c.kind = pk;   // a roof's slabs, a stair's flights
+    }
+    return c;
+  }
+  // Where each storey's node was placed (building frame z, m), by GlobalId.
+  std::map<std::string, double> storey_node_z;
+
+ private:
+  ifc::Metadata meta_;
+  std::map<std::string, std::string> guid_of_name_;
+};
+
+bool IsIfcFile(const std::string& path) {
+  return Lower(std::filesystem::path(path).extension().string()) == ".ifc";
+}
+
+}  // namespace
+
 BuildingModel BuildingModel::Load(const std::string& path, UpAxis up) {
   Assimp::Importer importer;
   // Keep one node per object; triangulate polygons; join identical vertices so
@@ -74,61 +170,164 @@ BuildingModel BuildingModel::Load(const std::string& path, UpAxis up) {
       path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (!scene || !scene->mRootNode)
     throw std::runtime_error(path + ": cannot read building model: " + importer.GetErrorString());
-
+  std::unique_ptr<IfcProducts> ifc;
+  if (IsIfcFile(path)) {
+    try {
+      ifc = std::make_unique<IfcProducts>(path);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path + ": cannot read the IFC elements' names and relations: " + e.what());
+    }
+  }
   BuildingModel model;
   model.source_ = path;
-  std::map<std::string, int> by_name;
-  std::map<std::string, std::string> ifc_guid_of_name;   // IFC: element name -> its GlobalId
+  std::set<std::string> used_names;
   const std::string stem = std::filesystem::path(path).stem().string();
   if (up == UpAxis::kAuto) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    const std::string ext = Lower(std::filesystem::path(path).extension().string());
     up = (ext == ".ifc" || ext == ".gltf" || ext == ".glb") ? UpAxis::kY : UpAxis::kZ;
   }
   Eigen::Matrix4d to_z_up = Eigen::Matrix4d::Identity();
   if (up == UpAxis::kY) to_z_up.block<3, 3>(0, 0) << 1, 0, 0, 0, 0, -1, 0, 1, 0;   // (x, y, z) -> (x, -z, y)
-  std::function<void(const aiNode*, const Eigen::Matrix4d&, const std::string&)> visit =
-      [&](const aiNode* node, const Eigen::Matrix4d& parent, const std::string& inherited) {
+  // The component of a node's meshes: an IFC product (the nearest node above
+  // that names one: mapped items and aggregates belong to their product), or
+  // the node's own name.
+  auto component_of = [&](const std::string& name, const std::string& guid, const aiMesh* mesh) {
+    NodeComponent c;
+    if (ifc)
+      if (const ifc::Product* p = ifc->Find(guid)) return ifc->Component(*p);
+    c.name = ComponentNameOf(name);
+    if (auto node = ParseIfcNodeName(name)) {   // an IFC node the metadata does not know
+      c.name = node->name.empty() ? node->guid : node->name;
+      c.kind = IfcComponentKind(node->type, "");
+    }
+    if (c.name.empty() || c.name == "defaultobject" || c.name == "RootNode" || c.name[0] == '<' || c.name[0] == '$' ||
+        c.name == "IfcMappedItem")
+      c.name = ComponentNameOf(mesh->mName.C_Str());
+    if (c.name.empty()) c.name = used_names.empty() ? stem : stem + "_" + std::to_string(used_names.size());
+    if (c.kind == ComponentKind::kOther) c.kind = GuessComponentKind(c.name);
+    return c;
+  };
+  std::function<void(const aiNode*, const Eigen::Matrix4d&, const std::string&, const std::string&)> visit =
+      [&](const aiNode* node, const Eigen::Matrix4d& parent, const std::string& inherited, const std::string& guid_in) {
         const Eigen::Matrix4d T = parent * ToEigen(node->mTransformation);
-        std::string name = node->mName.length ? node->mName.C_Str() : inherited;
+        const std::string name = node->mName.length ? node->mName.C_Str() : inherited;
+        std::string guid = guid_in;
+        if (auto n = ParseIfcNodeName(node->mName.C_Str())) {
+          guid = n->guid;
+          if (ifc && n->type == "IfcBuildingStorey") ifc->storey_node_z[guid] = T(2, 3);
+        }
         for (unsigned mi = 0; mi < node->mNumMeshes; ++mi) {
           const aiMesh* mesh = scene->mMeshes[node->mMeshes[mi]];
           if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-          std::string cname = ComponentNameOf(name);
-          ComponentKind kind = GuessComponentKind(cname);
-          if (auto ifc = ParseIfcNodeName(name)) {
-            // IFC elements: named after the element, typed after its entity; two
-            // elements with one name stay apart by their GlobalId.
-            cname = ifc->name.empty() ? ifc->guid : ifc->name;
-            auto it = ifc_guid_of_name.emplace(cname, ifc->guid).first;
-            if (it->second != ifc->guid) cname += "#" + ifc->guid;
-            kind = GuessComponentKind(ifc->type);
-          }
-          if (cname.empty() || cname == "defaultobject" || cname == "RootNode" || cname[0] == '<')
-            cname = ComponentNameOf(mesh->mName.C_Str());
-          if (cname.empty()) cname = by_name.empty() ? stem : stem + "_" + std::to_string(by_name.size());
-          by_name.emplace(cname, 0);
+          const NodeComponent c = component_of(name, guid, mesh);
+          used_names.insert(c.name);
           std::vector<Eigen::Vector3d> v(mesh->mNumVertices);
           for (unsigned k = 0; k < mesh->mNumVertices; ++k) {
             const aiVector3D& p = mesh->mVertices[k];
-            Eigen::Vector4d h = T * Eigen::Vector4d(p.x, p.y, p.z, 1.0);
-            v[k] = h.head<3>();
+            v[k] = (T * Eigen::Vector4d(p.x, p.y, p.z, 1.0)).head<3>();
           }
           std::vector<Eigen::Vector3i> tris;
           tris.reserve(mesh->mNumFaces);
           for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
             const aiFace& face = mesh->mFaces[f];
-            if (face.mNumIndices != 3) continue;
-            tris.emplace_back(face.mIndices[0], face.mIndices[1], face.mIndices[2]);
+            if (face.mNumIndices == 3) tris.emplace_back(face.mIndices[0], face.mIndices[1], face.mIndices[2]);
           }
-          if (kind == ComponentKind::kOther) kind = GuessComponentKind(cname);
-          model.AddComponent(cname, kind, v, tris);
+          const bool fresh = model.FindComponent(c.name) < 0;
+          model.AddComponent(c.name, c.kind, v, tris);
+          if (fresh && c.product) {
+            Component& comp = model.components_.back();
+            comp.global_id = c.product->global_id;
+            comp.entity = c.product->entity;
+            comp.predefined_type = c.product->predefined_type;
+            comp.overall_width_m = c.product->overall_width_m;
+          }
         }
-        for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], T, name);
+        for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], T, name, guid);
       };
-  visit(scene->mRootNode, to_z_up, "");
+  visit(scene->mRootNode, to_z_up, "", "");
   model.Validate(path);
+  if (ifc) model.AttachIfcStoreys(ifc->meta(), ifc->storey_node_z);
+  else model.DeriveStoreys();
   return model;
+}
+
+void BuildingModel::AttachIfcStoreys(const ifc::Metadata& meta, const std::map<std::string, double>& node_z) {
+  std::map<std::string, int> storey_of_guid;
+  for (const ifc::Storey& s : meta.storeys) {
+    auto z = node_z.find(s.global_id);
+    storeys_.push_back(Storey{s.name.empty() ? s.global_id : s.name, s.global_id,
+                              z == node_z.end() ? s.elevation_m : z->second});
+  }
+  std::stable_sort(storeys_.begin(), storeys_.end(),
+                   [](const Storey& a, const Storey& b) { return a.elevation_m < b.elevation_m; });
+  for (std::size_t i = 0; i < storeys_.size(); ++i) storey_of_guid[storeys_[i].global_id] = static_cast<int>(i);
+  std::map<std::string, std::string> name_of_guid;
+  for (const Component& c : components_) name_of_guid[c.global_id] = c.name;
+  for (Component& c : components_) {
+    const ifc::Product* p = meta.Find(c.global_id);
+    if (!p) continue;
+    auto s = storey_of_guid.find(p->storey_global_id);
+    if (s != storey_of_guid.end()) c.storey = s->second;
+    auto host = name_of_guid.find(p->host_global_id);
+    if (!p->host_global_id.empty() && host != name_of_guid.end()) c.host_wall = host->second;
+  }
+  for (const ifc::Product& p : meta.products) {
+    if (name_of_guid.count(p.global_id) || p.entity == "IfcOpeningElement" || p.entity == "IfcSpace") continue;
+    bool has_parts = false;
+    for (const ifc::Product& q : meta.products) has_parts = has_parts || (q.parent_global_id == p.global_id);
+    if (!has_parts)
+      warnings_.push_back(p.entity + " '" + p.name + "' (" + p.global_id + ") has no geometry assimp could read");
+  }
+  for (const Component& c : components_)
+    if (!c.global_id.empty() && c.storey < 0)
+      warnings_.push_back(Label(c) + " is in no storey (no IfcRelContainedInSpatialStructure names it)");
+  AssignStoreysByHeight(/*only_unassigned=*/true);
+}
+
+// Meshes without storeys: one storey per level of floor tops (floor components'
+// highest point, levels closer than kStoreyMergeM merged).
+void BuildingModel::DeriveStoreys() {
+  constexpr double kStoreyMergeM = 0.5;
+  std::vector<double> tops;
+  for (std::size_t c = 0; c < components_.size(); ++c)
+    if (components_[c].kind == ComponentKind::kFloor) tops.push_back(ComponentBounds(static_cast<int>(c)).max().z());
+  std::sort(tops.begin(), tops.end());
+  storeys_.clear();
+  for (double z : tops)
+    if (storeys_.empty() || z - storeys_.back().elevation_m > kStoreyMergeM)
+      storeys_.push_back(Storey{"level " + std::to_string(storeys_.size()), "", z});
+  AssignStoreysByHeight(/*only_unassigned=*/false);
+}
+
+// A component is on the highest storey whose floor is at most kOnFloorM above
+// its lowest point (walls and furniture stand on it, floors have their top there).
+void BuildingModel::AssignStoreysByHeight(bool only_unassigned) {
+  constexpr double kOnFloorM = 0.3;
+  for (std::size_t c = 0; c < components_.size(); ++c) {
+    Component& comp = components_[c];
+    if (only_unassigned && comp.storey >= 0) continue;
+    const Eigen::AlignedBox3d b = ComponentBounds(static_cast<int>(c));
+    const double z = comp.kind == ComponentKind::kFloor ? b.max().z() : b.min().z();
+    comp.storey = -1;
+    for (std::size_t s = 0; s < storeys_.size(); ++s)
+      if (storeys_[s].elevation_m <= z + kOnFloorM) comp.storey = static_cast<int>(s);
+  }
+}
+
+int BuildingModel::StoreyIndex(const std::string& name) const {
+  for (std::size_t i = 0; i < storeys_.size(); ++i)
+    if (storeys_[i].name == name || (!storeys_[i].global_id.empty() && storeys_[i].global_id == name))
+      return static_cast<int>(i);
+  return -1;
+}
+
+std::vector<bool> BuildingModel::ComponentsInBand(double z_lo_m, double z_hi_m) const {
+  std::vector<bool> keep(components_.size(), false);
+  for (std::size_t c = 0; c < components_.size(); ++c) {
+    const Eigen::AlignedBox3d b = ComponentBounds(static_cast<int>(c));
+    keep[c] = b.max().z() >= z_lo_m && b.min().z() <= z_hi_m;
+  }
+  return keep;
 }
 
 void BuildingModel::AddComponent(const std::string& name, ComponentKind kind,
@@ -137,7 +336,10 @@ void BuildingModel::AddComponent(const std::string& name, ComponentKind kind,
   int ci = FindComponent(name);
   if (ci < 0) {
     ci = static_cast<int>(components_.size());
-    components_.push_back(Component{name, kind, {}});
+    Component c;
+    c.name = name;
+    c.kind = kind;
+    components_.push_back(std::move(c));
   }
   const int base = static_cast<int>(vertices_.size());
   const int object = num_objects_++;
@@ -158,6 +360,8 @@ void BuildingModel::AddComponent(const std::string& name, ComponentKind kind,
 int BuildingModel::FindComponent(const std::string& name) const {
   for (std::size_t i = 0; i < components_.size(); ++i)
     if (components_[i].name == name) return static_cast<int>(i);
+  for (std::size_t i = 0; i < components_.size(); ++i)
+    if (!components_[i].global_id.empty() && components_[i].global_id == name) return static_cast<int>(i);
   return -1;
 }
 
@@ -271,7 +475,14 @@ BuildingModel BuildingModel::Subset(const std::vector<bool>& keep) const {
       }
       out.AddComponent(components_[c].name, components_[c].kind, v, f);
     }
+    const int oc = out.FindComponent(components_[c].name);
+    if (oc < 0) continue;
+    Component with_metadata = components_[c];   // GlobalId, storey, host...
+    with_metadata.triangles = std::move(out.components_[oc].triangles);
+    out.components_[oc] = std::move(with_metadata);
   }
+  out.storeys_ = storeys_;
+  out.warnings_ = warnings_;
   return out;
 }
 

@@ -1,5 +1,7 @@
 #include "waco/common/geometry.hpp"
 
+#include <cmath>
+
 #include <algorithm>
 
 namespace waco::common {
@@ -23,6 +25,8 @@ Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& R) {
 }
 
 double YawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+double WrapHeading(double a) { return a > -M_PI && a <= M_PI ? a : WrapAngle(a); }
 
 double WrapAngle(double a) {
   constexpr double kPi = 3.14159265358979323846;

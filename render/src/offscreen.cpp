@@ -20,7 +20,44 @@ struct OffscreenRenderer::Impl {
   mjrContext con;
   mjvOption opt;
   bool scene_made = false, con_made = false;
+  std::vector<Eigen::Vector3d> half_extent;   // per geom, in its frame (lazily)
+  // Removes the static world's geoms whose lowest point lies above cut_z_m.
+  void CutAbove(double cut_z_m);
 };
+
+namespace {
+// Half extents of a geom along its own axes: a box's half sizes, a mesh's
+// largest vertex coordinates, the bounding sphere of anything else.
+Eigen::Vector3d GeomHalfExtent(const mjModel* m, int g) {
+  if (m->geom_type[g] == mjGEOM_BOX) return Eigen::Vector3d(m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]);
+  if (m->geom_type[g] == mjGEOM_MESH && m->geom_dataid[g] >= 0) {
+    const int mesh = m->geom_dataid[g];
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    for (int v = m->mesh_vertadr[mesh]; v < m->mesh_vertadr[mesh] + m->mesh_vertnum[mesh]; ++v)
+      for (int k = 0; k < 3; ++k) e[k] = std::max(e[k], std::abs(static_cast<double>(m->mesh_vert[3 * v + k])));
+    return e;
+  }
+  return Eigen::Vector3d::Constant(m->geom_rbound[g]);
+}
+}  // namespace
+
+void OffscreenRenderer::Impl::CutAbove(double cut_z_m) {
+  if (!std::isfinite(cut_z_m)) return;
+  if (half_extent.empty())
+    for (int g = 0; g < model->ngeom; ++g) half_extent.push_back(GeomHalfExtent(model, g));
+  int kept = 0;
+  for (int i = 0; i < scene.ngeom; ++i) {
+    const mjvGeom& g = scene.geoms[i];
+    bool cut = false;
+    if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && g.objid < model->ngeom && model->geom_bodyid[g.objid] == 0) {
+      const Eigen::Vector3d& e = half_extent[g.objid];
+      const double reach = std::abs(g.mat[6]) * e.x() + std::abs(g.mat[7]) * e.y() + std::abs(g.mat[8]) * e.z();
+      cut = g.pos[2] - reach > cut_z_m;
+    }
+    if (!cut) scene.geoms[kept++] = g;
+  }
+  scene.ngeom = kept;
+}
 
 OffscreenRenderer::OffscreenRenderer(const mjModel* model, int width, int height) : impl_(std::make_unique<Impl>()) {
   if (!model) throw std::invalid_argument("OffscreenRenderer: null model");
@@ -70,6 +107,7 @@ Image OffscreenRenderer::Render(mjData* data, const CameraView& view, const std:
   cam.azimuth = view.azimuth_rad * 180.0 / M_PI;
   cam.elevation = view.elevation_rad * 180.0 / M_PI;
   mjv_updateScene(s.model, data, &s.opt, nullptr, &cam, mjCAT_ALL, &s.scene);
+  s.CutAbove(view.cut_above_z_m);
   for (const Decoration& d : extra) {
     if (s.scene.ngeom >= s.scene.maxgeom) break;
     mjvGeom* g = s.scene.geoms + s.scene.ngeom++;

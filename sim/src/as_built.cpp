@@ -117,51 +117,6 @@ Eigen::Isometry3d PoseFrom(const Eigen::Vector3d& p, const Eigen::Vector3d& rpy)
   return T;
 }
 
-// Recognizes an (oriented) box from a closed piece of 12 triangles.
-bool FitBox(const BuildingModel& m, const std::vector<int>& tris, CollisionPiece& piece) {
-  std::vector<Eigen::Vector3d> pts;
-  for (int t : tris)
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d& p = m.vertices()[m.triangles()[t][k]];
-      bool dup = false;
-      for (const auto& q : pts) dup = dup || (q - p).norm() < 1e-7;
-      if (!dup) pts.push_back(p);
-    }
-  if (tris.size() != 12 || pts.size() != 8) return false;
-  std::vector<Eigen::Vector3d> axes;
-  for (int t : tris) {
-    Eigen::Vector3d n = m.TriangleNormal(t);
-    bool known = false;
-    for (const auto& a : axes) known = known || std::abs(std::abs(a.dot(n)) - 1.0) < 1e-6;
-    if (!known) axes.push_back(n);
-  }
-  if (axes.size() != 3) return false;
-  if (std::abs(axes[0].dot(axes[1])) > 1e-6 || std::abs(axes[0].dot(axes[2])) > 1e-6 ||
-      std::abs(axes[1].dot(axes[2])) > 1e-6)
-    return false;
-  Eigen::Matrix3d R;
-  R.col(0) = axes[0];
-  R.col(1) = axes[1];
-  R.col(2) = axes[0].cross(axes[1]);
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
-  for (const auto& p : pts) {
-    const Eigen::Vector3d q = R.transpose() * p;
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-  }
-  for (const auto& p : pts) {
-    const Eigen::Vector3d q = R.transpose() * p;
-    for (int k = 0; k < 3; ++k)
-      if (std::abs(q[k] - lo[k]) > 1e-6 && std::abs(q[k] - hi[k]) > 1e-6) return false;
-  }
-  piece.is_box = true;
-  piece.half_size_m = 0.5 * (hi - lo);
-  piece.T_world_piece = Eigen::Isometry3d::Identity();
-  piece.T_world_piece.linear() = R;
-  piece.T_world_piece.translation() = R * (0.5 * (hi + lo));
-  return true;
-}
-
 // A tile of a feathered surface: the plane z = z_m + slope_x (x - xc) + slope_y
 // (y - yc) over [x0, x1] x [y0, y1], xc and yc its centre.
 struct SurfaceTile {
@@ -288,8 +243,10 @@ std::vector<TriangleMesh> FeatheredTiles(
 
 }  // namespace
 
-AsBuiltWorld::AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint64_t surface_seed)
+AsBuiltWorld::AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint64_t surface_seed,
+                           const CollisionParams& collision)
     : mesh_(site.model), surface_seed_(surface_seed) {
+  collision.Validate();
   std::map<std::string, int> mat_index;
   for (const auto& [name, m] : site.materials) {
     mat_index[name] = static_cast<int>(materials_.size());
@@ -386,50 +343,32 @@ AsBuiltWorld::AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint6
   triangle_material_.resize(mesh_.triangles().size());
   for (std::size_t t = 0; t < triangle_material_.size(); ++t)
     triangle_material_[t] = component_material_[mesh_.triangle_component()[t]];
-  BuildPieces();
+  BuildPieces(collision);
   // Cylindrical objects keep their exact primitive for physics.
   for (const StaticObject& o : spec.objects) {
+    if (o.shape != "cylinder") continue;
     for (auto& p : pieces_) {
-      if (p.component != o.name || o.shape != "cylinder") continue;
+      if (p.component != o.name) continue;
       p.is_box = false;
       p.is_cylinder = true;
       p.T_world_piece = PoseFrom(o.position_m, o.rotation_rad);
       p.half_size_m = {o.radius_m, o.radius_m, 0.5 * o.length_m};
     }
+    for (auto& r : piece_rules_)
+      if (r.component == o.name) r.detail = "a static object: its cylinder primitive";
   }
 }
 
-void AsBuiltWorld::BuildPieces() {
+void AsBuiltWorld::BuildPieces(const CollisionParams& collision) {
   pieces_.clear();
+  piece_rules_.clear();
   for (std::size_t ci = 0; ci < mesh_.components().size(); ++ci) {
-    const auto& comp = mesh_.components()[ci];
-    for (const auto& tris : mesh_.ConnectedPieces(static_cast<int>(ci))) {
-      CollisionPiece piece;
-      piece.component = comp.name;
-      piece.kind = comp.kind;
+    ComponentCollision c = BuildCollisionPieces(mesh_, static_cast<int>(ci), collision);
+    for (CollisionPiece& piece : c.pieces) {
       piece.material = component_material_[ci];
-      if (!FitBox(mesh_, tris, piece)) {
-        // General convex hull: vertices relative to their centroid.
-        std::map<int, int> remap;
-        Eigen::Vector3d c = Eigen::Vector3d::Zero();
-        std::vector<Eigen::Vector3d> v;
-        for (int t : tris)
-          for (int k = 0; k < 3; ++k) {
-            const int vi = mesh_.triangles()[t][k];
-            if (remap.emplace(vi, static_cast<int>(v.size())).second) v.push_back(mesh_.vertices()[vi]);
-          }
-        for (const auto& p : v) c += p;
-        c /= static_cast<double>(v.size());
-        piece.T_world_piece.translation() = c;
-        for (auto& p : v) p -= c;
-        piece.vertices = v;
-        for (int t : tris) {
-          const auto& tri = mesh_.triangles()[t];
-          piece.faces.emplace_back(remap[tri[0]], remap[tri[1]], remap[tri[2]]);
-        }
-      }
       pieces_.push_back(std::move(piece));
     }
+    for (PieceRule& r : c.rules) piece_rules_.push_back(std::move(r));
   }
 }
 
@@ -553,9 +492,9 @@ void AsBuiltWorld::CastScan16(const std::array<Eigen::Vector3d, 16>& origins,
   }
 }
 
-std::optional<double> AsBuiltWorld::FloorHeight(double x, double y) const {
-  // Cast down from 1 m; walls/objects hit first are skipped by continuing below them.
-  Eigen::Vector3d o(x, y, 1.0);
+std::optional<double> AsBuiltWorld::FloorHeight(double x, double y, double from_z_m) const {
+  // Cast down from from_z_m; walls/objects hit first are skipped by continuing below them.
+  Eigen::Vector3d o(x, y, from_z_m);
   const Eigen::Vector3d d(0, 0, -1);
   double t = 0.0;
   for (int guard = 0; guard < 16; ++guard) {

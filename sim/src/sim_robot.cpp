@@ -118,7 +118,7 @@ SimRobot::SimRobot(const common::RobotModel& robot, const sim::DriveParams& driv
   }
 
   // Start: level on the as-built floor, arm in its start posture, then settle.
-  const double floor_z = world_->FloorHeight(start.x_m, start.y_m).value_or(0.0);
+  const double floor_z = world_->FloorHeight(start.x_m, start.y_m, start.floor_search_z_m).value_or(0.0);
   physics_->ResetBase(start.x_m, start.y_m, floor_z + 0.002, start.yaw_rad, start.arm_q_rad);
   q_ref_internal_ = start.arm_q_rad;
   arm_cmd_.mode = hal::ArmMode::kJointPosition;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include "support/fixtures.hpp"
@@ -13,8 +15,12 @@
 namespace waco::runner {
 namespace {
 
+// Into a folder of the running test's own: ctest runs the cases of this file
+// as parallel processes, which must not write each other's files.
 std::string Write(const std::string& name, const std::string& body) {
-  const std::string path = testing::TempDir() + "/" + name;
+  const std::string dir = testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name;
   std::ofstream(path) << body;
   return path;
 }
@@ -90,6 +96,36 @@ TEST(Scenario, EnumsAreParsedOnceWithTheAllowedNames) {
   EXPECT_THROW(ParseDriverAction("fly"), std::invalid_argument);
 }
 
+// Headings in any turn load wrapped to (-pi, pi]; NaN and infinite ones stop the
+// load naming the field (they never reach the planner).
+TEST(Scenario, HeadingsLoadWrappedAndNonFiniteOnesAreRefused) {
+  const Scenario s = LoadScenario(Write("scenario_under_test.yaml", "name: x\n" + kSite +
+                                                                        "start: {x_m: 4, y_m: 3, yaw_deg: 540}\n"
+                                                                        "goals:\n"
+                                                                        "  - {x_m: 6, y_m: 4, yaw_deg: 180}\n"
+                                                                        "  - {x_m: 6, y_m: 4, yaw_deg: -180}\n"
+                                                                        "  - {x_m: 6, y_m: 4, yaw_deg: 200}\n"
+                                                                        "  - {x_m: 6, y_m: 4, yaw_rad: -7}\n"
+                                                                        "  - {x_m: 6, y_m: 4, yaw_rad: 1.0e6}\n"));
+  EXPECT_EQ(s.start.yaw_rad, M_PI);
+  ASSERT_EQ(s.mission.goals.size(), 5u);
+  EXPECT_EQ(s.mission.goals[0].yaw_rad, M_PI);
+  EXPECT_EQ(s.mission.goals[1].yaw_rad, M_PI);
+  EXPECT_NEAR(s.mission.goals[2].yaw_rad, -160.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(s.mission.goals[3].yaw_rad, 2 * M_PI - 7.0, 1e-12);
+  EXPECT_NEAR(std::remainder(s.mission.goals[4].yaw_rad - 1.0e6, 2 * M_PI), 0.0, 1e-9);
+  for (const auto& g : s.mission.goals) {
+    EXPECT_GT(g.yaw_rad, -M_PI);
+    EXPECT_LE(g.yaw_rad, M_PI);
+  }
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "goals: [{x_m: 6, y_m: 4, yaw_deg: .nan}]\n"),
+                       {"scenario_under_test.yaml:3", "goals[0].yaw_deg", "must be finite", ".nan"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "goals: [{x_m: 6, y_m: 4, yaw_rad: -.inf}]\n"),
+                       {"goals[0].yaw_rad", "must be finite", "-.inf"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "start: {x_m: 4, y_m: 3, yaw_rad: .inf}\n"),
+                       {"start.yaw_rad", "must be finite"}));
+}
+
 TEST(Scenario, BrokenMeshInTheSiteIsNamed) {
   const std::string mesh = Write("broken.obj", "o wall_a\nv 0 0 0\nv nan 1 0\nv 0 1 1\nf 1 2 3\n");
   const std::string site = Write("broken_site.yaml", "name: broken\nmesh: broken.obj\n");
@@ -115,6 +151,45 @@ TEST(Scenario, TaskLocationsFillOnlyWhatATaskLeavesOut) {
   }
   EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + kSite + "tasks: [{id: t, type: mark, location: Q}]\n"),
                  {"tasks[0].location", "'Q'", "known: A B C"}));
+}
+
+// The IFC house: the working storey by default under the start, or named;
+// the stack sees what reaches into its band; door overrides name doors.
+TEST(Scenario, WorkingStoreyCutsTheStacksModelAndDoorsOverride) {
+  const std::string house = "site: " + std::string(WACO_SOURCE_DIR) + "/scenes/house/site.yaml\n";
+  const std::string start = "start: {x_m: 2.5, y_m: 4.0, yaw_deg: 0}\n";
+  const Scenario ground = LoadScenario(Write("scenario_under_test.yaml", "name: x\n" + house + start));
+  ASSERT_EQ(ground.working_storey, 0);
+  for (const char* gone : {"Geschossdecke", "Dachplatte", "Geländer", "Gipskartondecke", "Fenster Kind"})
+    EXPECT_LT(ground.stack_model.FindComponent(gone), 0) << gone;
+  for (const char* kept : {"Bodenplatte", "Innenwand Küche", "Treppenlauf", "Tür Küche", "Esstisch"})
+    EXPECT_GE(ground.stack_model.FindComponent(kept), 0) << kept;
+  EXPECT_EQ(ground.stack_model.components().size(), 17u);
+  EXPECT_EQ(ground.site.model.components().size(), 27u);   // the simulator keeps the whole house
+  EXPECT_DOUBLE_EQ(ground.start.floor_search_z_m, 1.0);
+  // The open kitchen door is taken out of the as-built world; the closed bathroom door stays.
+  bool kitchen_removed = false;
+  for (const auto& d : ground.as_built.components) {
+    EXPECT_NE(d.component, "Tür Bad");
+    kitchen_removed = kitchen_removed || (d.component == "Tür Küche" && d.removed);
+  }
+  EXPECT_TRUE(kitchen_removed);
+
+  const Scenario upper = LoadScenario(Write("scenario_under_test.yaml", "name: x\n" + house + start +
+                                                                          "storey: Obergeschoss\n"
+                                                                          "doors: {\"Tür Küche\": closed}\n"));
+  EXPECT_EQ(upper.working_storey, 1);
+  EXPECT_NEAR(upper.start.floor_search_z_m, 4.0, 1e-6);   // assimp's floats
+  EXPECT_GE(upper.stack_model.FindComponent("Geschossdecke"), 0);
+  EXPECT_LT(upper.stack_model.FindComponent("Bodenplatte"), 0);
+  for (const auto& d : upper.as_built.components) EXPECT_NE(d.component, "Tür Küche");
+
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + house + start + "storey: Keller\n"),
+                       {"scenario_under_test.yaml:4", "storey", "no storey 'Keller'", "'Erdgeschoss'"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + house + start + "doors: {Sofa: open}\n"),
+                       {"scenario_under_test.yaml:4", "doors", "'Sofa' is no door", "'Tür Küche'"}));
+  EXPECT_TRUE(Mentions(ErrorOf("name: x\n" + house + start + "doors: {\"Tür Bad\": ajar}\n"),
+                       {"doors.Tür Bad", "'ajar' is not one of: open, closed"}));
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ TEST(BuildingModel, ShippedHallHasTheNamedComponents) {
     EXPECT_GE(m.FindComponent(c), 0) << c;
   EXPECT_EQ(m.components()[m.ComponentIndex("floor_C")].kind, ComponentKind::kFloor);
   EXPECT_EQ(m.components()[m.ComponentIndex("wall_A")].kind, ComponentKind::kWall);
-  EXPECT_EQ(m.components()[m.ComponentIndex("window_west")].kind, ComponentKind::kOpening);
+  EXPECT_EQ(m.components()[m.ComponentIndex("window_west")].kind, ComponentKind::kWindow);
   EXPECT_EQ(m.components()[m.ComponentIndex("column_3")].kind, ComponentKind::kColumn);
   // Objects named like Blender duplicates (wall_west.001) join their component,
   // each as its own piece.
@@ -84,14 +84,14 @@ TEST(BuildingModel, ReadsStlPlyAndGltf) {
 TEST(BuildingModel, ReadsIfcWallsAndSlabsAsComponents) {
   const BuildingModel m = BuildingModel::Load(test::SourcePath("tests/data/two_walls_slab.ifc"));
   ASSERT_EQ(m.components().size(), 3u);
-  EXPECT_EQ(m.components()[m.ComponentIndex("WallA")].kind, ComponentKind::kWall);
-  EXPECT_EQ(m.components()[m.ComponentIndex("WallB")].kind, ComponentKind::kWall);
-  EXPECT_EQ(m.components()[m.ComponentIndex("Groundslab")].kind, ComponentKind::kFloor);
+  EXPECT_EQ(m.components()[m.ComponentIndex("Wall A")].kind, ComponentKind::kWall);
+  EXPECT_EQ(m.components()[m.ComponentIndex("Wall B")].kind, ComponentKind::kWall);
+  EXPECT_EQ(m.components()[m.ComponentIndex("Ground slab")].kind, ComponentKind::kFloor);
   // Placements are applied: wall B stands at x = 7..7.25 m, y = 0.5..4.5 m.
-  const auto b = m.ComponentBounds(m.ComponentIndex("WallB"));
+  const auto b = m.ComponentBounds(m.ComponentIndex("Wall B"));
   EXPECT_NEAR(b.min().x(), 7.0, 1e-6);
   EXPECT_NEAR(b.max().y(), 4.5, 1e-6);
-  EXPECT_NEAR(m.ComponentBounds(m.ComponentIndex("Groundslab")).max().z(), 0.0, 1e-6);
+  EXPECT_NEAR(m.ComponentBounds(m.ComponentIndex("Ground slab")).max().z(), 0.0, 1e-6);
 }
 
 TEST(BuildingModel, BrokenFilesGiveErrorsNamingTheFile) {
@@ -128,6 +128,69 @@ TEST(BuildingModel, ComponentNameOfStripsDuplicateSuffixes) {
   EXPECT_EQ(BuildingModel::ComponentNameOf("wall_west.001"), "wall_west");
   EXPECT_EQ(BuildingModel::ComponentNameOf("wall_west"), "wall_west");
   EXPECT_EQ(BuildingModel::ComponentNameOf("v1.2b"), "v1.2b");
+}
+
+// The shipped two-storey house (scenes/house, IFC 2x3 in millimetres): one
+// component per product, named by its decoded Name, with its GlobalId, entity,
+// kind from entity and predefined type, storey and (doors) host wall.
+TEST(BuildingModel, IfcHouseComponentsAreProductsWithNamesKindsAndStoreys) {
+  const BuildingModel m = BuildingModel::Load(test::SourcePath("scenes/house/house.ifc"));
+  ASSERT_EQ(m.storeys().size(), 2u);
+  EXPECT_EQ(m.storeys()[0].name, "Erdgeschoss");
+  EXPECT_NEAR(m.storeys()[0].elevation_m, 0.0, 1e-9);
+  EXPECT_EQ(m.storeys()[1].name, "Obergeschoss");
+  EXPECT_NEAR(m.storeys()[1].elevation_m, 3.0, 1e-6);
+  auto comp = [&](const std::string& name) -> const Component& { return m.components()[m.ComponentIndex(name)]; };
+  EXPECT_EQ(comp("Tür Küche").kind, ComponentKind::kDoor);            // UTF-8 intact, not "TrKche"
+  EXPECT_EQ(comp("Tür Küche").entity, "IfcDoor");
+  EXPECT_EQ(comp("Tür Küche").global_id.size(), 22u);
+  EXPECT_EQ(comp("Tür Küche").host_wall, "Innenwand Küche");
+  EXPECT_NEAR(comp("Tür Küche").overall_width_m, 1.6, 1e-9);
+  EXPECT_EQ(comp("Fenster Küche").kind, ComponentKind::kWindow);      // a mapped item, resolved to its product
+  EXPECT_EQ(comp("Dachplatte").kind, ComponentKind::kRoof);           // IfcSlab .ROOF. in an IfcRoof
+  EXPECT_EQ(comp("Geschossdecke").kind, ComponentKind::kFloor);
+  EXPECT_EQ(comp("Treppenlauf").kind, ComponentKind::kStair);
+  EXPECT_EQ(comp("Geländer").kind, ComponentKind::kRailing);
+  EXPECT_EQ(comp("Esstisch").kind, ComponentKind::kFurniture);
+  EXPECT_EQ(comp("Gipskartondecke").kind, ComponentKind::kCeiling);   // IfcCovering .CEILING.
+  EXPECT_EQ(comp("Duschwand").kind, ComponentKind::kPlate);
+  EXPECT_EQ(m.storeys()[comp("Treppenlauf").storey].name, "Erdgeschoss");   // inherited from its IfcStair
+  EXPECT_EQ(m.storeys()[comp("Dachplatte").storey].name, "Obergeschoss");
+  // Two products share a Name on different storeys: the second keeps it with its GlobalId.
+  int south_walls = 0;
+  for (const auto& c : m.components()) {
+    EXPECT_FALSE(c.global_id.empty()) << c.name;
+    EXPECT_NE(c.name, "IfcMappedItem");
+    EXPECT_GE(c.storey, 0) << c.name;
+    south_walls += c.name.rfind("Außenwand Süd", 0) == 0;
+    EXPECT_EQ(m.FindComponent(c.global_id), m.FindComponent(c.name)) << c.name;   // found by GlobalId too
+  }
+  EXPECT_EQ(south_walls, 2);
+  EXPECT_TRUE(m.warnings().empty()) << m.warnings().front();
+  // The band of the ground floor leaves out the upper slab, the upper storey and the roof.
+  const std::vector<bool> band = m.ComponentsInBand(-0.3, 2.2);
+  EXPECT_TRUE(band[m.ComponentIndex("Bodenplatte")]);
+  EXPECT_TRUE(band[m.ComponentIndex("Treppenlauf")]);
+  EXPECT_FALSE(band[m.ComponentIndex("Geschossdecke")]);
+  EXPECT_FALSE(band[m.ComponentIndex("Dachplatte")]);
+  EXPECT_FALSE(band[m.ComponentIndex("Gipskartondecke")]);
+}
+
+TEST(BuildingModel, IfcProductsWithoutGeometryAreWarnedAbout) {
+  // The reader's test house: its door has no representation assimp reads.
+  const BuildingModel m = BuildingModel::Load(test::SourcePath("tests/data/ifc/house_mm.ifc"));
+  std::string all;
+  for (const auto& w : m.warnings()) all += w + "\n";
+  EXPECT_NE(all.find("IfcDoor 'Haustür'"), std::string::npos) << all;
+  EXPECT_NE(all.find("has no geometry"), std::string::npos) << all;
+  EXPECT_NEAR(m.Bounds().sizes().x(), 8.0, 1e-3) << "millimetres are scaled to metres";
+}
+
+TEST(BuildingModel, MeshesWithoutStoreysGetOnePerFloorLevel) {
+  const BuildingModel m = BuildingModel::Load(test::SourcePath("scenes/hall/hall.obj"));
+  ASSERT_EQ(m.storeys().size(), 1u);
+  EXPECT_NEAR(m.storeys()[0].elevation_m, 0.0, 1e-6);
+  for (const auto& c : m.components()) EXPECT_EQ(c.storey, 0) << c.name;
 }
 
 }  // namespace

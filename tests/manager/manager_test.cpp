@@ -430,6 +430,43 @@ TEST(ManagerNominal, NavigateTaskPlansDrivesAndArrives) {
   rig.ExpectSafeStop("after all tasks");
 }
 
+// A goal heading of exactly 180 deg aborted the program inside OMPL (its SO(2)
+// bounds are [-pi, pi)), and a start facing 180 deg could not be planned from.
+// The same half turn given in another turn (540 deg) is the same goal. The base
+// arrives within the navigator's goal tolerances, in position and heading.
+TEST(ManagerNominal, NavigateTaskToAHalfTurnHeadingArrives) {
+  for (const auto& [start_yaw, goal_yaw] : {std::pair{0.0, M_PI}, std::pair{M_PI, 540.0 * M_PI / 180.0}}) {
+    SCOPED_TRACE(testing::Message() << "start yaw " << start_yaw << ", goal yaw " << goal_yaw);
+    RigOptions o;
+    o.start = {2.0, 3.0, start_yaw};
+    Rig rig(o);
+    rig.Add(NavigateTask("west", {5.0, 3.5, goal_yaw}));
+    EXPECT_EQ(rig.task(0).base_goal.yaw_rad, M_PI) << "wrapped to (-pi, pi] when added";
+    ASSERT_TRUE(rig.RunUntilDone(40.0)) << "mode " << ToString(rig.mgr->mode());
+    EXPECT_EQ(rig.task(0).status, TaskStatus::kDone) << rig.task(0).reason;
+    EXPECT_TRUE(rig.Seen(Mode::kNavigating));
+    EXPECT_LE(std::hypot(rig.est.pose.x_m - 5.0, rig.est.pose.y_m - 3.5), rig.params().goal_position_tolerance_m + 1e-6);
+    EXPECT_LE(std::abs(common::WrapAngle(rig.est.pose.yaw_rad - M_PI)), rig.params().goal_yaw_tolerance_rad + 1e-6);
+  }
+}
+
+// A NaN or infinite navigation goal is refused where it is handed over, with
+// the task named; nothing is queued.
+TEST(ManagerFailure, NonFiniteNavigationGoalIsRefusedWhenAdded) {
+  Rig rig;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const Pose2& bad : {Pose2{5.0, 3.0, nan}, Pose2{5.0, 3.0, inf}, Pose2{5.0, 3.0, -inf}, Pose2{nan, 3.0, 0.0}}) {
+    try {
+      rig.mgr->AddTask(NavigateTask("bad_goal", bad));
+      ADD_FAILURE() << "accepted (" << bad.x_m << ", " << bad.y_m << ", " << bad.yaw_rad << ")";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_TRUE(Contains(e.what(), "bad_goal")) << e.what();
+      EXPECT_TRUE(Contains(e.what(), "must be finite")) << e.what();
+    }
+  }
+  EXPECT_TRUE(rig.mgr->tasks().empty());
+}
+
 TEST(ManagerNominal, ReachTaskApproachesHoldsAndIsDone) {
   Rig rig(AtRestPose());
   rig.Add(ReachTask("reach", WallPoint()));

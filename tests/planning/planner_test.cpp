@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 
 #include "planning/planning_fixtures.hpp"
 #include "waco/planning/occupancy_map.hpp"
@@ -239,9 +240,10 @@ TEST(Planner, EscapesFromAStartThatOverlapsACellOfAWallBesideIt) {
 
 // The map of navigation_random_goals (seed 8) where the robot stood for its
 // last ten goals: the base faces west just south of a partition's end, the end
-// inside its 10 cm margin on the right. The cheapest escape (a 16 deg turn and
-// 2.5 cm back) was a pose just valid, from which RRT* found no motion in 10^6
-// iterations; escapes now end escape_clearance_m clear of the margin.
+// inside its 10 cm margin on the right. The cheapest escape (a 15 deg turn past
+// -180 deg and 2.5 cm back) ended in no_path; escapes now end escape_clearance_m
+// clear of the margin. That no_path came from the escape's heading reaching
+// OMPL unwrapped (below -pi), not from the pose: wrapped, it plans as well.
 TEST(Planner, EscapesBesideAWallsEndToAPoseItCanTurnFrom) {
   const double res = 0.05;
   const Eigen::Vector2d origin(4.0, -0.75);
@@ -280,10 +282,19 @@ TEST(Planner, EscapesBesideAWallsEndToAPoseItCanTurnFrom) {
   EXPECT_TRUE(bare.MotionValid(start, r.path[1], true, 0.005));
   for (std::size_t i = 1; i + 1 < r.path.size(); ++i)
     EXPECT_TRUE(checker.MotionValid(r.path[i], r.path[i + 1], true, 0.005)) << "motion " << i;
-  // The old choice, the cheapest pose just valid, leaves the planner stuck.
+  // The old choice, the cheapest pose just valid (a 15 deg turn to -193.9 deg),
+  // left the planner stuck only because its heading went to OMPL unwrapped,
+  // outside SO(2)'s [-pi, pi): RRT* had no valid start. Wrapped, it plans too.
   PlannerParams tight = p;
   tight.escape_clearance_m = 0.0;
-  EXPECT_EQ(Planner(tight).Plan(grid, start, goal).status, PlanStatus::kNoPath);
+  const PlanResult t = Planner(tight).Plan(grid, start, goal);
+  ASSERT_EQ(t.status, PlanStatus::kSolved);
+  ASSERT_GE(t.path.size(), 3u);
+  EXPECT_NEAR(t.path[1].yaw_rad, common::WrapAngle(start.yaw_rad - 15 * M_PI / 180), 1e-9);
+  for (const Pose2& q : t.path) EXPECT_LE(std::abs(q.yaw_rad), M_PI);
+  EXPECT_TRUE(bare.MotionValid(start, t.path[1], true, 0.005));
+  for (std::size_t i = 1; i + 1 < t.path.size(); ++i)
+    EXPECT_TRUE(checker.MotionValid(t.path[i], t.path[i + 1], true, 0.005)) << "motion " << i;
 }
 
 // Without a building model: an empty map plans straight; a wall seen later is
@@ -303,6 +314,54 @@ TEST(Planner, PlansOnAMapBuiltFromScratch) {
   double max_abs_y = 0;
   for (const auto& p : around.path) max_abs_y = std::max(max_abs_y, std::abs(p.y_m));
   EXPECT_GT(max_abs_y, 1.0 + 0.45);
+}
+
+// Headings at and beyond +-180 deg (a goal of 180 deg aborted inside OMPL's
+// SO(2) space, whose bounds are [-pi, pi)): the plan succeeds, and the path
+// ends on the goal's heading modulo a turn.
+TEST(Planner, PlansToGoalsWithHeadingsAtAndBeyondAHalfTurn) {
+  const auto grid = HallMap().Grid();
+  PlannerParams p;
+  p.optimize_after_first_iterations = 200;
+  const FootprintChecker checker(grid, p.footprint);
+  for (const double start_yaw : {0.0, M_PI, -M_PI, 3 * M_PI})
+    for (const double goal_yaw : {M_PI, -M_PI, 3 * M_PI, 200.0 * M_PI / 180.0, -7.0, 540.0 * M_PI / 180.0, 1e6}) {
+      SCOPED_TRACE(testing::Message() << "start yaw " << start_yaw << ", goal yaw " << goal_yaw);
+      const Pose2 start{3.0, 3.0, start_yaw};
+      GoalRegion goal;
+      goal.pose = {6.0, 4.0, goal_yaw};
+      ASSERT_TRUE(checker.IsValid(start) && checker.IsValid(goal.pose));
+      Planner planner(p);
+      const PlanResult r = planner.Plan(grid, start, goal);
+      ASSERT_EQ(r.status, PlanStatus::kSolved) << ToString(r.status);
+      ASSERT_GE(r.path.size(), 2u);
+      EXPECT_TRUE(goal.Contains(r.path.back()));
+      EXPECT_NEAR(r.path.back().x_m, goal.pose.x_m, 1e-9);
+      EXPECT_NEAR(r.path.back().y_m, goal.pose.y_m, 1e-9);
+      EXPECT_NEAR(common::WrapAngle(r.path.back().yaw_rad - goal_yaw), 0.0, 1e-9);
+      for (const Pose2& q : r.path) {
+        EXPECT_TRUE(std::isfinite(q.yaw_rad));
+        EXPECT_LE(std::abs(q.yaw_rad), M_PI + 1e-12) << "headings leave the planner wrapped";
+      }
+      ExpectPathValid(checker, r.path, p.allow_reverse);
+    }
+}
+
+// NaN and infinite poses are refused with a status, before OMPL sees them.
+TEST(Planner, RefusesNonFiniteStartsAndGoals) {
+  const auto grid = HallMap().Grid();
+  Planner planner(PlannerParams{});
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  GoalRegion goal;
+  goal.pose = {6.0, 4.0, M_PI};
+  for (const Pose2& bad : {Pose2{3.0, 3.0, nan}, Pose2{3.0, 3.0, inf}, Pose2{3.0, 3.0, -inf}, Pose2{nan, 3.0, 0.0}}) {
+    EXPECT_EQ(planner.Plan(grid, bad, goal).status, PlanStatus::kInvalidStart);
+    GoalRegion g = goal;
+    g.pose = bad;
+    const PlanResult r = planner.Plan(grid, {3.0, 3.0, 0.0}, g);
+    EXPECT_EQ(r.status, PlanStatus::kInvalidGoal);
+    EXPECT_TRUE(r.path.empty());
+  }
 }
 
 }  // namespace

@@ -113,11 +113,11 @@ constexpr double kDeviceStopDwellS = 1.5;
 std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& world, MissionRig& rig, json& r) {
   const std::string log_dir = opt.out_dir + "/log";
   const Localization loc = MakeLocalization(s, world, rig.mux, rig.robot.Info(), rig.sim);
-  manager::Manager mgr(rig.mux.NewClient("manager"), rig.mux.NewClient("station"), world.robot, &s.site.model,
+  manager::Manager mgr(rig.mux.NewClient("manager"), rig.mux.NewClient("station"), world.robot, &s.stack_model,
                        s.stack.mpc, s.stack.control, s.stack.manager, loc.source);
   if (!s.stack.calibration_file.empty())
     mgr.SetHeadCalibration(fine_localization::LoadHeadCalibration(s.stack.calibration_file));
-  const task_interface::TaskInterface ti = MakeTaskInterface(s.site.model);
+  const task_interface::TaskInterface ti = MakeTaskInterface(s.stack_model);
   const json rejected = AssembleMission(s, *world.as_built, ti, mgr);
 
   // The components; the live operator endpoint after the manager's step in
@@ -172,6 +172,7 @@ std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& w
   if (status == "ok" && !mgr.device_stop().empty()) status = "device_lost";
   rig.robot.Deactivate();
   trace.RenderDotPatterns();
+  trace.RenderEnd();
 
   trace.WriteTo(r);
   const TaskTally tally = WriteTaskResults(s, mgr, rig.truth, trace, rejected, r);

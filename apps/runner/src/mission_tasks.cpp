@@ -99,7 +99,7 @@ void AddExperiment(const Scenario& s, const sim::AsBuiltWorld& world, const task
     const int dot = (k / static_cast<int>(ex.locations.size())) % pattern_n;
     const auto& rp = s.site.reference_points.at(loc);
     mgr.AddTask(LeaveTask(k, rp, loc, ex, world, rng));
-    AddBuildingTask(ti, ExperimentMark(k, dot, loc, rp, ex, s.site.model), mgr, rejected);
+    AddBuildingTask(ti, ExperimentMark(k, dot, loc, rp, ex, s.stack_model), mgr, rejected);
   }
 }
 

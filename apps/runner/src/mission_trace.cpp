@@ -119,7 +119,9 @@ json SiteOutline(const common::BuildingModel& model) {
   const auto& V = model.vertices();
   for (std::size_t c = 0; c < model.components().size(); ++c) {
     const auto kind = model.components()[c].kind;
-    if (kind == common::ComponentKind::kFloor || kind == common::ComponentKind::kCeiling) continue;
+    using K = common::ComponentKind;
+    if (kind == K::kFloor || kind == K::kCeiling || kind == K::kRoof || kind == K::kCovering || kind == K::kSpace)
+      continue;   // the plan shows what stands on the floor
     for (const auto& piece : model.ConnectedPieces(static_cast<int>(c))) {
       Eigen::AlignedBox2d box;
       for (int t : piece)
@@ -248,7 +250,7 @@ void MissionTrace::SnapshotMap(const manager::ManagedTask& t) {
 void MissionTrace::RenderTask(const manager::ManagedTask& t, const sim::GroundTruth& g) {
   const std::string name = "task_" + (t.location.empty() ? t.id : t.location);
   const std::size_t before = renders_.written().size();
-  renders_.Shot(name, RobotAtTaskView(g), renders_.DotDecorations());
+  renders_.Shot(name, renders_.KeepInView(RobotAtTaskView(g)), renders_.DotDecorations());
   if (renders_.written().size() > before)
     images_.push_back({{"file", name + ".png"}, {"caption", "Waco after its first dot at " + t.location + " (" + t.id + ")"}});
 }
@@ -274,10 +276,22 @@ void MissionTrace::RenderDotPatterns() {
   }
 }
 
+void MissionTrace::RenderEnd() {
+  const std::size_t before = renders_.written().size();
+  renders_.EndPictures(sim_.Truth());
+  for (std::size_t i = before; i < renders_.written().size(); ++i) {
+    const std::string& file = renders_.written()[i];
+    images_.push_back({{"file", file},
+                       {"caption", file == "overview.png"
+                                       ? "The site at the end of the mission (storeys above the robot's cut away)"
+                                       : "Waco at the end of the mission"}});
+  }
+}
+
 void MissionTrace::WriteTo(json& r) const {
   r["paths"] = paths_;
   r["plans"] = plans_;
-  r["site"] = SiteOutline(s_.site.model);
+  r["site"] = SiteOutline(s_.stack_model);
   r["images"] = images_;
   r["render_wall_time_s"] = renders_.seconds();
   if (!renders_.errors().empty()) r["render_errors"] = renders_.errors();

@@ -35,6 +35,8 @@ class MissionTrace {
   void Tick();
   // After the run: a picture of the dots at each location that has any.
   void RenderDotPatterns();
+  // The overview and the robot at the end (Renders::EndPictures).
+  void RenderEnd();
   // paths, plans, site, images, render_wall_time_s (and render_errors).
   void WriteTo(nlohmann::json& results) const;
 

@@ -36,24 +36,6 @@ json PoseJson(const Eigen::Isometry3d& T) {
           {"yaw_rad", std::atan2(T.linear()(1, 0), T.linear()(0, 0))}};
 }
 
-// The end of a driver run: the site from above with the robot, and the robot
-// from behind and to its side (it usually faces a wall).
-void DriverPictures(const Scenario& s, const sim::GroundTruth& g, Renders& renders) {
-  const Eigen::AlignedBox3d b = s.site.model.Bounds();
-  render::CameraView overview;
-  overview.lookat = Eigen::Vector3d(b.center().x(), b.center().y(), 0.0);
-  overview.distance_m = 1.15 * (b.max() - b.min()).head<2>().norm();
-  overview.azimuth_rad = M_PI / 2;   // looking north: the building's +y is up in the picture
-  overview.elevation_rad = -1.05;
-  renders.Shot("overview", overview, renders.DotDecorations());
-  render::CameraView robot_view;
-  robot_view.lookat = g.T_building_base.translation() + Eigen::Vector3d(0, 0, 0.6);
-  robot_view.distance_m = 3.0;
-  robot_view.azimuth_rad = std::atan2(g.T_building_base.linear()(1, 0), g.T_building_base.linear()(0, 0)) + 0.8;
-  robot_view.elevation_rad = -0.4;
-  renders.Shot("robot", robot_view, renders.DotDecorations());
-}
-
 json SensorCounts(const StreamCounts& c) {
   return {{"imu_samples", c.imu},
           {"wheel_encoder_samples", c.wheel_encoders},
@@ -150,7 +132,7 @@ std::string RunDriver(const Scenario& s, const RunOptions& opt, json& r) {
   rig.rec.Deactivate();   // wheels stopped, arm held: every way out of a run
   rig.rec.Flush();
   const sim::GroundTruth g = rig.sim.Truth();
-  DriverPictures(s, g, renders);
+  renders.EndPictures(g);
   if (!closeup_done) renders.ToolCloseup("tool_closeup");
 
   json events = json::array();

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "waco/common/config.hpp"
+#include "waco/common/geometry.hpp"
 #include "waco/common/io.hpp"
 #include "waco/common/robot_model.hpp"
 
@@ -146,6 +147,8 @@ std::string ReadTopLevel(const YAML::Node& root, const ConfigContext& ctx, Scena
   r("operator", s.mission.operator_commands);
   r("stop_when_done", s.mission.stop_when_done);
   r("hardware", s.hardware);
+  r("storey", s.storey);
+  r("doors", s.doors);
   if (root["operator_link"]) {
     OperatorLinkParams link;
     r("operator_link", link);
@@ -171,6 +174,7 @@ void ReadStack(const YAML::Node& stack, const ConfigContext& sc, const std::stri
   sr("control", out.control);
   sr("initial_pose", out.initial_pose);
   sr("calibration_file", out.calibration_file);
+  sr("storey_band", out.storey_band);
   sr.RejectUnknownKeys();
   if (!out.calibration_file.empty()) out.calibration_file = common::ResolvePath(path, out.calibration_file);
   if (const YAML::Node est = stack["estimator"]) {
@@ -220,6 +224,66 @@ void LoadSiteOf(const YAML::Node& root, const ConfigContext& ctx, const std::str
     common::ThrowConfigError(ctx.Child("site"), root["site"], std::string("cannot load site: ") + e.what());
   } catch (const std::runtime_error& e) {
     common::ThrowConfigError(ctx.Child("site"), root["site"], std::string("cannot load site: ") + e.what());
+  }
+}
+
+// The storey the robot works on: the named one, else the lowest whose floor is
+// under the start pose; the stack's model is what reaches into its band.
+void ResolveStorey(const YAML::Node& root, const ConfigContext& ctx, Scenario& s) {
+  const common::BuildingModel& m = s.site.model;
+  s.working_storey = -1;
+  if (!s.storey.empty()) {
+    s.working_storey = m.StoreyIndex(s.storey);
+    if (s.working_storey < 0) {
+      std::string known;
+      for (const auto& st : m.storeys()) known += " '" + st.name + "'";
+      common::ThrowConfigError(ctx.Child("storey"), root["storey"],
+                               "no storey '" + s.storey + "' in " + s.site.mesh_path + "; storeys:" +
+                                   (known.empty() ? " none" : known));
+    }
+  }
+  for (std::size_t st = 0; s.working_storey < 0 && st < m.storeys().size(); ++st)
+    for (std::size_t c = 0; c < m.components().size(); ++c) {
+      const common::Component& comp = m.components()[c];
+      if (comp.kind != common::ComponentKind::kFloor || comp.storey != static_cast<int>(st)) continue;
+      const Eigen::AlignedBox3d b = m.ComponentBounds(static_cast<int>(c));
+      if (s.start.x_m >= b.min().x() && s.start.x_m <= b.max().x() && s.start.y_m >= b.min().y() &&
+          s.start.y_m <= b.max().y()) {
+        s.working_storey = static_cast<int>(st);
+        break;
+      }
+    }
+  s.stack_model = m;
+  if (s.working_storey < 0) return;
+  const double floor_z = m.storeys()[s.working_storey].elevation_m;
+  // The robot starts on this storey's floor (a one-storey site keeps the
+  // simulator's default: the first floor below 1 m).
+  if (m.storeys().size() > 1) {
+    s.start.floor_search_z_m = floor_z + 1.0;
+    s.start_floor_z_m = floor_z;
+  }
+  const std::vector<bool> keep = m.ComponentsInBand(floor_z - s.stack.storey_band.below_m,
+                                                    floor_z + s.stack.storey_band.above_m);
+  if (std::find(keep.begin(), keep.end(), false) != keep.end()) s.stack_model = m.Subset(keep);
+}
+
+// Open doors leave the as-built world (sim::DoorState): the site's states with
+// the scenario's `doors` over them.
+void ApplyDoors(const YAML::Node& root, const ConfigContext& ctx, Scenario& s) {
+  std::vector<std::string> open;
+  try {
+    open = sim::OpenDoors(s.site, s.doors);
+  } catch (const std::invalid_argument& e) {
+    common::ThrowConfigError(ctx.Child("doors"), root["doors"], e.what());
+  }
+  for (const std::string& door : open) {
+    bool deviated = false;
+    for (const auto& d : s.as_built.components) deviated = deviated || d.component == door;
+    if (deviated) continue;
+    sim::ComponentDeviation removed;
+    removed.component = door;
+    removed.removed = true;
+    s.as_built.components.push_back(removed);
   }
 }
 
@@ -294,7 +358,7 @@ void ResolveTasks(const YAML::Node& root, const ConfigContext& ctx, const std::o
       known_location(t.location, c.Child("location"), n ? n["location"] : n);
       ApplyLocationDefaults(s.site.reference_points, t, n && n["position_m"]);
     }
-    const task_interface::Resolution res = MakeTaskInterface(s.site.model).Resolve(t);
+    const task_interface::Resolution res = MakeTaskInterface(s.stack_model).Resolve(t);
     if (!res.task) common::ThrowConfigError(c, n, res.reason);
   }
   for (std::size_t i = 0; i < s.mission.experiment.locations.size(); ++i)
@@ -303,6 +367,11 @@ void ResolveTasks(const YAML::Node& root, const ConfigContext& ctx, const std::o
 }
 
 }  // namespace
+
+void StoreyBand::Validate() const {
+  if (!(below_m >= 0.0 && below_m <= 10.0)) throw std::invalid_argument("below_m must be in [0, 10] m");
+  if (!(above_m > 0.0 && above_m <= 10.0)) throw std::invalid_argument("above_m must be in (0, 10] m");
+}
 
 void HardwareEndpoints::Validate() const {
   for (const auto& [name, text] : {std::pair<const char*, const std::string*>{"lidar_udp", &lidar_udp},
@@ -336,9 +405,14 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   const std::optional<common::YamlSection> task_file = ReadTasks(root, ctx, path, s);
   LoadSiteOf(root, ctx, path, site, s);
   common::ValidateAt(s.sim, root["sim"], ctx.Child("sim"));
+  ResolveStorey(root, ctx, s);
   CheckAsBuilt(root, ctx, s);
+  ApplyDoors(root, ctx, s);
   CheckStationLocations(root, ctx, s);
   ResolveTasks(root, ctx, task_file, s);
+  // Headings in any turn (yaw_deg: 540) are kept in (-pi, pi].
+  s.start.yaw_rad = common::WrapHeading(s.start.yaw_rad);
+  for (NavigationGoal& g : s.mission.goals) g.yaw_rad = common::WrapHeading(g.yaw_rad);
   const auto bounds = s.site.model.Bounds();
   if (!bounds.contains(Eigen::Vector3d(s.start.x_m, s.start.y_m, bounds.center().z())))
     common::ThrowConfigError(ctx.Child("start"), root["start"],

@@ -11,11 +11,12 @@ namespace waco::runner {
 
 std::unique_ptr<estimation::EstimatorNode> MakeEstimatorNode(const Scenario& s, const common::RobotModel& robot,
                                                              double wheel_encoder_ticks_per_rev) {
-  auto node = std::make_unique<estimation::EstimatorNode>(s.stack.estimator_params, s.site.model, robot,
+  auto node = std::make_unique<estimation::EstimatorNode>(s.stack.estimator_params, s.stack_model, robot,
                                                           wheel_encoder_ticks_per_rev);
   common::Rigidd start;
   start.R = common::RotZ(s.start.yaw_rad + s.stack.initial_pose_error.yaw_rad);
-  start.p << s.start.x_m + s.stack.initial_pose_error.x_m, s.start.y_m + s.stack.initial_pose_error.y_m, 0.0;
+  start.p << s.start.x_m + s.stack.initial_pose_error.x_m, s.start.y_m + s.stack.initial_pose_error.y_m,
+      s.start_floor_z_m;
   node->Initialize(0.0, start);
   return node;
 }

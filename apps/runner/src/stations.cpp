@@ -166,7 +166,7 @@ void RunStation(const Scenario& s, const RunOptions& opt, const World& world, co
   SimRig rig(world, s.sim, start, common::DeriveSeed(s.seed, "station:" + st.name), s.record, log_dir);
   manager::StationParams sp = s.stack.station;
   if (sp.stow_rad.empty()) sp.stow_rad.assign(start.arm_q_rad.begin(), start.arm_q_rad.end());
-  manager::StationExecutor exec(rig.rec, world.robot, s.site.model, sp,
+  manager::StationExecutor exec(rig.rec, world.robot, s.stack_model, sp,
                                 st.use_calibration ? acc.calibration : std::optional<fine_localization::HeadCalibration>());
   // The initial base pose: the true pose after settling plus a LiDAR-grade error.
   const sim::GroundTruth g0 = rig.sim.Truth();

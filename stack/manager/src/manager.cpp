@@ -108,6 +108,16 @@ Manager::Manager(hal::RobotInterface& robot, hal::RobotInterface& station_robot,
 Manager::~Manager() = default;
 
 void Manager::AddTask(ManagedTask task) {
+  if (task.type == TaskType::kNavigate) {
+    const planning::Pose2& g = task.base_goal;
+    if (!std::isfinite(g.x_m) || !std::isfinite(g.y_m) || !std::isfinite(g.yaw_rad)) {
+      std::ostringstream m;
+      m << "task " << task.id << ": base_goal (" << g.x_m << ", " << g.y_m << ", " << g.yaw_rad
+        << " rad) must be finite";
+      throw std::invalid_argument(m.str());
+    }
+    task.base_goal.yaw_rad = common::WrapHeading(g.yaw_rad);
+  }
   task.status = TaskStatus::kPending;
   tasks_.push_back(std::move(task));
   // Added after every task was handled (an operator's submit_task): it runs next.
@@ -573,12 +583,15 @@ bool Manager::TickPlanning(double t, const estimation::BaseEstimate& est) {
     const planning::Pose2 at = ToPose2(est.T_building_base);
     std::ostringstream m;
     m << "no path: " << planning::ToString(ns) << " from (" << at.x_m << ", " << at.y_m << ", "
-      << at.yaw_rad * 180.0 / M_PI << " deg)";
+      << at.yaw_rad * 180.0 / M_PI << " deg)"
+      << (navigator_->no_path_reason().empty() ? "" : ": " + navigator_->no_path_reason());
     Log(t, m.str());
   }
   if (t - t_no_path_ > params_.no_path_timeout_s) {
     t_no_path_ = -1.0;
-    FinishTask(t, TaskStatus::kFailed, std::string("no path to the approach pose: ") + planning::ToString(ns));
+    const std::string& doors = navigator_->no_path_reason();   // the doors that explain it, if any
+    FinishTask(t, TaskStatus::kFailed,
+               std::string("no path to the approach pose: ") + planning::ToString(ns) + (doors.empty() ? "" : ": " + doors));
     return false;
   }
   if (mode_ == Mode::kNavigating) {

@@ -47,7 +47,10 @@ NavStatus FromPlan(PlanStatus s) {
 }  // namespace
 
 Navigator::Navigator(const NavigatorParams& params, const common::BuildingModel* model)
-    : params_(Validated(params)), map_(params.map, model), planner_(params.planner) {}
+    : params_(Validated(params)),
+      map_(params.map, model),
+      planner_(params.planner),
+      doors_(model ? DoorsOf(*model) : std::vector<Door>{}) {}
 
 PlanResult Navigator::PlanFrom(const Pose2& start, double t_s) {
   last_attempt_s_ = t_s;
@@ -65,6 +68,10 @@ PlanResult Navigator::PlanFrom(const Pose2& start, double t_s) {
   } else {
     trajectory_ = BaseTrajectory();
   }
+  no_path_reason_.clear();
+  if (r.status == PlanStatus::kNoPath)
+    no_path_reason_ = ExplainNoPath(*map_.Grid(), params_.planner.footprint, start,
+                                    Eigen::Vector2d(goal_->pose.x_m, goal_->pose.y_m), goal_->position_tolerance_m, doors_);
   ++trajectory_id_;
   progress_ = 0;
   status_ = FromPlan(r.status);

@@ -248,6 +248,8 @@ OccupancyMap::OccupancyMap(const OccupancyMapParams& params, const common::Build
     if (c < 0) throw std::invalid_argument("exclude_components: no component '" + name + "' in " + model->source());
     excluded[c] = true;
   }
+  for (std::size_t c = 0; c < model->components().size(); ++c)
+    if (!params_.seed_doors && model->components()[c].kind == common::ComponentKind::kDoor) excluded[c] = true;
   const auto t0 = Clock::now();
   const Eigen::AlignedBox3d b = model->Bounds();
   const double m = params_.grid_margin_m;

@@ -74,15 +74,22 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+using common::WrapHeading;
+
+// OMPL's SO(2) yaw lies in [-pi, pi) (SO2StateSpace::distance asserts it: a
+// half turn of +pi aborts), ours in (-pi, pi]: a half turn is stored as -pi
+// and read back as +pi.
 Pose2 PoseOf(const ob::State* s) {
   const auto* se2 = s->as<ob::SE2StateSpace::StateType>();
-  return {se2->getX(), se2->getY(), se2->getYaw()};
+  return {se2->getX(), se2->getY(), WrapHeading(se2->getYaw())};
 }
 void SetState(ob::State* s, const Pose2& p) {
   auto* se2 = s->as<ob::SE2StateSpace::StateType>();
   se2->setXY(p.x_m, p.y_m);
-  se2->setYaw(p.yaw_rad);
+  const double yaw = WrapHeading(p.yaw_rad);
+  se2->setYaw(yaw < M_PI ? yaw : -M_PI);
 }
+bool IsFinite(const Pose2& p) { return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad); }
 std::uint_fast32_t OmplSeed(std::uint64_t s) { return static_cast<std::uint_fast32_t>((s ^ (s >> 32)) & 0xFFFFFFFFu) | 1u; }
 
 double TravelTime(const Pose2& a, const Pose2& b, const BaseLimits& lim, bool allow_reverse) {
@@ -324,7 +331,17 @@ double Planner::MotionCost(const Pose2& a, const Pose2& b) const {
   return TravelTime(a, b, params_.limits, params_.allow_reverse);
 }
 
-PlanResult Planner::Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal) {
+PlanResult Planner::Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start_in, const GoalRegion& goal_in) {
+  // Headings are wrapped to (-pi, pi] from any number of turns; a non-finite pose is refused.
+  if (!IsFinite(start_in) || !IsFinite(goal_in.pose)) {
+    PlanResult r;
+    r.status = IsFinite(start_in) ? PlanStatus::kInvalidGoal : PlanStatus::kInvalidStart;
+    return r;
+  }
+  Pose2 start = start_in;
+  start.yaw_rad = WrapHeading(start.yaw_rad);
+  GoalRegion goal = goal_in;
+  goal.pose.yaw_rad = WrapHeading(goal.pose.yaw_rad);
   const FootprintChecker checker(grid, params_.footprint);
   if (checker.IsValid(start)) return PlanFrom(std::move(grid), start, goal);
   // An obstacle came within the margin (a person stepping up to the robot, a
@@ -355,7 +372,7 @@ PlanResult Planner::Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& 
     for (int k = -turns; k <= turns; ++k)
       for (double sign : {-1.0, 1.0}) {
         if (sign < 0 && !params_.allow_reverse) continue;
-        const double yaw = start.yaw_rad + k * params_.escape_turn_step_rad;
+        const double yaw = WrapHeading(start.yaw_rad + k * params_.escape_turn_step_rad);
         const double x = start.x_m + sign * d * std::cos(yaw), y = start.y_m + sign * d * std::sin(yaw);
         for (const double end_yaw : {yaw, start.yaw_rad}) {
           const Pose2 c{x, y, end_yaw};
@@ -443,8 +460,7 @@ PlanResult Planner::PlanFrom(std::shared_ptr<const ObstacleGrid> grid, const Pos
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   {
     ob::ScopedState<ob::SE2StateSpace> s(space);
-    s->setXY(start.x_m, start.y_m);
-    s->setYaw(start.yaw_rad);
+    SetState(s.get(), start);
     pdef->addStartState(s);
   }
   pdef->setGoal(goal_region);

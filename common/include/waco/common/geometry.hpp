@@ -96,8 +96,15 @@ Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& R);
 // Heading of the x axis of R projected on the horizontal plane (rad, (-pi, pi]).
 double YawOf(const Eigen::Matrix3d& R);
 
-// Wraps an angle to (-pi, pi].
+// Wraps an angle to (-pi, pi] (a half turn is +pi), to within rounding (an
+// angle in range may come back an ulp off). Finite in, finite out, for any
+// magnitude; NaN and +-inf give NaN (refuse them where they enter: scenario
+// files, task submission).
 double WrapAngle(double a);
+// A heading where it enters (a planner, a task, a scenario): one already in
+// (-pi, pi] is returned unchanged, to the bit (goal yaws are compared
+// exactly, and a rounding must not move a plan), anything else WrapAngle'd.
+double WrapHeading(double a);
 
 // Quaternion logarithm distance between two rotations (rad), in [0, pi].
 double RotationAngleBetween(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B);

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +32,9 @@ struct CameraView {
   double distance_m = 5.0;
   double azimuth_rad = 0.0;
   double elevation_rad = -0.5;
+  // Geoms of the static world whose lowest point lies above this height (m)
+  // are not drawn: the storeys above the robot cut away. +inf draws all.
+  double cut_above_z_m = std::numeric_limits<double>::infinity();
 };
 
 // A decoration drawn on top of the model (marker dots, targets, paths).

@@ -11,6 +11,7 @@
 
 #include "waco/common/building_model.hpp"
 #include "waco/common/ray_caster.hpp"
+#include "waco/sim/collision_pieces.hpp"
 #include "waco/sim/site.hpp"
 
 namespace waco::sim {
@@ -130,20 +131,6 @@ struct AsBuiltSpec {
   }
 };
 
-// A convex piece for physics: a box when the piece is one, else its vertices (the
-// physics engine collides their convex hull).
-struct CollisionPiece {
-  std::string component;
-  common::ComponentKind kind = common::ComponentKind::kOther;
-  int material = 0;
-  bool is_box = false;
-  bool is_cylinder = false;
-  Eigen::Isometry3d T_world_piece = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d half_size_m = Eigen::Vector3d::Zero();   // box; cylinder: (r, r, half length)
-  std::vector<Eigen::Vector3d> vertices;                  // in the piece frame (non-box)
-  std::vector<Eigen::Vector3i> faces;                     // for rendering non-box pieces
-};
-
 // What a laser sees along a ray.
 struct SensedHit {
   bool hit = false;              // false: nothing within range
@@ -157,14 +144,20 @@ struct SensedHit {
 
 class AsBuiltWorld {
  public:
-  // Throws common::ConfigError/std::runtime_error naming the bad deviation.
-  AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint64_t surface_seed);
+  // Throws common::ConfigError/std::runtime_error naming the bad deviation, and
+  // std::runtime_error naming the component (common::Label) whose collision
+  // geometry cannot be built (sim/collision_pieces.hpp).
+  AsBuiltWorld(const Site& site, const AsBuiltSpec& spec, std::uint64_t surface_seed,
+               const CollisionParams& collision = {});
 
   const common::BuildingModel& mesh() const { return mesh_; }
   const std::vector<std::string>& material_names() const { return material_names_; }
   const Material& material(int i) const { return materials_[i]; }
   int ComponentMaterial(int component) const { return component_material_[component]; }
   const std::vector<CollisionPiece>& pieces() const { return pieces_; }
+  // How each part of each component was collided (rule, piece count, and for
+  // thin, sensed-only and unsplit parts a detail worth a warning), in component order.
+  const std::vector<PieceRule>& piece_rules() const { return piece_rules_; }
   const std::vector<DynamicObstacle>& dynamic_obstacles() const { return dynamic_; }
   const common::RayCaster& static_caster() const { return *caster_; }
 
@@ -187,13 +180,14 @@ class AsBuiltWorld {
                   std::array<ScanHit, 16>& out) const;
 
   // Height of the as-built floor under (x, y): the highest floor-kind surface
-  // below z = 1 m; nullopt off the floor.
-  std::optional<double> FloorHeight(double x_m, double y_m) const;
+  // below z = from_z_m (1 m: the ground floor; a storey's floor + 1 m for
+  // another); nullopt off the floor.
+  std::optional<double> FloorHeight(double x_m, double y_m, double from_z_m = 1.0) const;
 
  private:
   SensedHit Finish(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const common::RayHit& hit, double t_s,
                    double t_max, bool with_roughness) const;
-  void BuildPieces();
+  void BuildPieces(const CollisionParams& collision);
   common::BuildingModel mesh_;
   // Where a dynamic obstacle's box stands at one instant: centre and yaw's cos/sin.
   struct Placement {
@@ -209,6 +203,7 @@ class AsBuiltWorld {
   std::vector<std::string> material_names_;
   std::vector<Material> materials_;
   std::vector<CollisionPiece> pieces_;
+  std::vector<PieceRule> piece_rules_;
   std::vector<DynamicObstacle> dynamic_;
   std::vector<int> dynamic_material_;
   std::unique_ptr<common::RayCaster> caster_;

@@ -60,6 +60,9 @@ struct StartPose {
   double yaw_rad = 0.0;
   // Kinova's home posture with j1 turned to face forward (deg: 103 163 43 265 257 288).
   std::array<double, 6> arm_q_rad{1.79768913, 2.84488668, 0.75049158, 4.62512252, 4.48549125, 5.02654825};
+  // The floor is the first floor surface below this height (m, building z):
+  // 1 m above the working storey's floor (LoadScenario sets it), not from YAML.
+  double floor_search_z_m = 1.0;
   template <class V>
   void VisitFields(V& v) {
     v("x_m", x_m);

@@ -68,6 +68,16 @@ class Renders {
     v.elevation_rad = -0.3;
     Shot(name, v, DotDecorations());
   }
+  // The end of a run: "overview" (for a site with storeys above the working
+  // one, a plan view with them cut away; else the site from above at an
+  // angle) and "robot" (from behind and beside it, kept in view: renders.cpp).
+  void EndPictures(const sim::GroundTruth& g);
+  // Height (m) above which the static world is cut away: the working storey's
+  // band top when something of the site lies above it, else +inf.
+  double CutAboveZ() const;
+  // `v` with the cut, and moved (azimuth, then distance) so that no wall
+  // stands between its look-at point and the camera.
+  render::CameraView KeepInView(render::CameraView v) const;
   const std::vector<std::string>& written() const { return written_; }
   double seconds() const { return seconds_; }
   const std::vector<std::string>& errors() const { return errors_; }

@@ -116,8 +116,24 @@ inline LocalizationSource ParseLocalizationSource(const std::string& name) {
 }
 
 // Which parts of the stack run, and their configuration.
+// Which components of a multi-storey model the stack sees: those that reach
+// into [floor - below_m, floor + above_m] of the working storey (m). above_m
+// covers the robot's height (1.12 m LiDAR) and the arm's reach, and stays
+// below a 2.8 m storey's ceiling slab.
+struct StoreyBand {
+  double below_m = 0.3;
+  double above_m = 2.2;
+  template <class V>
+  void VisitFields(V& v) {
+    v("below_m", below_m);
+    v("above_m", above_m);
+  }
+  void Validate() const;
+};
+
 struct StackConfig {
   bool estimator = false;
+  StoreyBand storey_band;
   LocalizationSource localization = LocalizationSource::kEstimator;
   manager::ManagerParams manager;
   mpc::MpcParams mpc;
@@ -323,6 +339,17 @@ struct Scenario {
   double duration_s = 10.0;
   std::string site_file;         // resolved
   sim::Site site;
+  // The storey the robot works on (`storey:` names it; default: the lowest
+  // whose floor is under the start pose; -1 when the model has none) and the
+  // stack's building model: the site's components that reach into that
+  // storey's band (stack.storey_band), so slabs and roofs above are not the
+  // map's floor, the ICP's model or HAL's planes.
+  std::string storey;
+  int working_storey = -1;
+  double start_floor_z_m = 0.0;   // the working storey's floor where the site has several (the estimator's start z)
+  common::BuildingModel stack_model;
+  // Door states of the as-built world over the site's (door name or GlobalId).
+  std::map<std::string, sim::DoorState> doors;
   sim::StartPose start;
   sim::AsBuiltSpec as_built;
   sim::SimParams sim;

@@ -169,7 +169,9 @@ class Manager {
 
   // Appends a task; it runs after those before it. Tasks may be added at any
   // time (an operator's submit_task): one added after all were handled (or
-  // after an abort) starts at the next Tick.
+  // after an abort) starts at the next Tick. A navigation goal's heading may be
+  // given in any turn (it is wrapped to (-pi, pi]); a NaN or infinite base_goal
+  // throws std::invalid_argument naming the task.
   void AddTask(ManagedTask task);
   // The sensor head's extrinsic calibration (a self-calibration's result) for
   // HAL and marking; without one the head's nominal extrinsics from the URDF.

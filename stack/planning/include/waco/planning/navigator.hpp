@@ -44,9 +44,11 @@
 #include <future>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "waco/common/building_model.hpp"
+#include "waco/planning/door_passage.hpp"
 #include "waco/planning/occupancy_map.hpp"
 #include "waco/planning/planner.hpp"
 #include "waco/planning/trajectory.hpp"
@@ -124,6 +126,8 @@ class Navigator {
   std::size_t progress_index() const { return progress_; }
   int replans() const { return replans_; }
   const std::optional<PlanResult>& last_plan() const { return last_plan_; }
+  // After a kNoPath plan: the doors that explain it (door_passage.hpp), else empty.
+  const std::string& no_path_reason() const { return no_path_reason_; }
   OccupancyMap& map() {
     Join();
     return map_;
@@ -159,6 +163,8 @@ class Navigator {
   int scans_seen_ = 0;
   double last_attempt_s_ = -1e300;
   std::optional<PlanResult> last_plan_;
+  std::vector<Door> doors_;
+  std::string no_path_reason_;
   mutable std::future<Inserted> pending_;
   mutable std::optional<Inserted> joined_;   // completed, not yet reported by OnScan
 };

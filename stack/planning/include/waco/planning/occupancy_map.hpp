@@ -76,6 +76,9 @@ struct OccupancyMapParams {
   double ray_voxel_m = 0.2;    // one free-space ray per endpoint cell of this size
   // Components of the model not seeded (e.g. doors planned open).
   std::vector<std::string> exclude_components;
+  // Door leaves (ComponentKind::kDoor) are movable: unseeded, the map takes
+  // their state from the LiDAR (an open door's opening is free from the start).
+  bool seed_doors = false;
   // 2-D grid extent around the model (and growth step, m). It bounds the
   // planner, too: 0.5 m leaves no room to drive around the outside of the walls.
   double grid_margin_m = 0.5;
@@ -94,6 +97,7 @@ struct OccupancyMapParams {
     v("max_range_m", max_range_m);
     v("ray_voxel_m", ray_voxel_m);
     v("exclude_components", exclude_components);
+    v("seed_doors", seed_doors);
     v("grid_margin_m", grid_margin_m);
   }
   void Validate() const;

@@ -157,6 +157,9 @@ class Planner {
   // base is free but whose margin is not (someone stepped up to the robot, a
   // wall beside it) begins with a short escape (turn, then drive at most
   // max_escape_m: the path's first segment); otherwise kInvalidStart.
+  // Headings may be any finite angle: they are wrapped to (-pi, pi], as are the
+  // path's; a start or goal with a NaN or infinite coordinate is kInvalidStart /
+  // kInvalidGoal.
   PlanResult Plan(std::shared_ptr<const ObstacleGrid> grid, const Pose2& start, const GoalRegion& goal);
 
   // The objective of a motion: travel time at the limits (s).
