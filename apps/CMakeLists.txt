@@ -2,7 +2,7 @@
 # the `waco` command-line tool.
 waco_module(waco_runner
   SOURCES runner/src/scenario.cpp runner/src/lockstep.cpp runner/src/recorder.cpp
-          runner/src/scripted_driver.cpp runner/src/run.cpp runner/src/build_info.cpp runner/src/bench.cpp runner/src/check.cpp runner/src/stack_components.cpp runner/src/stations.cpp runner/src/task_results.cpp runner/src/mission.cpp runner/src/motion_metrics.cpp runner/src/mission_tasks.cpp runner/src/mission_trace.cpp runner/src/mission_results.cpp runner/src/world.cpp runner/src/operator_link.cpp runner/src/report.cpp runner/src/report/results_reader.cpp runner/src/report/svg.cpp runner/src/report/sections.cpp runner/src/report/text.cpp runner/src/bench_mpc.cpp runner/src/site_info.cpp runner/src/renders.cpp
+          runner/src/scripted_driver.cpp runner/src/run.cpp runner/src/build_info.cpp runner/src/bench.cpp runner/src/check.cpp runner/src/input_file.cpp runner/src/stack_components.cpp runner/src/stations.cpp runner/src/task_results.cpp runner/src/mission.cpp runner/src/motion_metrics.cpp runner/src/mission_tasks.cpp runner/src/mission_trace.cpp runner/src/mission_results.cpp runner/src/world.cpp runner/src/operator_link.cpp runner/src/report.cpp runner/src/report/results_reader.cpp runner/src/report/svg.cpp runner/src/report/sections.cpp runner/src/report/text.cpp runner/src/bench_mpc.cpp runner/src/site_info.cpp runner/src/renders.cpp
           runner/src/realtime.cpp runner/src/hil.cpp runner/src/hil_truth.cpp runner/src/child_process.cpp runner/src/bench_hil.cpp
   DEPS waco_sim waco_render waco_common waco_estimation waco_manager waco_planning waco_mpc waco_mpc_ipopt waco_control
        waco_rosbridge waco_sim_fixtures waco_emulator waco_hardware_robot nlohmann_json::nlohmann_json

@@ -14,7 +14,7 @@ waco_test(test_robot_models
 
 waco_test(test_common
   SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp common/stats_test.cpp
-          common/posix_io_test.cpp common/ifc_file_test.cpp common/geometry_test.cpp
+          common/posix_io_test.cpp common/ifc_file_test.cpp common/geometry_test.cpp common/io_test.cpp
   DEPS waco_common waco_test_support)
 
 waco_test(test_concurrency
@@ -112,6 +112,18 @@ add_test(NAME cli.check_refuses_a_tolerance_wider_than_its_value
 add_test(NAME cli.check_passes_and_fails_by_its_conditions
   COMMAND ${EXPECT} 4 "FAIL value = 0.25, expected 0.3 \\+- 0.01"
           ${WACO_CLI} check ${CMAKE_CURRENT_SOURCE_DIR}/data/check/results.json -r ${CMAKE_CURRENT_SOURCE_DIR}/data/check/fails.json)
+# A JSON file nested 100,000 levels deep (written at test time by DEEP_JSON, into
+# $0) is refused with its name and the depth limit instead of overflowing the
+# stack: exit 1 as results, 2 (configuration) as the reference.
+set(DEEP_JSON "{ printf '%100000s' | tr ' ' '['; printf '%100000s' | tr ' ' ']'; } > \"$0\" && exec \"$@\"")
+add_test(NAME cli.check_refuses_deeply_nested_results
+  COMMAND sh -c "${DEEP_JSON}" ${CMAKE_BINARY_DIR}/test_out/deep_results.json
+          ${EXPECT} 1 "deep_results.json: line 1, byte 128: JSON nested deeper than 128 levels"
+          ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/deep_results.json -r ${CMAKE_CURRENT_SOURCE_DIR}/data/check/fails.json)
+add_test(NAME cli.check_refuses_a_deeply_nested_reference
+  COMMAND sh -c "${DEEP_JSON}" ${CMAKE_BINARY_DIR}/test_out/deep_reference.json
+          ${EXPECT} 2 "configuration error: .*deep_reference.json: line 1, byte 128: JSON nested deeper than 128 levels"
+          ${WACO_CLI} check ${CMAKE_CURRENT_SOURCE_DIR}/data/check/results.json -r ${CMAKE_BINARY_DIR}/test_out/deep_reference.json)
 # The layering check fails configuration when a forbidden link is added.
 add_test(NAME layering.rejects_a_forbidden_link
   COMMAND ${EXPECT} 1 "waco_sim \\(sim\\) links waco_planning \\(stack\\)"

@@ -18,7 +18,6 @@
 
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -31,6 +30,7 @@
 #include "waco/common/data_path.hpp"
 #include "waco/runner/check.hpp"
 #include "waco/runner/hil.hpp"
+#include "waco/runner/input_file.hpp"
 #include "waco/runner/report.hpp"
 #include "waco/runner/run.hpp"
 #include "waco/runner/scenario.hpp"
@@ -147,17 +147,13 @@ int CmdSiteInfo(const std::string& site_path, bool json) {
 }
 
 int CmdCheck(const std::string& results_path, const std::string& reference_path) {
-  auto read_json = [](const std::string& p) {
-    std::ifstream in(p);
-    if (!in) throw std::runtime_error(p + ": cannot open");
-    try {
-      return nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(p + ": not valid JSON: " + e.what());
-    }
-  };
-  const auto results = read_json(results_path);
-  const auto reference = read_json(reference_path);
+  const auto results = waco::runner::ReadJsonFile(results_path);
+  nlohmann::json reference;
+  try {
+    reference = waco::runner::ReadJsonFile(reference_path);
+  } catch (const waco::runner::InputFileError& e) {
+    throw waco::common::ConfigError(e.what());  // a committed reference that cannot be read is configuration
+  }
   std::vector<std::string> failures;
   try {
     failures = waco::runner::CheckResults(results, reference);

@@ -1,6 +1,7 @@
 #include "waco/common/building_model.hpp"
 
 #include "waco/common/ifc_file.hpp"
+#include "waco/common/io.hpp"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -163,6 +164,7 @@ bool IsIfcFile(const std::string& path) {
 }  // namespace
 
 BuildingModel BuildingModel::Load(const std::string& path, UpAxis up) {
+  CheckInputFile(path, kMaxModelFileBytes);  // a regular file of sane size before assimp opens it
   Assimp::Importer importer;
   // Keep one node per object; triangulate polygons; join identical vertices so
   // connectivity (convex pieces for collision) is recoverable.

@@ -1,11 +1,11 @@
 #include "waco/common/ifc_file.hpp"
 
+#include "waco/common/io.hpp"
+
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
@@ -537,12 +537,7 @@ StepFile StepFile::Parse(std::string_view text, const std::string& source) {
 }
 
 StepFile StepFile::Load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": read failed");
-  return Parse(text.str(), path);
+  return Parse(ReadInputFile(path, kMaxModelFileBytes), path);
 }
 
 const Instance* StepFile::Find(int id) const {

@@ -1,9 +1,14 @@
 #include "waco/common/io.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace waco::common {
@@ -36,6 +41,66 @@ std::string ResolvePath(const std::string& base_file, const std::string& relativ
   std::filesystem::path r(relative);
   if (r.is_absolute()) return r.string();
   return (std::filesystem::path(base_file).parent_path() / r).lexically_normal().string();
+}
+
+namespace {
+
+std::string Mib(std::uintmax_t bytes) {
+  return std::to_string(bytes >> 20) + " MiB";
+}
+
+}  // namespace
+
+std::uintmax_t CheckInputFile(const std::string& path, std::uintmax_t max_bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);   // follows symlinks
+  const auto refuse = [&](const std::string& why) {
+    return std::runtime_error(path + ": cannot open: " + why);
+  };
+  switch (st.type()) {
+    case fs::file_type::regular: break;
+    case fs::file_type::not_found: throw refuse("no such file");
+    case fs::file_type::directory: throw refuse("is a directory, not a regular file");
+    case fs::file_type::fifo: throw refuse("is a named pipe (FIFO), not a regular file");
+    case fs::file_type::character: throw refuse("is a character device, not a regular file");
+    case fs::file_type::block: throw refuse("is a block device, not a regular file");
+    case fs::file_type::socket: throw refuse("is a socket, not a regular file");
+    default: throw refuse(ec ? ec.message() : std::string("not a regular file"));
+  }
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw refuse(ec.message());
+  if (size > max_bytes)
+    throw refuse(std::to_string(size) + " bytes, more than the " + Mib(max_bytes) + " limit for this kind of file");
+  return size;
+}
+
+std::string ReadInputFile(const std::string& path, std::uintmax_t max_bytes) {
+  CheckInputFile(path, max_bytes);
+  // O_NONBLOCK and fstat on the open descriptor: a file swapped for a FIFO after
+  // the check neither blocks the open nor gets read.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
+    throw std::runtime_error(path + ": cannot open: changed into something other than a regular file");
+  std::string text;
+  text.reserve(static_cast<std::size_t>(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::runtime_error(path + ": read failed: " + std::strerror(errno));
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+    if (text.size() > max_bytes)
+      throw std::runtime_error(path + ": grew past the " + Mib(max_bytes) + " limit while being read");
+  }
+  return text;
 }
 
 }  // namespace waco::common

@@ -1,13 +1,12 @@
 #include "waco/common/robot_model.hpp"
 
 #include "waco/common/data_path.hpp"
+#include "waco/common/io.hpp"
 
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
 namespace waco::common {
@@ -143,11 +142,7 @@ Joint ToJoint(const urdf::Joint& uj, const std::map<std::string, int>& link_inde
 }  // namespace
 
 RobotModel RobotModel::LoadUrdf(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open URDF file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseUrdf(ss.str(), path);
+  return ParseUrdf(ReadInputFile(path, kMaxConfigFileBytes), path);
 }
 
 RobotModel RobotModel::ParseUrdf(const std::string& xml, const std::string& source_name) {

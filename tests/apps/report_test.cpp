@@ -5,6 +5,7 @@
 #include "waco/runner/report.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -146,6 +147,66 @@ TEST(Report, EmbedsRendersAsDataUris) {
   EXPECT_NE(html.find("src=\"data:image/png;base64,iVBORw0KGgphYmM=\""), std::string::npos);
   EXPECT_NE(html.find("Location A after marking"), std::string::npos);
   EXPECT_NE(html.find("extra.png"), std::string::npos);  // unlisted pictures are shown too
+}
+
+// Only PNG files inside the run directory are embedded: a path out of it, an
+// absolute path, a symlink out of it, another kind of file, a FIFO and a file
+// without the PNG signature are left out with a note naming them, never read.
+TEST(Report, EmbedsOnlyPngFilesInsideTheRunDirectory) {
+  const std::string dir = Dir("img_refused");
+  const std::string outside = Dir("img_refused_outside") + "/secret.png";
+  Write(outside, std::string("\x89PNG\r\n\x1a\n", 8) + "SECRET");
+  fs::create_symlink(outside, dir + "/link.png");
+  ASSERT_EQ(::mkfifo((dir + "/f.png").c_str(), 0600), 0);  // reading it would block the report
+  Write(dir + "/x.txt", "text");
+  Write(dir + "/plain.png", "not a png");
+  Write(dir + "/ok.png", std::string("\x89PNG\r\n\x1a\n", 8) + "abc");
+  json r = Results();
+  r["images"] = {"../../etc/passwd", "/etc/passwd", "x.txt", "f.png", "link.png", "plain.png", "ok.png"};
+  r["site"]["plan_image"] = "../../etc/passwd";
+  Write(dir + "/results.json", r.dump());
+  WriteReport(dir);
+  const std::string html = Read(dir + "/report.html");
+  EXPECT_EQ(Count(html, "src=\"data:"), 1u) << "only ok.png is embedded";
+  EXPECT_NE(html.find("src=\"data:image/png;base64,iVBORw0KGgphYmM=\""), std::string::npos);
+  for (const char* note : {"../../etc/passwd left out: a .. component", "/etc/passwd left out: an absolute path",
+                           "x.txt left out: not a .png file", "f.png left out: cannot open: is a named pipe (FIFO), not a regular file",
+                           "link.png left out: resolves outside the run directory",
+                           "plain.png left out: no PNG signature"})
+    EXPECT_NE(html.find(note), std::string::npos) << note;
+  EXPECT_NE(html.find("Plan image: <span class=\"na\">../../etc/passwd left out"), std::string::npos);
+}
+
+// results.json nested 100,000 levels deep is refused before parsing (no stack
+// overflow), naming the file, the place and the limit; brackets inside strings
+// do not count. A FIFO in place of results.json is refused without blocking.
+TEST(Report, RefusesDeeplyNestedResultsWithoutACrash) {
+  const std::string dir = Dir("deep");
+  const std::string file = dir + "/results.json";
+  Write(file, std::string(100000, '[') + std::string(100000, ']'));
+  try {
+    WriteReport(dir);
+    ADD_FAILURE() << "no error for a 100,000-deep results.json";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(file + ": line 1, byte 128: JSON nested deeper than 128 levels"), std::string::npos) << what;
+    EXPECT_LT(what.size(), 400u) << what;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/report.html"));
+
+  json r = Results();
+  r["scenario"] = std::string(1000, '[') + "\"{";
+  Write(file, r.dump());
+  EXPECT_NO_THROW(WriteReport(dir));
+
+  fs::remove(file);
+  ASSERT_EQ(::mkfifo(file.c_str(), 0600), 0);
+  try {
+    WriteReport(dir);
+    ADD_FAILURE() << "no error for a FIFO as results.json";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(file + ": cannot open: is a named pipe (FIFO), not a regular file"), std::string::npos) << e.what();
+  }
 }
 
 // HAL's surface offsets (fused with the estimator) become a table per location

@@ -1,5 +1,7 @@
 #include "waco/runner/check.hpp"
 
+#include "waco/runner/input_file.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -40,7 +42,7 @@ bool IsFiniteNumber(const nlohmann::json& v) { return v.is_number() && std::isfi
 // kind of condition with well-formed values.
 void ValidateCheck(const nlohmann::json& c, std::size_t i) {
   const std::string where = "checks[" + std::to_string(i) + "]";
-  if (!c.is_object()) throw ReferenceError(where + ": expected an object, got " + c.dump());
+  if (!c.is_object()) throw ReferenceError(where + ": expected an object, got " + ShortDump(c));
   if (!c.contains("path") || !c["path"].is_string()) throw ReferenceError(where + ": no string 'path'");
   const std::string at = where + " (" + c["path"].get<std::string>() + ")";
   for (const auto& [key, v] : c.items())
@@ -51,18 +53,18 @@ void ValidateCheck(const nlohmann::json& c, std::size_t i) {
   if (kinds == 0) throw ReferenceError(at + ": the check has no condition (equals, value with tol, min or max)");
   if (kinds > 1) throw ReferenceError(at + ": give one kind of condition: equals, value with tol, or min/max");
   for (const char* key : {"min", "max", "value"})
-    if (c.contains(key) && !IsFiniteNumber(c[key])) throw ReferenceError(at + ": '" + key + "' = " + c[key].dump() + " is not a finite number");
+    if (c.contains(key) && !IsFiniteNumber(c[key])) throw ReferenceError(at + ": '" + key + "' = " + ShortDump(c[key]) + " is not a finite number");
   if (c.contains("tol") && !c.contains("value")) throw ReferenceError(at + ": 'tol' without 'value'");
   if (c.contains("value")) {
     if (!c.contains("tol") || !IsFiniteNumber(c["tol"]) || c["tol"].get<double>() < 0.0)
       throw ReferenceError(at + ": a 'value' check needs a finite 'tol' >= 0");
     const double value = c["value"].get<double>(), tol = c["tol"].get<double>();
     if (value != 0.0 && tol >= std::abs(value) && !c.contains("tol_why"))
-      throw ReferenceError(at + ": tol " + c["tol"].dump() + " is as wide as the value " + c["value"].dump() +
+      throw ReferenceError(at + ": tol " + ShortDump(c["tol"]) + " is as wide as the value " + ShortDump(c["value"]) +
                            " it guards; narrow it (the spread over seeds) or say why in 'tol_why'");
   }
   if (c.contains("min") && c.contains("max") && c["min"].get<double>() > c["max"].get<double>())
-    throw ReferenceError(at + ": min " + c["min"].dump() + " > max " + c["max"].dump());
+    throw ReferenceError(at + ": min " + ShortDump(c["min"]) + " > max " + ShortDump(c["max"]));
 }
 
 }  // namespace
@@ -82,17 +84,17 @@ std::vector<std::string> CheckResults(const nlohmann::json& results, const nlohm
       continue;
     }
     if (c.contains("equals")) {
-      if (*v != c["equals"]) why << path << " = " << v->dump() << ", expected " << c["equals"].dump();
+      if (*v != c["equals"]) why << path << " = " << ShortDump(*v) << ", expected " << ShortDump(c["equals"]);
     } else if (c.contains("value")) {
-      if (!v->is_number()) why << path << " = " << v->dump() << " is not a number";
+      if (!v->is_number()) why << path << " = " << ShortDump(*v) << " is not a number";
       else if (std::abs(v->get<double>() - c["value"].get<double>()) > c["tol"].get<double>())
         why << path << " = " << v->get<double>() << ", expected " << c["value"].get<double>() << " +- "
             << c["tol"].get<double>();
     }
     if (why.str().empty() && c.contains("min") && (!v->is_number() || v->get<double>() < c["min"].get<double>()))
-      why << path << " = " << v->dump() << ", expected >= " << c["min"].dump();
+      why << path << " = " << ShortDump(*v) << ", expected >= " << ShortDump(c["min"]);
     if (why.str().empty() && c.contains("max") && (!v->is_number() || v->get<double>() > c["max"].get<double>()))
-      why << path << " = " << v->dump() << ", expected <= " << c["max"].dump();
+      why << path << " = " << ShortDump(*v) << ", expected <= " << ShortDump(c["max"]);
     if (!why.str().empty()) failures.push_back(why.str());
   }
   return failures;

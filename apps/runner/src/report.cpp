@@ -1,6 +1,5 @@
 #include "waco/runner/report.hpp"
 
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -8,6 +7,7 @@
 #include "report/sections.hpp"
 #include "report/text.hpp"
 #include "waco/common/io.hpp"
+#include "waco/runner/input_file.hpp"
 
 // The page: results.json read into plain structs (report/results_reader), the
 // sections drawn from them (report/sections, plots by report/svg), one style sheet.
@@ -110,14 +110,7 @@ std::string RenderReportHtml(const json& r, const std::string& dir, const std::s
 
 void WriteReport(const std::string& dir) {
   const std::string file = dir + "/results.json";
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file + ": cannot open (is " + dir + " a run directory?)");
-  json r;
-  try {
-    r = json::parse(in);
-  } catch (const json::exception& e) {
-    throw std::runtime_error(file + ": not valid JSON: " + e.what());
-  }
+  const json r = ReadJsonFile(file);  // regular file, size and depth limits
   common::WriteFileAtomic(dir + "/report.html", RenderReportHtml(r, dir, file));
 }
 

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "waco/common/stats.hpp"
+#include "waco/runner/input_file.hpp"
 
 namespace waco::runner::report {
 
@@ -27,7 +28,7 @@ const json* Get(const json& obj, const std::string& key) {
 }
 
 [[noreturn]] void Wrong(const std::string& field, const char* expected, const json& got) {
-  throw FieldError(field, std::string("expected ") + expected + ", got " + got.type_name() + " " + got.dump().substr(0, 40));
+  throw FieldError(field, std::string("expected ") + expected + ", got " + got.type_name() + " " + ShortDump(got, 40));
 }
 
 std::optional<double> Num(const json& obj, const std::string& key, const std::string& path) {

@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <set>
@@ -12,6 +11,7 @@
 #include "svg.hpp"
 #include "text.hpp"
 #include "waco/common/stats.hpp"
+#include "waco/runner/input_file.hpp"
 #include "waco/runner/report.hpp"
 
 namespace waco::runner::report {
@@ -25,7 +25,7 @@ namespace {
 
 const char* const kNa = "<span class=\"na\">not in this run</span>";
 const char* const kDash = "&#8212;";  // an empty table cell
-constexpr std::size_t kMaxEmbeddedBytes = 16u << 20;
+constexpr std::size_t kMaxEmbeddedBytes = 16u << 20;  // one picture; the renders are < 1 MB
 
 std::string NaOr(const std::optional<double>& v, int decimals, const std::string& unit = "") {
   return v ? Fmt(*v, decimals) + unit : std::string(kNa);
@@ -79,32 +79,55 @@ std::string Base64(const std::string& in) {
   return out;
 }
 
-std::optional<std::string> ReadBinary(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// A picture results.json names, read from the run directory, or why it is left
+// out of the page (`refused`).
+struct PictureFile {
+  std::string png, refused;
+};
 
-std::string MimeOf(const std::string& file) {
-  std::string ext = std::filesystem::path(file).extension().string();
+// Only a PNG file inside the run directory `dir` is read: `file` is relative,
+// without "..", resolves (symlinks followed) inside `dir`, ends in .png, is a
+// regular file of at most kMaxEmbeddedBytes and starts with the PNG signature.
+PictureFile ReadPicture(const std::string& dir, const std::string& file) {
+  namespace fs = std::filesystem;
+  const fs::path name(file);
+  if (name.empty()) return {"", "no file name"};
+  if (name.has_root_path()) return {"", "an absolute path (pictures are named relative to the run directory)"};
+  for (const auto& part : name)
+    if (part == "..") return {"", "a .. component (pictures stay inside the run directory)"};
+  std::string ext = name.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
-  if (ext == ".svg") return "image/svg+xml";
-  if (ext == ".gif") return "image/gif";
-  return "image/png";
+  if (ext != ".png") return {"", "not a .png file"};
+  std::error_code ec;
+  const fs::path root = fs::weakly_canonical(dir, ec);
+  const fs::path full = ec ? fs::path() : fs::weakly_canonical(root / name, ec);
+  if (ec) return {"", "cannot resolve the path: " + ec.message()};
+  const fs::path inside = full.lexically_relative(root);
+  if (inside.empty() || *inside.begin() == "..") return {"", "resolves outside the run directory"};
+  if (!fs::exists(full, ec)) return {"", "file missing"};
+  PictureFile p;
+  try {
+    p.png = ReadInputFile(full.string(), kMaxEmbeddedBytes);
+  } catch (const InputFileError& e) {
+    return {"", e.reason};
+  }
+  static const std::string kPngSignature("\x89PNG\r\n\x1a\n", 8);
+  if (p.png.compare(0, kPngSignature.size(), kPngSignature) != 0) return {"", "no PNG signature"};
+  return p;
 }
 
-std::string DataUri(const std::string& file, const std::string& data) {
-  return "data:" + MimeOf(file) + ";base64," + Base64(data);
+std::string PngDataUri(const std::string& png) { return "data:image/png;base64," + Base64(png); }
+
+// A picture left out of the page, the entry named with the reason.
+std::string LeftOut(const std::string& file, const std::string& why) {
+  return "<span class=\"na\">" + Esc(file) + " left out: " + Esc(why) + "</span>";
 }
 
-// The site's plan picture as a figure; nullopt when the file is missing.
-std::optional<std::string> PlanImageFigure(const std::string& dir, const std::string& file) {
-  const auto data = ReadBinary(dir + "/" + file);
-  if (!data) return std::nullopt;
-  return "<figure><img alt=\"plan view\" src=\"" + DataUri(file, *data) + "\"><figcaption>" + Esc(file) +
+// The site's plan picture as a figure, or a note saying why it is not shown.
+std::string PlanImageFigure(const std::string& dir, const std::string& file) {
+  const PictureFile p = ReadPicture(dir, file);
+  if (!p.refused.empty()) return "<p>Plan image: " + LeftOut(file, p.refused) + "</p>";
+  return "<figure><img alt=\"plan view\" src=\"" + PngDataUri(p.png) + "\"><figcaption>" + Esc(file) +
          "</figcaption></figure>";
 }
 
@@ -355,8 +378,7 @@ void Plan(std::ostringstream& h, const RunResults& r, const std::string& dir) {
   const bool any_dot_xy = std::any_of(r.dots.begin(), r.dots.end(), [](const Dot& d) { return d.commanded_xy.has_value(); });
   if (r.site.walls.empty() && r.paths.empty() && !any_dot_xy) {  // nothing to draw: the picture, if any
     if (!plan_image) h << "<p>Site, paths and task locations: " << kNa << ".</p>";
-    else if (auto fig = PlanImageFigure(dir, *plan_image)) h << *fig;
-    else h << "<p>Plan image " << Esc(*plan_image) << ": <span class=\"na\">file missing</span></p>";
+    else h << PlanImageFigure(dir, *plan_image);
     return;
   }
   std::vector<PlanPath> paths;
@@ -364,8 +386,7 @@ void Plan(std::ostringstream& h, const RunResults& r, const std::string& dir) {
   h << "<div class=\"card\">" << PlanPlot("Plan view of the site", r.site.walls, paths, DotMarks(r.groups, r.dots));
   PlanLegend(h, r);
   h << "</div>";
-  if (plan_image)
-    if (auto fig = PlanImageFigure(dir, *plan_image)) h << *fig;
+  if (plan_image) h << PlanImageFigure(dir, *plan_image);
 }
 
 // ---------------------------------------------------------------------------
@@ -639,11 +660,11 @@ std::vector<std::string> UnlistedPictures(const std::string& dir, const std::set
 
 void Picture(std::ostringstream& h, const Image& im, const std::string& dir) {
   h << "<figure>";
-  const auto data = ReadBinary(dir + "/" + im.file);
-  if (data && data->size() <= kMaxEmbeddedBytes)
-    h << "<img alt=\"" << Esc(im.caption) << "\" loading=\"lazy\" src=\"" << DataUri(im.file, *data) << "\">";
+  const PictureFile p = ReadPicture(dir, im.file);
+  if (p.refused.empty())
+    h << "<img alt=\"" << Esc(im.caption) << "\" loading=\"lazy\" src=\"" << PngDataUri(p.png) << "\">";
   else
-    h << "<p class=\"na\">" << (data ? "too large to embed" : "file missing") << "</p>";
+    h << "<p>" << LeftOut(im.file, p.refused) << "</p>";
   h << "<figcaption>" << Esc(im.caption)
     << (im.caption != im.file ? " <span class=\"k\">" + Esc(im.file) + "</span>" : "") << "</figcaption></figure>";
 }

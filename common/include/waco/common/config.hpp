@@ -51,7 +51,14 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Loads a YAML file; throws ConfigError naming the file on I/O or syntax errors.
+// The deepest nesting a configuration file may have: open indentation levels,
+// "- " / "? " items on one line and open [ { brackets, counted on the text before
+// yaml-cpp parses it (its parser recurses per level). Shipped files use < 10.
+inline constexpr int kMaxYamlNesting = 64;
+
+// Loads a YAML file; throws ConfigError naming the file (and line) when it is not
+// a regular file of at most kMaxConfigFileBytes (common/io.hpp), nests deeper than
+// kMaxYamlNesting, has a syntax error, or repeats a key in a mapping.
 YAML::Node LoadYamlFile(const std::string& path);
 
 // Where a node came from, for error messages.

@@ -1,7 +1,9 @@
 #pragma once
 // File output that never leaves a half-written file behind: write to a temporary
-// file in the same directory, flush, then rename over the target.
+// file in the same directory, flush, then rename over the target. File input that
+// never blocks or runs away: an input file must be a regular file within a size limit.
 
+#include <cstdint>
 #include <string>
 
 namespace waco::common {
@@ -12,5 +14,18 @@ void WriteFileAtomic(const std::string& path, const std::string& content);
 void MakeDirectories(const std::string& path);
 // Resolves `relative` against the directory of `base_file` (absolute paths pass).
 std::string ResolvePath(const std::string& base_file, const std::string& relative);
+
+// Size limits for input files (far above any shipped file, far below memory).
+inline constexpr std::uintmax_t kMaxConfigFileBytes = std::uintmax_t{64} << 20;  // YAML, URDF: 64 MiB
+inline constexpr std::uintmax_t kMaxModelFileBytes = std::uintmax_t{1} << 30;    // meshes, IFC: 1 GiB
+
+// Checks, before anything opens it, that `path` is a regular file (a FIFO would
+// block the reader forever, a device such as /dev/zero never ends, a directory
+// gives a raw library message) of at most `max_bytes`; returns its size. Throws
+// std::runtime_error "<path>: cannot open: <reason>" otherwise.
+std::uintmax_t CheckInputFile(const std::string& path, std::uintmax_t max_bytes);
+// CheckInputFile, then the whole content (the read also stops at `max_bytes`, in
+// case the file grows meanwhile). Throws std::runtime_error naming the path.
+std::string ReadInputFile(const std::string& path, std::uintmax_t max_bytes);
 
 }  // namespace waco::common

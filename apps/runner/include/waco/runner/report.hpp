@@ -13,7 +13,11 @@
 //   site:   {"walls": [[x0, y0, x1, y1], ...], "plan_image": "plan.png"}
 //   images: [{"file": "task_A.png", "caption": "..."}]  (also "renders",
 //           "station_renders" and any other *.png in DIR)
-// A field of the wrong type (e.g. "tasks": 3) is an error naming file and field.
+//           Only PNG files inside DIR are embedded (relative name without "..",
+//           resolving inside DIR, regular file, PNG signature, at most 16 MiB);
+//           any other entry is left out with a note saying why, never read.
+// A field of the wrong type (e.g. "tasks": 3) is an error naming file and field;
+// results.json is read within the limits of waco/runner/input_file.hpp.
 
 #include <nlohmann/json.hpp>
 #include <string>
