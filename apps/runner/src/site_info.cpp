@@ -6,6 +6,7 @@
 
 #include "waco/common/config.hpp"
 #include "waco/manager/manager.hpp"
+#include "waco/planning/door_passage.hpp"
 
 namespace waco::runner {
 
@@ -83,11 +84,14 @@ json Storeys(const common::BuildingModel& m) {
 json Doors(const sim::Site& site, json& warnings) {
   const common::BuildingModel& m = site.model;
   const planning::FootprintParams fp = manager::ManagerParams{}.navigation.planner.footprint;   // as it plans
-  const double need_m = (fp.y_max_m - fp.y_min_m) + 2.0 * fp.margin_m;
+  const double need_m = 2.0 * fp.HalfWidth();
+  const std::vector<int> doors = sim::DoorComponents(m);
+  const std::vector<planning::Door> passages = planning::DoorsOf(m);   // the same doors, in the same order
   json out = json::array();
-  for (int d : sim::DoorComponents(m)) {
+  for (std::size_t i = 0; i < doors.size(); ++i) {
+    const int d = doors[i];
     const common::Component& c = m.components()[d];
-    const double w = DoorWidth(m, d);
+    const double w = passages[i].width_m;   // as the navigator takes it
     json j = {{"name", c.name},
               {"width_m", w},
               {"state", common::EnumName(site.DoorStateOf(c.name))},
@@ -108,13 +112,6 @@ json Doors(const sim::Site& site, json& warnings) {
 }
 
 }  // namespace
-
-double DoorWidth(const common::BuildingModel& model, int component) {
-  const common::Component& c = model.components().at(component);
-  if (std::isfinite(c.overall_width_m) && c.overall_width_m > 0.0) return c.overall_width_m;
-  const Eigen::Vector3d e = model.ComponentBounds(component).sizes();
-  return std::max(e.x(), e.y());
-}
 
 json SiteInfo(const sim::Site& site, const sim::AsBuiltWorld& world) {
   json warnings = json::array();

@@ -26,8 +26,4 @@ nlohmann::json SiteInfo(const sim::Site& site, const sim::AsBuiltWorld& world);
 // The same as aligned text tables for a terminal.
 std::string SiteInfoText(const nlohmann::json& info);
 
-// A door's clear width (m): the product's overall width where the file gives
-// one, else the longer horizontal side of its bounding box.
-double DoorWidth(const common::BuildingModel& model, int component);
-
 }  // namespace waco::runner
