@@ -19,6 +19,13 @@ endif()
 
 option(WACO_BUILD_TESTS "Build unit and scenario tests" ON)
 option(WACO_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
+# A libFuzzer tree (clang, build/fuzz): the main build configures one through
+# cmake/WacoFuzz.cmake; it builds only the fuzz targets and what they link.
+option(WACO_FUZZ "Configure this tree for the libFuzzer targets only (clang; cmake/WacoFuzz.cmake)" OFF)
+if(WACO_FUZZ)
+  include(cmake/WacoFuzz.cmake)
+  waco_fuzz_compile_flags()
+endif()
 
 include(cmake/WacoDependencies.cmake)
 include(cmake/WacoHelpers.cmake)
@@ -45,6 +52,9 @@ add_subdirectory(render)
 # stack, below apps.
 add_subdirectory(tests/support)
 add_subdirectory(apps)
+if(WACO_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(WACO_BUILD_TESTS)
   enable_testing()

@@ -15,6 +15,7 @@ waco_test(test_robot_models
 waco_test(test_common
   SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp common/stats_test.cpp
           common/posix_io_test.cpp common/ifc_file_test.cpp common/geometry_test.cpp common/io_test.cpp
+          common/json_depth_test.cpp
   DEPS waco_common waco_test_support)
 
 waco_test(test_concurrency
@@ -34,8 +35,9 @@ waco_test(test_localization
   DEPS waco_localization waco_sim waco_test_support)
 
 waco_test(test_estimation
-  SOURCES estimation/factors_test.cpp estimation/mhe_test.cpp
-  DEPS waco_estimation)
+  SOURCES estimation/factors_test.cpp estimation/mhe_test.cpp estimation/sensor_checks_test.cpp
+          estimation/estimator_health_test.cpp
+  DEPS waco_estimation waco_sim waco_test_support)
 
 # Per-module test lists (tests/<module>/CMakeLists.txt) are included when present.
 foreach(module planning mpc control arm_motion fine_localization task_interface manager rosbridge)
@@ -64,6 +66,8 @@ add_test(NAME cli.bad_scenario_is_named
   COMMAND ${EXPECT} 2 "bad_scenario.yaml:6: driver\\[1\\].*'fly'" ${WACO_CLI} run ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/bad)
 add_test(NAME cli.missing_scenario_file
   COMMAND ${EXPECT} 2 "does not exist" ${WACO_CLI} run /no/such/scenario.yaml --out ${CMAKE_BINARY_DIR}/test_out/none)
+# The bad-input corpus (issue #23): one test per case, bad_input.<name>.
+add_subdirectory(bad_inputs)
 # `waco site info` (issue #22): every element of the IFC house with its name and kind.
 add_test(NAME cli.site_info_json
   COMMAND ${EXPECT} 0 "\"name\": \"Tür Küche\"" ${WACO_CLI} site info ${WACO_SOURCE_DIR}/scenes/house/site.yaml --json)
@@ -78,6 +82,30 @@ add_test(NAME cli.emulate_serves_for_its_duration
 add_test(NAME cli.sigterm_ends_a_lockstep_run_with_its_results
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh ${WACO_CLI} ${CMAKE_BINARY_DIR}/test_out/interrupted_sim
           ${WACO_SOURCE_DIR}/scenarios/paper_experiment.yaml --no-render)
+# Issue #23, nothing written is lost: a mission killed with SIGKILL leaves --out
+# untouched and its flushed logs and task journal in --out.partial; --resume
+# runs the remaining tasks (tests/cli/kill_and_resume.sh).
+add_test(NAME cli.killed_mission_resumes_its_remaining_tasks
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_and_resume.sh ${WACO_CLI} ${CMAKE_BINARY_DIR}/test_out/kill_and_resume
+          ${WACO_SOURCE_DIR}/scenarios/reference/resume_after_kill.json
+          ${WACO_SOURCE_DIR}/scenarios/navigation_random_goals.yaml --no-render
+          --set random_goals.count=3 --set stack.localization=truth)
+set_tests_properties(cli.killed_mission_resumes_its_remaining_tasks PROPERTIES TIMEOUT 600)
+# --out must be a folder `waco run` may replace: never a file, never a folder
+# of something else.
+add_test(NAME cli.out_that_is_a_file_is_refused
+  COMMAND ${EXPECT} 2 "--out .*/CMakeLists.txt: exists and is not a folder"
+          ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/smoke.yaml --no-render --out ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+add_test(NAME cli.out_that_holds_no_run_is_refused
+  COMMAND ${EXPECT} 2 "--out .*/tests/cli: is a folder that holds no waco run .*refusing to replace it"
+          ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/smoke.yaml --no-render --out ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+# A start pose inside a wall is refused by validate and by run, by name.
+add_test(NAME cli.validate_refuses_a_start_inside_a_wall
+  COMMAND ${EXPECT} 2 "start_in_wall.yaml: start: the pose \\(3.000, 0.050\\) m, heading 0.0 deg, puts the robot's base_link into the world's w_wall_A"
+          ${WACO_CLI} validate ${CMAKE_CURRENT_SOURCE_DIR}/data/start_in_wall.yaml)
+add_test(NAME cli.run_refuses_a_start_inside_a_wall
+  COMMAND ${EXPECT} 2 "start_in_wall.yaml: start: the pose .* into the world's w_wall_A.*mm deep"
+          ${WACO_CLI} run ${CMAKE_CURRENT_SOURCE_DIR}/data/start_in_wall.yaml --no-render --out ${CMAKE_BINARY_DIR}/test_out/start_in_wall)
 add_test(NAME cli.sigterm_ends_a_hil_run_with_its_results
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh ${WACO_CLI} ${CMAKE_BINARY_DIR}/test_out/interrupted_hil
           ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml --no-render --robot hil)
@@ -170,6 +198,10 @@ waco_scenario_test(e2e_short)
 waco_scenario_test(navigation_dynamic_obstacle)
 waco_scenario_test(navigation_no_model)
 waco_scenario_test(navigation_random_goals)
+# Sensor faults (issue #23, docs/faults.md): each ends in a recovery the results name.
+waco_scenario_test(fault_lidar_blackout)
+waco_scenario_test(fault_imu_spikes)
+waco_scenario_test(fault_encoder_stuck)
 # Issue #22: the two-storey IFC house, through its open door (ending at heading
 # 180 deg), and the same mission with the door closed (fails naming the door).
 waco_scenario_test(house_door_open TIMEOUT 300)
@@ -182,6 +214,32 @@ add_test(NAME scenario.house_door_closed.check
           -r ${WACO_SOURCE_DIR}/scenarios/reference/house_door_closed.json)
 set_tests_properties(scenario.house_door_closed.run PROPERTIES FIXTURES_SETUP house_door_closed_run TIMEOUT 300)
 set_tests_properties(scenario.house_door_closed.check PROPERTIES FIXTURES_REQUIRED house_door_closed_run)
+# Fault scenarios (issue #23, docs/faults.md): each ends in a named safe stop
+# (exit code 3 with its status), its reference checks how: the detection, the
+# base and arm at rest from ground truth, no contact, no dot from a bad pose.
+foreach(fault "estop;estop" "arm_torque;arm_fault" "laser_no_return;tasks_failed" "device_lost;device_lost"
+              "path_blocked;tasks_failed")
+  list(GET fault 0 name)
+  list(GET fault 1 status)
+  add_test(NAME scenario.fault_${name}.run
+    COMMAND ${EXPECT} 3 ", ${status}; results in" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/fault_${name}.yaml
+            --out ${CMAKE_BINARY_DIR}/test_out/fault_${name})
+  add_test(NAME scenario.fault_${name}.check
+    COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/fault_${name}/results.json
+            -r ${WACO_SOURCE_DIR}/scenarios/reference/fault_${name}.json)
+  set_tests_properties(scenario.fault_${name}.run PROPERTIES FIXTURES_SETUP fault_${name}_run TIMEOUT 300)
+  set_tests_properties(scenario.fault_${name}.check PROPERTIES FIXTURES_REQUIRED fault_${name}_run)
+endforeach()
+# The process killed mid-run: SIGTERM after 4 s of wall time (tests/cli/interrupt.sh),
+# then the partial results against their reference.
+add_test(NAME scenario.fault_killed.run
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh ${WACO_CLI} ${CMAKE_BINARY_DIR}/test_out/fault_killed
+          ${WACO_SOURCE_DIR}/scenarios/fault_killed.yaml --no-render)
+add_test(NAME scenario.fault_killed.check
+  COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/fault_killed/results.json
+          -r ${WACO_SOURCE_DIR}/scenarios/reference/fault_killed.json)
+set_tests_properties(scenario.fault_killed.run PROPERTIES FIXTURES_SETUP fault_killed_run TIMEOUT 120)
+set_tests_properties(scenario.fault_killed.check PROPERTIES FIXTURES_REQUIRED fault_killed_run)
 # Hardware-in-the-loop (issue #21, docs/hil.md): the same e2e_short mission with
 # the drivers against the device emulator (a child process) in real time, about
 # two minutes of wall time; and two link losses: the LiDAR stream cut at 20 s,
@@ -231,3 +289,13 @@ foreach(paper paper_experiment paper_conditions paper_simplified_model)
   waco_scenario_test(${paper}_short SCENARIO ${paper} ARGS --no-render --set experiment.runs=6)
   waco_scenario_test(${paper} LABELS long TIMEOUT 3600)
 endforeach()
+
+# The libFuzzer targets (tests/fuzz): built in build/fuzz with clang, each run
+# for a few seconds on its corpus as ctest test fuzz.<name> (label fuzz).
+include(${WACO_SOURCE_DIR}/cmake/WacoFuzz.cmake)
+waco_add_fuzz_build()
+# The device targets' seeds come from the emulator answering the drivers' encoders
+# (tests/fuzz/seeds/make_device_seeds.cpp; built on request only).
+add_executable(fuzz_make_device_seeds EXCLUDE_FROM_ALL fuzz/seeds/make_device_seeds.cpp)
+target_link_libraries(fuzz_make_device_seeds PRIVATE waco_emulator waco_drivers_roboteq waco_drivers_laser_head
+                      waco_drivers_xsens)

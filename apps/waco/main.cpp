@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -35,6 +36,7 @@
 #include "waco/runner/run.hpp"
 #include "waco/runner/scenario.hpp"
 #include "waco/runner/site_info.hpp"
+#include "waco/runner/task_journal.hpp"
 #include "waco/sim/physics.hpp"
 #include "waco/runner/world.hpp"
 #include "waco/sim/mjcf_builder.hpp"
@@ -43,10 +45,21 @@ namespace {
 
 int CmdRun(const std::string& scenario_path, const std::string& out, bool no_render, bool quiet,
            const std::optional<std::uint64_t>& seed, const std::vector<std::string>& overrides,
-           waco::runner::RobotKind robot, const std::vector<std::string>& cuts, double crash_at_s) {
+           waco::runner::RobotKind robot, const std::vector<std::string>& cuts, double crash_at_s, bool resume) {
   waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path, overrides);
   if (seed) s.seed = *seed;   // the scenario's own seed otherwise
   waco::runner::RunOptions opt;
+  if (resume) {
+    if (robot == waco::runner::RobotKind::kHil)
+      throw waco::common::ConfigError("--resume: --robot hil starts the emulator at the scenario's start; "
+                                      "resume with --robot sim or hardware");
+    auto r = std::make_shared<waco::runner::Resume>(waco::runner::ReadJournal(waco::runner::FindJournal(out), s));
+    s.start = waco::runner::ResumeStart(*r, s.start);
+    if (!quiet)
+      std::printf("resuming %s: %zu task(s) ended before, starting at (%.3f, %.3f) m from the %s\n", r->file.c_str(),
+                  r->ended.size(), s.start.x_m, s.start.y_m, r->last_pose ? r->last_pose_source.c_str() : "scenario");
+    opt.resume = std::move(r);
+  }
   opt.out_dir = out;
   opt.render = !no_render;
   opt.progress = !quiet;
@@ -129,6 +142,13 @@ int CmdValidate(const std::string& scenario_path) {
     throw waco::common::ConfigError(scenario_path + ": site " + s.site.yaml_path +
                                     ": the physics model does not compile: " + e.what());
   }
+  // The robot at its start pose: placed, settled, its sensors set up (a start
+  // in a wall is named). Stations park the base themselves.
+  if (s.stations.empty()) try {
+      const waco::sim::SimRobot probe(w.robot, w.drives, w.as_built, s.sim, s.start, s.seed);
+    } catch (const std::exception& e) {
+      throw waco::common::ConfigError(scenario_path + ": " + e.what());
+    }
   const std::string storey = s.working_storey >= 0 ? s.site.model.storeys()[s.working_storey].name : "-";
   std::printf("%s: ok (site %s with %zu components, storey %s, %zu driver steps, %.1f s, seed %llu; data from %s)\n",
               scenario_path.c_str(), s.site.name.c_str(), s.site.model.components().size(), storey.c_str(),
@@ -138,8 +158,18 @@ int CmdValidate(const std::string& scenario_path) {
 }
 
 int CmdSiteInfo(const std::string& site_path, bool json) {
-  const waco::sim::Site site = waco::sim::LoadSite(site_path);
-  const waco::sim::AsBuiltWorld world(site, waco::sim::AsBuiltSpec{}, 1);
+  std::optional<waco::sim::Site> loaded;
+  std::optional<waco::sim::AsBuiltWorld> built;
+  try {   // a mesh that cannot be read or built is the site's configuration, as in `validate`
+    loaded.emplace(waco::sim::LoadSite(site_path));
+    built.emplace(*loaded, waco::sim::AsBuiltSpec{}, 1);
+  } catch (const waco::common::ConfigError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw waco::common::ConfigError(site_path + ": mesh: " + e.what());
+  }
+  const waco::sim::Site& site = *loaded;
+  const waco::sim::AsBuiltWorld& world = *built;
   const nlohmann::json info = waco::runner::SiteInfo(site, world);
   if (json) std::printf("%s\n", info.dump(2).c_str());
   else std::fputs(waco::runner::SiteInfoText(info).c_str(), stdout);
@@ -148,6 +178,9 @@ int CmdSiteInfo(const std::string& site_path, bool json) {
 
 int CmdCheck(const std::string& results_path, const std::string& reference_path) {
   const auto results = waco::runner::ReadJsonFile(results_path);
+  if (!results.is_object())
+    throw std::runtime_error(results_path + ": not a JSON object (a run's results.json is one), but a " +
+                             std::string(results.type_name()));
   nlohmann::json reference;
   try {
     reference = waco::runner::ReadJsonFile(reference_path);
@@ -190,7 +223,7 @@ int CmdBench(const std::string& what, const waco::runner::BenchOptions& opt, boo
 // Every value the command line sets, and the subcommands.
 struct Args {
   std::string scenario, out, what, reference, report_dir;
-  bool no_render = false, quiet = false, json = false;
+  bool no_render = false, quiet = false, json = false, resume = false;
   double sim_seconds = 20.0;
   int queries = 20, ipopt_samples = 5;
   std::optional<std::uint64_t> seed;
@@ -203,14 +236,73 @@ struct Args {
   std::string site_file;
 };
 
+// A duration on the command line: a finite number of seconds in (0, max_s]
+// (NaN, 0 and negative values would time nothing and report a real-time factor of 0).
+// The whole of `text` as a number ("nan" and "inf" included), or nullopt.
+std::optional<double> NumberOf(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+CLI::Validator SecondsWithin(double max_s) {
+  return CLI::Validator(
+      [max_s](std::string& text) -> std::string {
+        const std::optional<double> v = NumberOf(text);
+        if (!v || !(*v > 0.0 && *v <= max_s))
+          return "'" + text + "' is not a duration in (0, " + waco::common::NumberText(max_s) + "] s";
+        return "";
+      },
+      "SECONDS in (0, " + waco::common::NumberText(max_s) + "]");
+}
+// A path the command writes: not empty, and not an existing directory when it is a file.
+CLI::Validator OutputPath(bool is_file) {
+  return CLI::Validator(
+      [is_file](std::string& text) -> std::string {
+        if (text.empty()) return "an empty path";
+        std::error_code ec;
+        if (is_file && std::filesystem::is_directory(text, ec)) return "'" + text + "' is a directory, not a file";
+        return "";
+      },
+      is_file ? "FILE" : "DIR");
+}
+// A seed: a decimal number of 0..2^64-1 (a "-1" would wrap around).
+const CLI::Validator kSeedText(
+    [](std::string& text) -> std::string {
+      if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
+        return "'" + text + "' is not a seed (a decimal number 0..18446744073709551615)";
+      return "";
+    },
+    "SEED");
+// A time of the simulation: a number >= 0 or inf (never).
+const CLI::Validator kSimulatedTime(
+    [](std::string& text) -> std::string {
+      const std::optional<double> v = NumberOf(text);
+      if (!v || !(*v >= 0.0)) return "'" + text + "' is not a simulated time (s, >= 0, or inf)";
+      return "";
+    },
+    "SECONDS");
+
+// The longest benchmark run (simulated seconds; hil: live seconds), and the
+// longest emulation (a scenario's own limit, scenario.cpp: a day).
+constexpr double kMaxBenchSeconds = 3600.0;
+constexpr double kMaxEmulateSeconds = 24 * 3600.0;
+
 void AddRun(CLI::App& app, Args& a) {
   a.run = app.add_subcommand("run", "run a scenario headless (lockstep, or --robot hil: in real time over the wire)");
   CLI::App* run = a.run;
   run->add_option("scenario", a.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
-  run->add_option("--out,-o", a.out, "output directory (results.json, log/, *.png)")->required();
+  run->add_option("--out,-o", a.out, "output directory (results.json, log/, *.png)")
+      ->required()
+      ->check(OutputPath(false));
   run->add_flag("--no-render", a.no_render, "skip the off-screen pictures");
   run->add_flag("--quiet,-q", a.quiet, "no progress output");
-  run->add_option("--seed", a.seed, "replace the scenario's seed (every random stream derives from it)");
+  run->add_option("--seed", a.seed, "replace the scenario's seed (every random stream derives from it)")
+      ->check(kSeedText);
   run->add_option("--set", a.overrides, "override a scenario key before loading: dotted.key=value (YAML value), repeatable");
   const std::map<std::string, waco::runner::RobotKind> robots = {{"sim", waco::runner::RobotKind::kSim},
                                                                   {"hil", waco::runner::RobotKind::kHil},
@@ -218,7 +310,10 @@ void AddRun(CLI::App& app, Args& a) {
   run->add_option("--robot", a.robot, "sim: in-process lockstep; hil: drivers against the device emulator in real time")
       ->transform(CLI::CheckedTransformer(robots, CLI::ignore_case));
   run->add_option("--hil-cut", a.cuts, "hil: the emulator silences DEVICE at SECONDS (DEVICE@SECONDS), repeatable");
-  run->add_option("--hil-crash-at", a.hil_crash_at_s, "hil: the emulator dies at this simulated time");
+  run->add_option("--hil-crash-at", a.hil_crash_at_s, "hil: the emulator dies at this simulated time")
+      ->check(kSimulatedTime);
+  run->add_flag("--resume", a.resume,
+                "resume the mission of a run in --out that was killed or interrupted: its ended tasks are not run again");
 }
 
 void AddEmulate(CLI::App& app, Args& a) {
@@ -227,7 +322,8 @@ void AddEmulate(CLI::App& app, Args& a) {
   EmulateArgs& ea = a.emulate;
   e->add_option("scenario", a.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
   e->add_option("--rate", ea.rate, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
-  e->add_option("--duration", ea.duration_s, "stop after this much simulated time (default: the scenario's)");
+  e->add_option("--duration", ea.duration_s, "stop after this much simulated time (default: the scenario's)")
+      ->check(SecondsWithin(kMaxEmulateSeconds));
   e->add_option("--vlp16-udp", ea.vlp16, "where the VLP-16 data packets go (HOST:PORT)");
   e->add_option("--vlp16-position-udp", ea.vlp16_position, "where the VLP-16 position packets go");
   e->add_option("--imu-link", ea.imu_link, "symlink to the MTi's pseudo-terminal");
@@ -237,13 +333,14 @@ void AddEmulate(CLI::App& app, Args& a) {
   e->add_option("--arm-cmd-udp", ea.arm_cmd, "where the arm listens for commands (port 0: any)");
   e->add_option("--truth-tcp", ea.truth, "the ground-truth listener (port 0: any)");
   e->add_option("--cut", ea.cuts, "silence DEVICE at SECONDS (DEVICE@SECONDS), repeatable");
-  e->add_option("--crash-at", ea.crash_at_s, "die at this simulated time, as if it crashed (link-loss tests)");
+  e->add_option("--crash-at", ea.crash_at_s, "die at this simulated time, as if it crashed (link-loss tests)")
+      ->check(kSimulatedTime);
   e->add_option("--vlp16-clock-offset-s", ea.vlp16_clock_offset_s, "the VLP-16's clock at simulated time 0 (s past the hour)")
       ->check(CLI::Range(0.0, 3600.0));
   e->add_option("--mti-clock-offset-s", ea.mti_clock_offset_s, "the MTi's SampleTimeFine at simulated time 0 (s of its day)")
       ->check(CLI::Range(0.0, 86400.0));
   e->add_flag("--free-run", ea.free_run, "start the clock at once (default: when a scoring client connects to --truth-tcp)");
-  e->add_option("--seed", a.seed, "replace the scenario's seed");
+  e->add_option("--seed", a.seed, "replace the scenario's seed")->check(kSeedText);
   e->add_option("--set", a.overrides, "override a scenario key: dotted.key=value, repeatable");
   e->add_flag("--quiet,-q", a.quiet, "no log output");
 }
@@ -257,7 +354,8 @@ void AddOthers(CLI::App& app, Args& a) {
       ->check(CLI::IsMember({"sim", "localization", "hal", "planning", "mpc", "hil"}));
   a.bench->add_flag("--json", a.json, "one JSON object on stdout");
   a.bench->add_option("--sim-seconds", a.sim_seconds,
-                      "simulated time of the real-time-factor run (mpc: closed-loop time; hil: live seconds)");
+                      "simulated time of the real-time-factor run (mpc: closed-loop time; hil: live seconds)")
+      ->check(SecondsWithin(kMaxBenchSeconds));
   a.bench->add_option("--queries", a.queries, "planning: RRT* queries timed")->check(CLI::Range(1, 1000));
   a.bench->add_option("--ipopt-samples", a.ipopt_samples, "mpc: cycles also solved by IPOPT (0: none)")
       ->check(CLI::Range(0, 100));
@@ -277,14 +375,15 @@ void AddOthers(CLI::App& app, Args& a) {
   a.site_info->add_flag("--json", a.json, "one JSON object on stdout");
   a.mjcf = app.add_subcommand("export-mjcf", "write the generated MuJoCo model of a scenario");
   a.mjcf->add_option("scenario", a.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
-  a.mjcf->add_option("--out,-o", a.out, "output MJCF file")->required();
+  a.mjcf->add_option("--out,-o", a.out, "output MJCF file")->required()->check(OutputPath(true));
 }
 
 int Dispatch(const Args& a) {
   // A run or the emulator ends on SIGINT/SIGTERM through its loop (robot
   // deactivated, results written); other commands keep the default.
   if (*a.run || *a.emu) waco::runner::InstallStopSignals();
-  if (*a.run) return CmdRun(a.scenario, a.out, a.no_render, a.quiet, a.seed, a.overrides, a.robot, a.cuts, a.hil_crash_at_s);
+  if (*a.run) return CmdRun(a.scenario, a.out, a.no_render, a.quiet, a.seed, a.overrides, a.robot, a.cuts, a.hil_crash_at_s,
+                           a.resume);
   if (*a.emu) {
     if (a.quiet) spdlog::set_level(spdlog::level::warn);
     return CmdEmulate(a.scenario, a.seed, a.overrides, a.emulate);

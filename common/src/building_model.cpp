@@ -3,6 +3,7 @@
 #include "waco/common/ifc_file.hpp"
 #include "waco/common/io.hpp"
 
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -13,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <filesystem>
+#include <fstream>
 #include <numeric>
 #include <optional>
 #include <regex>
@@ -157,21 +159,78 @@ class IfcProducts {
   std::map<std::string, std::string> guid_of_name_;
 };
 
+// What assimp may open while it reads a model: the model file and files in its
+// folder or below it (a glTF's buffers and images, an OBJ's mtllib), regular
+// files within the size limit, read only. Anything else (`../../etc/passwd`, an
+// absolute path, a symlink out, a FIFO) is refused and remembered, so that the
+// load fails naming it instead of reading it.
+class FolderIOSystem final : public Assimp::DefaultIOSystem {
+ public:
+  explicit FolderIOSystem(const std::string& model_path)
+      : root_(std::filesystem::weakly_canonical(std::filesystem::absolute(model_path)).parent_path()) {}
+  bool Exists(const char* file) const override { return Refusal(file, "rb").empty() && DefaultIOSystem::Exists(file); }
+  Assimp::IOStream* Open(const char* file, const char* mode = "rb") override {
+    std::string why = Refusal(file, mode);
+    if (!why.empty()) why = std::string(file) + ": " + why;
+    else try {
+        CheckInputFile(file, kMaxModelFileBytes);
+        return DefaultIOSystem::Open(file, mode);
+      } catch (const std::exception& e) {
+        why = e.what();   // names the file
+      }
+    if (refused_.empty()) refused_ = why;
+    return nullptr;
+  }
+  const std::string& refused() const { return refused_; }   // the first refused open; empty: none
+
+ private:
+  // Why `file` may not be opened in `mode`; empty when it may.
+  std::string Refusal(const char* file, const char* mode) const {
+    namespace fs = std::filesystem;
+    if (std::string(mode).find_first_of("wa+") != std::string::npos) return "may not be opened for writing";
+    std::error_code ec;
+    const fs::path p = fs::weakly_canonical(fs::absolute(file), ec);
+    const auto end = std::mismatch(root_.begin(), root_.end(), p.begin(), p.end()).first;
+    if (ec || end != root_.end()) return "outside the model's folder " + root_.string();
+    return {};
+  }
+  std::filesystem::path root_;
+  mutable std::string refused_;
+};
+
 bool IsIfcFile(const std::string& path) {
   return Lower(std::filesystem::path(path).extension().string()) == ".ifc";
+}
+
+// assimp's PLY reader (5.2) never returns on a header without its `end_header`
+// line (tests/fuzz/corpus/mesh_ply/crash-header-without-end): refuse such a file
+// before it gets there. The header is ASCII text in every PLY format.
+void CheckPlyHeader(const std::string& path) {
+  if (Lower(std::filesystem::path(path).extension().string()) != ".ply") return;
+  constexpr std::size_t kMaxHeaderBytes = 64 * 1024;   // shipped headers: ~300 bytes
+  std::ifstream in(path, std::ios::binary);
+  std::string head(kMaxHeaderBytes, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  std::istringstream lines(head);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line == "end_header") return;
+  }
+  throw std::runtime_error(path + ": PLY header without an 'end_header' line in its first " +
+                           std::to_string(kMaxHeaderBytes / 1024) + " KiB: not a PLY file");
 }
 
 }  // namespace
 
 BuildingModel BuildingModel::Load(const std::string& path, UpAxis up) {
   CheckInputFile(path, kMaxModelFileBytes);  // a regular file of sane size before assimp opens it
+  CheckPlyHeader(path);
   Assimp::Importer importer;
-  // Keep one node per object; triangulate polygons; join identical vertices so
-  // connectivity (convex pieces for collision) is recoverable.
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
-  if (!scene || !scene->mRootNode)
-    throw std::runtime_error(path + ": cannot read building model: " + importer.GetErrorString());
+  auto* io = new FolderIOSystem(path);   // the importer owns it
+  importer.SetIOHandler(io);
+  // Our STEP reader first: a file it refuses never reaches assimp's IFC importer,
+  // which crashes on some malformed files (tests/fuzz/corpus/mesh_ifc/crash-*).
   std::unique_ptr<IfcProducts> ifc;
   if (IsIfcFile(path)) {
     try {
@@ -180,6 +239,16 @@ BuildingModel BuildingModel::Load(const std::string& path, UpAxis up) {
       throw std::runtime_error(path + ": cannot read the IFC elements' names and relations: " + e.what());
     }
   }
+  // Keep one node per object; triangulate polygons; join identical vertices so
+  // connectivity (convex pieces for collision) is recoverable. Validating the
+  // imported data comes first: the other steps index vertices by face indices
+  // that a malformed file may put out of range (a crash in assimp otherwise).
+  const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                                     aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (!io->refused().empty())
+    throw std::runtime_error(path + ": the model refers to a file it may not read: " + io->refused());
+  if (!scene || !scene->mRootNode)
+    throw std::runtime_error(path + ": cannot read building model: " + importer.GetErrorString());
   BuildingModel model;
   model.source_ = path;
   std::set<std::string> used_names;

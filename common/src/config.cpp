@@ -1,6 +1,9 @@
 #include "waco/common/config.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
+#include <sstream>
 #include <string_view>
 #include <unordered_map>
 #include <unordered_set>
@@ -119,8 +122,12 @@ void RejectDuplicateKeys(const YAML::Node& root, const std::string& path) {
     }
     std::unordered_map<std::string, int> first_line;
     for (const auto& kv : node) {
+      const int key_line = kv.first.Mark().line + 1;
+      // The readers take keys as text (a raw yaml-cpp "bad conversion" otherwise).
+      if (!kv.first.IsScalar() && !kv.first.IsNull())
+        throw ConfigError(path + ":" + std::to_string(key_line) + ": a key that is a " +
+                          (kv.first.IsMap() ? "mapping" : "list") + ": keys are names");
       if (kv.first.IsScalar()) {
-        const int key_line = kv.first.Mark().line + 1;
         const auto [it, fresh] = first_line.emplace(kv.first.Scalar(), key_line);
         if (!fresh)
           throw ConfigError(path + ":" + std::to_string(key_line) + ": key '" + kv.first.Scalar() +
@@ -129,6 +136,32 @@ void RejectDuplicateKeys(const YAML::Node& root, const std::string& path) {
       todo.push_back(kv.second);
     }
   }
+}
+
+// Where the first two documents of `text` start (fewer when it has fewer),
+// reading every event of them: a syntax error in either throws YAML::Exception.
+// At most two: yaml-cpp's LoadAll loops forever on some malformed text (e.g.
+// ",  i-{p", tests/fuzz/corpus/task_yaml/crash-loadall-endless-documents): its
+// parser reports an empty document at the same place again and again.
+std::vector<YAML::Mark> DocumentStarts(const std::string& text) {
+  struct Starts : YAML::EventHandler {
+    std::vector<YAML::Mark> marks;
+    void OnDocumentStart(const YAML::Mark& mark) override { marks.push_back(mark); }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+  } starts;
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  constexpr int kDocumentsRead = 2;   // the second one is refused
+  for (int i = 0; i < kDocumentsRead && parser.HandleNextDocument(starts); ++i) {
+  }
+  return starts.marks;
 }
 
 }  // namespace
@@ -140,13 +173,25 @@ YAML::Node LoadYamlFile(const std::string& path) {
   } catch (const std::runtime_error& e) {
     throw ConfigError(e.what());
   }
+  // A NUL byte never occurs in YAML text (a binary file, or one cut by a crash).
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos)
+    throw ConfigError(path + ":" + std::to_string(std::count(text.begin(), text.begin() + nul, '\n') + 1) +
+                      ": byte " + std::to_string(nul) + " is NUL: not a text (YAML) file");
   CheckYamlNesting(text, path);
   YAML::Node root;
+  std::vector<YAML::Mark> documents;
   try {
+    documents = DocumentStarts(text);   // every event read, so that a syntax error after the first is not ignored
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
+  if (documents.size() > 1 && documents[1].pos == documents[0].pos)
+    throw ConfigError(path + ":" + std::to_string(documents[1].line + 1) +
+                      ": YAML syntax error: the YAML parser cannot read on from here");
+  if (documents.size() > 1)
+    throw ConfigError(path + ":" + std::to_string(documents[1].line + 1) +
+                      ": a second YAML document ('---'): a configuration file holds one");
   RejectDuplicateKeys(root, path);
   return root;
 }
@@ -179,6 +224,12 @@ void RequireNonNegative(double value, const char* field) {
   if (!(value >= 0.0) || !std::isfinite(value))
     throw std::invalid_argument(std::string(field) + " = " + std::to_string(value) + ": must be >= 0");
 }
+std::string NumberText(double value) {
+  std::ostringstream s;
+  s << value;   // default stream format: %g, 6 significant digits
+  return s.str();
+}
+
 void RequireInRange(double value, double lo, double hi, const char* field) {
   if (!(value >= lo && value <= hi))
     throw std::invalid_argument(std::string(field) + " = " + std::to_string(value) + ": must be in [" +

@@ -37,6 +37,34 @@ void MakeDirectories(const std::string& path) {
   if (ec) throw std::runtime_error(path + ": cannot create directory: " + ec.message());
 }
 
+void ReplaceDirectory(const std::string& staged, const std::string& path) {
+  namespace fs = std::filesystem;
+  const auto fail = [&](const std::string& why) {
+    throw std::runtime_error(staged + " -> " + path + ": cannot replace the directory: " + why);
+  };
+  if (!fs::exists(path)) {
+    if (std::rename(staged.c_str(), path.c_str()) != 0) fail(std::strerror(errno));
+    return;
+  }
+  if (renameat2(AT_FDCWD, staged.c_str(), AT_FDCWD, path.c_str(), RENAME_EXCHANGE) != 0) {
+    if (errno != EINVAL && errno != ENOSYS) fail(std::strerror(errno));
+    // No exchange on this file system: the old content steps aside first.
+    const std::string old = path + ".old";
+    std::error_code ec;
+    fs::remove_all(old, ec);
+    if (std::rename(path.c_str(), old.c_str()) != 0) fail(std::strerror(errno));
+    if (std::rename(staged.c_str(), path.c_str()) != 0) {
+      const std::string why = std::strerror(errno);
+      std::rename(old.c_str(), path.c_str());
+      fail(why);
+    }
+    fs::remove_all(old, ec);
+    return;
+  }
+  std::error_code ec;
+  fs::remove_all(staged, ec);   // now the old content
+}
+
 std::string ResolvePath(const std::string& base_file, const std::string& relative) {
   std::filesystem::path r(relative);
   if (r.is_absolute()) return r.string();

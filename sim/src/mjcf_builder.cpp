@@ -16,8 +16,12 @@ using common::Shape;
 
 void PhysicsParams::Validate() const {
   common::RequireInRange(timestep_s, 1e-4, 0.002, "timestep_s");
-  if (offscreen_width < 16 || offscreen_height < 16)
-    throw std::invalid_argument("offscreen_width/height must be at least 16 pixels");
+  constexpr int kMaxOffscreenPixels = 8192;   // an 8192 x 8192 RGBA buffer is 256 MiB
+  if (offscreen_width < 16 || offscreen_height < 16 || offscreen_width > kMaxOffscreenPixels ||
+      offscreen_height > kMaxOffscreenPixels)
+    throw std::invalid_argument("offscreen_width/height = " + std::to_string(offscreen_width) + " x " +
+                                std::to_string(offscreen_height) + ": must be within 16.." +
+                                std::to_string(kMaxOffscreenPixels) + " pixels");
   common::RequirePositive(contact_timeconst_s, "contact_timeconst_s");
   common::RequirePositive(contact_dampratio, "contact_dampratio");
   if (friction_cone != "elliptic" && friction_cone != "pyramidal")

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "waco/common/config.hpp"
@@ -46,14 +47,26 @@ hal::HardwareInfo WacoHardwareInfo(const common::RobotModel& robot, const sim::D
   return info;
 }
 
+void FaultParams::Validate() const {
+  if (arm_torque.joint < -1 || arm_torque.joint >= hal::kNumArmJoints)
+    throw std::invalid_argument("faults.arm_torque.joint = " + std::to_string(arm_torque.joint) +
+                                ": must be a joint index 0..5 (j1..j6), or -1 for no fault");
+  common::RequireNonNegative(arm_torque.from_s, "faults.arm_torque.from_s");
+  if (!(arm_torque.torque_scale >= 0.0 && arm_torque.torque_scale < 1.0))
+    throw std::invalid_argument("faults.arm_torque.torque_scale = " + std::to_string(arm_torque.torque_scale) +
+                                ": must be in [0, 1) (the fraction of its torque the faulty actuator delivers)");
+}
+
 void SimParams::Validate() const {
   physics.Validate();
+  faults.Validate();
   sensors.imu.Validate();
   sensors.wheel_encoders.Validate();
   sensors.arm_state.Validate();
   sensors.lidar.Validate();
   sensors.laser_distance.Validate();
-  common::RequireNonNegative(settle_time_s, "settle_time_s");
+  constexpr double kMaxSettleS = 10.0;   // the base comes to rest on its wheels in well under a second
+  common::RequireInRange(settle_time_s, 0.0, kMaxSettleS, "settle_time_s");
   StepsPerSample(sensors.imu.rate_hz, physics.timestep_s, "sensors.imu.rate_hz");
   StepsPerSample(sensors.wheel_encoders.rate_hz, physics.timestep_s, "sensors.wheel_encoders.rate_hz");
   StepsPerSample(sensors.arm_state.rate_hz, physics.timestep_s, "sensors.arm_state.rate_hz");
@@ -120,6 +133,7 @@ SimRobot::SimRobot(const common::RobotModel& robot, const sim::DriveParams& driv
   // Start: level on the as-built floor, arm in its start posture, then settle.
   const double floor_z = world_->FloorHeight(start.x_m, start.y_m, start.floor_search_z_m).value_or(0.0);
   physics_->ResetBase(start.x_m, start.y_m, floor_z + 0.002, start.yaw_rad, start.arm_q_rad);
+  ThrowIfStartCollides(start);
   q_ref_internal_ = start.arm_q_rad;
   arm_cmd_.mode = hal::ArmMode::kJointPosition;
   arm_cmd_.position_rad = start.arm_q_rad;
@@ -131,6 +145,7 @@ SimRobot::SimRobot(const common::RobotModel& robot, const sim::DriveParams& driv
   }
 
   imu_ = std::make_unique<ImuModel>(params_.sensors.imu, rng_imu_);
+  encoders_ = std::make_unique<WheelEncoderModel>(params_.sensors.wheel_encoders);
   lidar_ = std::make_unique<Vlp16Model>(params_.sensors.lidar);
   lds_ = std::make_unique<LaserDistanceModel>(params_.sensors.laser_distance);
   imu_every_ = StepsPerSample(params_.sensors.imu.rate_hz, dt_, "sensors.imu.rate_hz");
@@ -291,7 +306,11 @@ void SimRobot::ApplyArmFirmware() {
       q_ref_internal_[j] = q;
       integral_[j] = 0.0;
     }
-    d->ctrl[arm_act_[j]] = std::clamp(tau, -torque_limit_[j], torque_limit_[j]);
+    tau = std::clamp(tau, -torque_limit_[j], torque_limit_[j]);
+    // An injected torque fault: the actuator delivers only a fraction (none) of it.
+    if (j == params_.faults.arm_torque.joint && params_.faults.arm_torque.Active(Now()))
+      tau *= params_.faults.arm_torque.torque_scale;
+    d->ctrl[arm_act_[j]] = tau;
   }
   // Base motor controller: PI on wheel velocity, torque-limited, with anti-windup.
   const auto& wp = drives_.wheels;
@@ -349,7 +368,7 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
   if (steps_ % enc_every_ == 0 && !InDropout(params_.sensors.wheel_encoders.dropouts_s, t)) {
     std::array<double, hal::kNumWheels> angle{};
     for (int i = 0; i < hal::kNumWheels; ++i) angle[i] = physics_->JointPosition(wheel_joint_[i]);
-    ready_.wheel_encoders.push_back(SampleWheelEncoders(params_.sensors.wheel_encoders, t, angle));
+    ready_.wheel_encoders.push_back(encoders_->Sample(t, angle));
     ready_.wheel_encoders.back().t_arrival_s = t;
     last_arrival_s_[static_cast<int>(hal::Device::kBase)] = t;
   }
@@ -398,6 +417,21 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
     }
     it = pending_triggers_.erase(it);
   }
+}
+
+void SimRobot::ThrowIfStartCollides(const StartPose& start) {
+  CheckContacts();   // on the pose ResetBase's mj_forward left
+  if (!contacts_.empty()) {
+    const ContactEvent& c = contacts_.front();
+    char what[160];
+    std::snprintf(what, sizeof(what), "(%.3f, %.3f) m, heading %.1f deg, puts the robot's %s into the world's %s",
+                  start.x_m, start.y_m, start.yaw_rad * 180.0 / M_PI, c.robot_link.c_str(), c.world_geom.c_str());
+    char depth[96];
+    std::snprintf(depth, sizeof(depth), " (%.1f mm deep, %zu contact(s))", c.penetration_m * 1e3, contacts_.size());
+    throw common::ConfigError(std::string("start: the pose ") + what + depth + ": start the robot on free floor");
+  }
+  active_contacts_.clear();
+  min_clearance_m_.clear();   // the run measures its own from the first step
 }
 
 void SimRobot::CheckContacts() {

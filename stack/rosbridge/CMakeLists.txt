@@ -9,6 +9,6 @@ target_link_libraries(waco_rosbridge_websocketpp INTERFACE Threads::Threads)
 
 waco_module(waco_rosbridge
   SOURCES src/server.cpp src/ops.cpp src/publishing.cpp src/protocol.cpp src/registry.cpp src/request_queue.cpp
-          src/operator_api.cpp
+          src/operator_api.cpp src/params.cpp src/auth.cpp
   DEPS nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE_DEPS waco_rosbridge_websocketpp)
+  PRIVATE_DEPS waco_rosbridge_websocketpp waco_common)

@@ -8,11 +8,16 @@
 
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include <chrono>
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "rosbridge/ws_client.hpp"
 #include "support/fixtures.hpp"
+#include "waco/common/config.hpp"
 #include "waco/hal_iface/mock_robot.hpp"
 #include "waco/hal_iface/multiplexer.hpp"
 #include "waco/rosbridge/operator_api.hpp"
@@ -146,6 +151,97 @@ TEST_F(OperatorLinkTest, SubmittedTasksReachTheManagerOrAreRefusedWithTheReason)
   EXPECT_EQ(stats.value("tasks_submitted", 0), 2);
   EXPECT_EQ(stats.value("tasks_rejected", 0), 4);
   EXPECT_EQ(stats.value("commands", 0), 1);
+
+  // The operator's emergency stop over the wire ends the mission (issue #23).
+  r = Call(c, api::kEstopService, json::object());
+  EXPECT_TRUE(r["values"].value("success", false)) << r.dump();
+  ASSERT_TRUE(mgr_->mission_stop().has_value());
+  EXPECT_EQ(mgr_->mission_stop()->status, "estop");
+  EXPECT_EQ(link_->Stats().value("commands", 0), 2);
+}
+
+TEST_F(OperatorLinkTest, TasksWithBadNumbersOrUnknownFieldsAreRefusedAndChangeNothing) {
+  WsClient c(link_->port());
+  ASSERT_TRUE(c.open());
+  namespace api = rosbridge::operator_api;
+  auto refused = [&](const json& args, const std::string& expected) {
+    const json r = Call(c, api::kSubmitTaskService, args);
+    EXPECT_FALSE(r["values"].value("success", true)) << r.dump();
+    EXPECT_NE(r["values"].value("message", "").find(expected), std::string::npos) << r.dump();
+  };
+  json t = TaskAtA("op/nan");
+  t["position_m"] = {".nan", 0.0, 1.0};   // YAML's NaN, as a string
+  refused({{"task", t}}, "task.position_m[0]: expected a number, got string \".nan\"");
+  t = TaskAtA("op/inf");
+  t["position_m"] = {1.7, ".inf", 1.0};
+  refused({{"task", t}}, "task.position_m[1]: expected a number, got string");
+  t = TaskAtA("op/rows");
+  t["pattern"] = {{"rows", "3"}, {"cols", 3}, {"spacing_m", 0.05}};
+  refused({{"task", t}}, "task.pattern.rows: expected a whole number, got string \"3\"");
+  t = TaskAtA("op/hal");
+  t["hal"] = "false";
+  refused({{"task", t}}, "task.hal: expected true or false, got string \"false\"");
+  t = TaskAtA("op/nested");
+  t["pattern"] = {{"rows", 3}, {"colour", "red"}};
+  refused({{"task", t}}, "colour");
+  refused({{"task", TaskAtA("op/extra")}, {"priority", 1}}, "unknown field 'priority'");
+  t = TaskAtA("op/far");
+  t["position_m"] = {1e308, 0.0, 1.0};
+  refused({{"task", t}}, "rejected");
+  // 1e999 does not even parse: the frame is refused before the link sees it.
+  c.SendText(R"({"op": "call_service", "service": "/waco/submit_task", "id": "big",)"
+             R"( "args": {"task": {"id": "op/big", "position_m": [1e999, 0, 1]}}})");
+  json r;
+  for (int i = 0; i < 500 && r.is_null(); ++i, t_ += 0.01) {
+    link_->Tick(t_);
+    if (auto m = c.WaitFor([](const json& j) { return j.value("op", "") == "service_response"; }, 10ms)) r = *m;
+  }
+  EXPECT_EQ(r.value("result", true), false) << r.dump();
+  EXPECT_NE(r.value("values", "").find("args.task.position_m[0]"), std::string::npos) << r.dump();
+  EXPECT_TRUE(mgr_->tasks().empty()) << "no refused task was added";
+  EXPECT_EQ(link_->Stats().value("tasks_rejected", 0), 7);
+}
+
+TEST(TaskSpecFromJson, RefusesWrongJsonTypesNamingTheField) {
+  json t = {{"id", "t"}, {"position_m", {1.0, 2.0, std::nan("")}}};   // a NaN built in C++ dumps as null
+  try {
+    TaskSpecFromJson(t);
+    FAIL() << "accepted";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("task.position_m[2]"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(TaskSpecFromJson({{"id", 7}}), common::ConfigError);
+  EXPECT_THROW(TaskSpecFromJson({{"id", "t"}, {"type", 1}}), common::ConfigError);
+  EXPECT_THROW(TaskSpecFromJson({{"id", "t"}, {"pattern", {1, 2}}}), common::ConfigError);
+  EXPECT_THROW(TaskSpecFromJson({{"id", "t"}, {"position_m", "1 2 3"}}), common::ConfigError);
+  const task_interface::TaskSpec ok = TaskSpecFromJson(
+      {{"id", "t"}, {"position_m", {1, 2.5, 3}}, {"hal", false}, {"pattern", {{"rows", 2}, {"cols", 3}}}});
+  EXPECT_EQ(ok.position_m, Eigen::Vector3d(1.0, 2.5, 3.0));
+  EXPECT_FALSE(ok.hal);
+  EXPECT_EQ(ok.pattern.cols, 3);
+}
+
+TEST(OperatorLinkParams, NonLoopbackBindWithoutTokenIsAConfigErrorNamingTheField) {
+  const common::ConfigContext ctx{"scenario.yaml", "operator_link"};
+  auto load = [&](const char* yaml) {
+    OperatorLinkParams p;
+    common::LoadParams(YAML::Load(yaml), ctx, p);
+    return p;
+  };
+  try {
+    load("server: {host: 0.0.0.0, port: 9090}");
+    FAIL() << "accepted";
+  } catch (const common::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("scenario.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find("operator_link.server"), std::string::npos) << what;
+    EXPECT_NE(what.find("token_file: host '0.0.0.0' is not a loopback address"), std::string::npos) << what;
+  }
+  EXPECT_THROW(load("server: {allowed_origins: ['*']}"), common::ConfigError);
+  EXPECT_THROW(load("server: {max_messages_per_s: .nan}"), common::ConfigError);
+  const OperatorLinkParams p = load("server: {allowed_origins: ['https://console.example'], message_burst: 10}");
+  EXPECT_EQ(p.server.allowed_origins, std::vector<std::string>{"https://console.example"});
+  EXPECT_EQ(p.server.message_burst, 10);
 }
 
 TEST(OperatorLinkParams, ValidateNamesTheField) {

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # interrupt.sh <waco> <out-dir> <run args...>: starts `waco run`, sends SIGTERM
-# after 4 s, and requires that the run ends with status "interrupted", its
-# results.json written and no emulator child left behind.
+# after 4 s, and requires that the run exits with code 3 and status
+# "interrupted", its results.json written and no emulator child left behind
+# (scenario.fault_killed then checks those results against their reference).
 set -u
 waco="$1"; shift
 out="$1"; shift
@@ -14,6 +15,9 @@ kill -TERM "$pid"
 wait "$pid"
 code=$?
 echo "exit code $code"
+if [ "$code" -ne 3 ]; then
+  echo "interrupt.sh: exit code $code, expected 3 (a run that did not end ok)"; exit 1
+fi
 if ! grep -q '"status": "interrupted"' "$out/results.json" 2>/dev/null; then
   echo "interrupt.sh: no results.json with status interrupted in $out"; exit 1
 fi

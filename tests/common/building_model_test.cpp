@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "support/paths.hpp"
@@ -79,6 +80,47 @@ TEST(BuildingModel, ReadsStlPlyAndGltf) {
   BuildingModel c = BuildingModel::Load(gltf);
   ASSERT_GE(c.FindComponent("wall_g"), 0);
   EXPECT_NEAR(c.Bounds().min().x(), 10.0, 1e-6);
+}
+
+// A model reads only files in its own folder: a glTF buffer or an OBJ mtllib
+// that points outside it is refused by name, never read (issue #23); the same
+// references inside the folder load.
+TEST(BuildingModel, ReadsReferencedFilesOnlyInsideItsFolder) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(testing::TempDir()) / "confined_model";
+  fs::create_directories(dir / "inside");
+  const std::string triangle(36, '\0');
+  std::ofstream(dir / "outside.bin", std::ios::binary) << triangle;
+  std::ofstream(dir / "inside" / "tri.bin", std::ios::binary) << triangle;
+  std::ofstream(dir / "outside.mtl") << "newmtl concrete\nKd 0.5 0.5 0.5\n";
+  std::ofstream(dir / "inside" / "local.mtl") << "newmtl concrete\nKd 0.5 0.5 0.5\n";
+  const auto gltf = [&](const std::string& name, const std::string& uri) {
+    const fs::path p = dir / "inside" / name;
+    std::ofstream(p) << R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+      "nodes": [{"name": "wall_g", "mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [0, 0, 0]}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}], "buffers": [{"byteLength": 36, "uri": ")" +
+                            uri + "\"}]}";
+    return p.string();
+  };
+  const std::string out_gltf = gltf("out.gltf", "../outside.bin");
+  EXPECT_NE(ErrorOf(out_gltf).find("outside.bin: outside the model's folder"), std::string::npos) << ErrorOf(out_gltf);
+  const std::string abs_gltf = gltf("abs.gltf", (dir / "outside.bin").string());
+  // assimp joins an absolute URI to the model's folder: not read either.
+  EXPECT_NE(ErrorOf(abs_gltf).find("refers to a file it may not read"), std::string::npos) << ErrorOf(abs_gltf);
+  // The in-folder buffer is read (its triangle is degenerate, so the load then
+  // fails on the geometry, not on the file).
+  EXPECT_EQ(ErrorOf(gltf("in.gltf", "tri.bin")).find("outside the model's folder"), std::string::npos);
+
+  const auto obj = [&](const std::string& name, const std::string& mtllib) {
+    const fs::path p = dir / "inside" / name;
+    std::ofstream(p) << "mtllib " << mtllib << "\no wall_o\nv 0 0 0\nv 1 0 0\nv 0 0 1\nusemtl concrete\nf 1 2 3\n";
+    return p.string();
+  };
+  const std::string out_obj = obj("out.obj", "../outside.mtl");
+  EXPECT_NE(ErrorOf(out_obj).find("outside.mtl: outside the model's folder"), std::string::npos) << ErrorOf(out_obj);
+  const BuildingModel ok = BuildingModel::Load(obj("in.obj", "local.mtl"));
+  EXPECT_GE(ok.FindComponent("wall_o"), 0);
 }
 
 TEST(BuildingModel, ReadsIfcWallsAndSlabsAsComponents) {

@@ -131,3 +131,47 @@ TEST_F(InputFileTest, DeepNestingIsRefusedQuicklyWithTheLine) {
 
 }  // namespace
 }  // namespace waco::common
+
+namespace waco::common {
+namespace {
+
+// A run's folder is replaced as a whole: the staged folder takes the target's
+// place in one step and the old content is gone; with no target it is renamed.
+TEST(ReplaceDirectory, PutsTheStagedFolderInPlaceAsAWhole) {
+  std::string tmpl = (std::filesystem::temp_directory_path() / "waco_replace_dir.XXXXXX").string();
+  ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
+  const std::filesystem::path root = tmpl;
+  const auto write = [](const std::filesystem::path& p, const std::string& text) {
+    std::filesystem::create_directories(p.parent_path());
+    std::ofstream(p) << text;
+  };
+  const auto read = [](const std::filesystem::path& p) {
+    std::ifstream f(p);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  write(root / "run" / "results.json", "old");
+  write(root / "run" / "log" / "old_only.csv", "x");
+  write(root / "run.partial" / "results.json", "new");
+  write(root / "run.partial" / "log" / "imu.csv", "y");
+  ReplaceDirectory((root / "run.partial").string(), (root / "run").string());
+  EXPECT_EQ(read(root / "run" / "results.json"), "new");
+  EXPECT_TRUE(std::filesystem::exists(root / "run" / "log" / "imu.csv"));
+  EXPECT_FALSE(std::filesystem::exists(root / "run" / "log" / "old_only.csv")) << "the old run's logs are gone";
+  EXPECT_FALSE(std::filesystem::exists(root / "run.partial"));
+
+  write(root / "fresh.partial" / "results.json", "first");
+  ReplaceDirectory((root / "fresh.partial").string(), (root / "fresh").string());
+  EXPECT_EQ(read(root / "fresh" / "results.json"), "first");
+
+  try {
+    ReplaceDirectory((root / "missing").string(), (root / "fresh").string());
+    ADD_FAILURE() << "a missing staged folder must throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot replace the directory"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read(root / "fresh" / "results.json"), "first") << "a failed replacement leaves the target as it was";
+  std::filesystem::remove_all(root);
+}
+
+}  // namespace
+}  // namespace waco::common

@@ -145,6 +145,10 @@ ManagerParams FastParams() {
   p.motion.settle_s = 0.2;
   p.motion.stall_window_s = 1.0;
   p.navigation.planner.time_limit_s = 0.5;
+  // The mock's arm does not move in torque mode (FrozenArm) and reports the
+  // commanded torque: the tracking watch would call every torque-mode motion
+  // of it an arm fault. Wide here; ManagerArmFault tests it at its defaults.
+  p.tracking_watch.max_error_rad = 10.0;
   return p;
 }
 
@@ -297,6 +301,7 @@ class Rig {
   void Resume() { mgr->Resume(Now()); Record(); }
   void Skip() { mgr->Skip(Now()); Record(); }
   void Abort() { mgr->Abort(Now()); Record(); }
+  void EmergencyStop() { mgr->EmergencyStop(Now()); Record(); }
 
   void Record() {
     const auto& tasks = mgr->tasks();
@@ -1350,6 +1355,146 @@ TEST(ManagerOperator, CommandsBeforeTheFirstTask) {
 // ===========================================================================
 // Task status transitions: every change in every case above is checked against
 // CanTransition (Rig::Record); here one run takes tasks down every path.
+
+// ---------------------------------------------------------------------------
+// Stops that end the mission (docs/faults.md): the emergency stop, a stop
+// signal, an arm joint that does not follow.
+
+TEST(ManagerEmergencyStop, StopsAtOnceEndsTheMissionAndStaysLatched) {
+  Rig rig;
+  rig.Add(NavigateTask("a", {6.0, 3.0, 0.0}));
+  rig.Add(NavigateTask("b", {3.0, 2.0, 0.0}));
+  ASSERT_TRUE(rig.RunUntil([&] { return rig.mgr->mode() == Mode::kNavigating && rig.est.v_mps > 0.1; }, 10.0));
+  const double t_stop = rig.Now();
+  rig.EmergencyStop();
+  // In the same call: the wheels commanded to rest, the arm held where it is.
+  rig.ExpectSafeStop("at the emergency stop");
+  ASSERT_TRUE(rig.mgr->mission_stop().has_value());
+  EXPECT_EQ(rig.mgr->mission_stop()->status, "estop");
+  EXPECT_EQ(rig.mgr->mission_stop()->reason, "emergency stop by the operator");
+  EXPECT_DOUBLE_EQ(rig.mgr->mission_stop()->t_s, t_stop);
+  EXPECT_TRUE(rig.mgr->Done());
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(rig.task(i).status, TaskStatus::kSkipped) << rig.task(i).id;
+    EXPECT_EQ(rig.task(i).reason, "emergency stop by the operator") << rig.task(i).id;
+  }
+  ASSERT_FALSE(rig.mgr->stops().empty());
+  EXPECT_DOUBLE_EQ(rig.mgr->stops().front().t_s, t_stop);
+  // Latched: resume, a second stop and a new task change nothing.
+  rig.Resume();
+  rig.mgr->Interrupt(rig.Now());
+  rig.Add(NavigateTask("c", {5.0, 2.0, 0.0}));
+  rig.RunFor(2.0);
+  EXPECT_EQ(rig.mgr->mode(), Mode::kDone);
+  EXPECT_EQ(rig.mgr->mission_stop()->status, "estop") << "the first stop stands";
+  EXPECT_EQ(rig.task(2).status, TaskStatus::kPending) << "a task added after the stop waits";
+  rig.ExpectSafeStop("after the emergency stop");
+}
+
+TEST(ManagerEmergencyStop, InterruptInTheStationHoldsTheArm) {
+  Rig rig(AtRestPose());
+  rig.Add(MarkTask("mark", WallPoint(), /*hal=*/true));
+  ASSERT_TRUE(rig.RunUntilMode(Mode::kStation, 30.0));
+  rig.RunFor(1.0);
+  rig.mgr->Interrupt(rig.Now());
+  rig.Record();
+  ASSERT_TRUE(rig.mgr->mission_stop().has_value());
+  EXPECT_EQ(rig.mgr->mission_stop()->status, "interrupted");
+  EXPECT_EQ(rig.task(0).status, TaskStatus::kSkipped);
+  EXPECT_TRUE(rig.task(0).marks.empty() || !rig.task(0).marks.back().ok) << "no dot after the stop";
+  rig.RunFor(0.5);
+  rig.ExpectSafeStop("interrupted in the station");
+}
+
+TEST(ManagerArmFault, AnArmThatDoesNotFollowEndsTheMission) {
+  // The mock's arm does not move in torque mode: at the rest pose with the arm
+  // away from the rest state, the approach commands it and it stays. At the
+  // watch's defaults that is an arm fault, not a stall.
+  RigOptions o = AtRestPose(DefaultJoints());
+  o.params.tracking_watch = control::JointTrackingWatchParams{};
+  Rig rig(o);
+  rig.Add(ReachTask("reach", WallPoint()));
+  rig.Add(NavigateTask("next", {3.0, 2.0, 0.0}));
+  ASSERT_TRUE(rig.RunUntilDone(30.0)) << rig.Events();
+  ASSERT_TRUE(rig.mgr->mission_stop().has_value()) << rig.Events();
+  EXPECT_EQ(rig.mgr->mission_stop()->status, "arm_fault");
+  const ManagedTask& t = rig.ExpectFailed("arm fault: joint j");
+  EXPECT_TRUE(Contains(t.reason, "not following: tracking error")) << t.reason;
+  EXPECT_FALSE(rig.Logged("approach stalled")) << "noticed before the stall window ends";
+  EXPECT_EQ(rig.task(1).status, TaskStatus::kSkipped) << "the rest of the mission is skipped";
+  EXPECT_GE(rig.mgr->tracking_error_max_rad(), o.params.tracking_watch.max_error_rad);
+  rig.ExpectSafeStop("after the arm fault");
+}
+
+TEST(JointTrackingWatch, APositionErrorMustLastMaxTimeBeforeItIsAFault) {
+  control::JointTrackingWatchParams p;
+  control::JointTrackingWatch w(p);
+  hal::ArmVector q{}, q_ref{};
+  q_ref[2] = p.max_error_rad * 1.5;   // j3 lags
+  std::optional<control::TrackingFault> f;
+  double t = 0.0;
+  for (; t < 1.0 && !f; t += kDt) f = w.Update(t, q_ref, q);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->joint, 2);
+  EXPECT_EQ(f->kind, control::TrackingFault::Kind::kPosition);
+  EXPECT_NEAR(f->t_s - f->since_s, p.max_time_s, kDt + 1e-9);
+  EXPECT_TRUE(Contains(f->Describe(), "joint j3 not following: tracking error 0.045 rad")) << f->Describe();
+  // An error that drops back below the limit in between starts afresh.
+  control::JointTrackingWatch w2(p);
+  std::optional<control::TrackingFault> f2;
+  for (int k = 0; k < 200 && !f2; ++k) {
+    hal::ArmVector lag = q_ref;
+    if (k % 20 == 19) lag = q;   // back on track every 0.2 s (< max_time_s)
+    f2 = w2.Update(k * kDt, lag, q);
+  }
+  EXPECT_FALSE(f2.has_value()) << f2->Describe();
+  EXPECT_NEAR(w2.max_error_seen_rad(), 1.5 * p.max_error_rad, 1e-12);
+}
+
+TEST(JointTrackingWatch, ATorqueTheActuatorDoesNotDeliverIsAFault) {
+  control::JointTrackingWatchParams p;
+  control::JointTrackingWatch w(p);
+  hal::ArmVector q{}, cmd{}, measured{};
+  cmd[0] = 3.0 * p.max_torque_error_Nm;   // j1 commanded, nothing measured
+  cmd[1] = 5.0;
+  measured[1] = 5.0;                      // j2 delivers
+  std::optional<control::TrackingFault> f;
+  for (double t = 0.0; t < 1.0 && !f; t += kDt) f = w.Update(t, q, q, cmd, measured);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->joint, 0);
+  EXPECT_EQ(f->kind, control::TrackingFault::Kind::kTorque);
+  EXPECT_TRUE(Contains(f->Describe(), "joint j1 not delivering its torque: 3.00 N m short")) << f->Describe();
+  // Without a torque command (position mode) the torque is not judged.
+  control::JointTrackingWatch w2(p);
+  std::optional<control::TrackingFault> f2;
+  for (double t = 0.0; t < 1.0 && !f2; t += kDt) f2 = w2.Update(t, q, q, std::nullopt, measured);
+  EXPECT_FALSE(f2.has_value());
+}
+
+TEST(JointTrackingWatch, AGapStartsTheHistoryAfresh) {
+  control::JointTrackingWatchParams p;
+  control::JointTrackingWatch w(p);
+  hal::ArmVector q{}, q_ref{};
+  q_ref[5] = 2.0 * p.max_error_rad;
+  EXPECT_FALSE(w.Update(0.0, q_ref, q));
+  EXPECT_FALSE(w.Update(0.1, q_ref, q));
+  // 10 s later (the station worked in position mode meanwhile): not 10 s of error.
+  EXPECT_FALSE(w.Update(10.0, q_ref, q));
+  EXPECT_FALSE(w.Update(10.0 + 0.5 * p.max_time_s, q_ref, q));
+  EXPECT_TRUE(w.Update(10.0 + p.max_time_s, q_ref, q));
+}
+
+TEST(JointTrackingWatch, ParamsAreValidated) {
+  control::JointTrackingWatchParams p;
+  p.max_error_rad = 0.0;
+  EXPECT_THROW(control::JointTrackingWatch{p}, std::invalid_argument);
+  p = {};
+  p.max_time_s = -1.0;
+  EXPECT_THROW(control::JointTrackingWatch{p}, std::invalid_argument);
+  p = {};
+  p.max_torque_error_Nm = std::nan("");
+  EXPECT_THROW(control::JointTrackingWatch{p}, std::invalid_argument);
+}
 
 TEST(ManagerTaskStatus, EveryPathFollowsCanTransition) {
   Rig rig;

@@ -22,6 +22,26 @@ double MinDistanceTo(const BaseTrajectory& t, double x, double y) {
 const Pose2 kStart{3.0, 14.5, 0.0};
 const Pose2 kGoalPose{14.0, 14.5, 0.0};
 
+// A goal a thousand kilometres away is refused before any planning, naming how
+// far outside the map it lies (issue #23: it cost 7 s of planning per
+// simulated second); one just outside the hall's map is still planned for.
+TEST(Navigator, RefusesAGoalFarOutsideTheMapWithoutPlanning) {
+  Navigator nav(NavigatorParams{}, &waco::test::HallSite().model);
+  GoalRegion far;
+  far.pose = {1e6, 14.5, 0.0};
+  EXPECT_EQ(nav.SetGoal(far, kStart, 0.0), NavStatus::kInvalidGoal);
+  EXPECT_NE(nav.no_path_reason().find("m outside the known map (limit 20 m"), std::string::npos) << nav.no_path_reason();
+  ASSERT_TRUE(nav.last_plan().has_value());
+  EXPECT_EQ(nav.last_plan()->planning_s, 0.0) << "nothing was planned";
+  EXPECT_TRUE(nav.trajectory().samples().empty());
+
+  GoalRegion near = far;
+  near.pose = {3.0, nav.map().Grid()->Bounds().max().y() + 1.0, 0.0};   // 1 m past the map's edge
+  const NavStatus s = nav.SetGoal(near, kStart, 1.0);
+  EXPECT_NE(s, NavStatus::kInvalidGoal) << nav.no_path_reason();
+  EXPECT_EQ(nav.no_path_reason().find("outside the known map"), std::string::npos);
+}
+
 TEST(Navigator, ReplansWhenASweepPutsABoxOnThePath) {
   Navigator nav(NavigatorParams{}, &waco::test::HallSite().model);
   GoalRegion goal;

@@ -1,14 +1,19 @@
-// The robot side of the real-client test (run_node_client.sh): a rosbridge
+// The robot side of the real-client tests (run_node_client.sh): a rosbridge
 // server on an ephemeral port with the operator API, answering polled requests
 // from a 100 Hz loop the way the runner's lockstep loop would, and publishing
 // robot_state and task_status. Prints "PORT <n>" once listening. Exits after
 // /waco/abort (0 when everything the client was meant to send arrived intact,
-// 1 otherwise) or after --timeout-s seconds (2).
+// 1 otherwise; with --security, 0 once aborted: that client checks the
+// refusals itself) or after --timeout-s seconds (2); a server that cannot start
+// (bad settings) prints "error: <why>" and exits 3.
+// Server settings: --host H, --token-file F, --allowed-origin O (repeatable),
+// --max-clients N, --max-message-bytes N, --max-messages-per-s R,
+// --message-burst N, --auth-timeout-s S.
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -20,14 +25,53 @@ namespace rb = waco::rosbridge;
 namespace op = waco::rosbridge::operator_api;
 using nlohmann::json;
 
-int main(int argc, char** argv) {
-  double timeout_s = 60.0;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::strcmp(argv[i], "--timeout-s") == 0) timeout_s = std::atof(argv[i + 1]);
+namespace {
 
+struct Options {
+  double timeout_s = 60.0;
+  bool security = false;
   rb::ServerParams params;
-  params.port = 0;
-  rb::Server server(params);
+};
+
+Options ParseOptions(int argc, char** argv) {
+  Options o;
+  o.params.port = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    if (flag == "--security") {
+      o.security = true;
+      continue;
+    }
+    if (i + 1 >= argc) throw std::invalid_argument("flag " + flag + " needs a value");
+    const std::string v = argv[++i];
+    if (flag == "--timeout-s") o.timeout_s = std::stod(v);
+    else if (flag == "--host") o.params.host = v;
+    else if (flag == "--token-file") o.params.token_file = v;
+    else if (flag == "--allowed-origin") o.params.allowed_origins.push_back(v);
+    else if (flag == "--max-clients") o.params.max_clients = std::stoi(v);
+    else if (flag == "--max-message-bytes") o.params.max_message_bytes = std::stoi(v);
+    else if (flag == "--max-messages-per-s") o.params.max_messages_per_s = std::stod(v);
+    else if (flag == "--message-burst") o.params.message_burst = std::stoi(v);
+    else if (flag == "--auth-timeout-s") o.params.auth_timeout_s = std::stod(v);
+    else throw std::invalid_argument("unknown flag " + flag);
+  }
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  std::unique_ptr<rb::Server> server_ptr;
+  try {
+    opt = ParseOptions(argc, argv);
+    server_ptr = std::make_unique<rb::Server>(opt.params);
+  } catch (const std::exception& e) {
+    std::printf("error: %s\n", e.what());
+    return 3;
+  }
+  rb::Server& server = *server_ptr;
+  const double timeout_s = opt.timeout_s;
   op::Declare(server);
   std::printf("PORT %d\n", server.port());
   std::fflush(stdout);
@@ -53,6 +97,7 @@ int main(int argc, char** argv) {
           }
         return "nothing to skip";
       case op::Command::kAbort: mode = "aborted"; return "aborted";
+      case op::Command::kEstop: mode = "estop"; return "emergency stop";
     }
     return "";
   };
@@ -95,6 +140,7 @@ int main(int argc, char** argv) {
     std::printf("FAIL: timed out after %.0f s without /waco/abort\n", timeout_s);
     return 2;
   }
+  if (opt.security) return 0;
   const json expected_pattern = {{"rows", 3}, {"cols", 3}, {"spacing_m", 0.05}};
   std::vector<std::string> failures;
   if (submitted.value("id", "") != "B_grid") failures.push_back("submitted task id is not B_grid");

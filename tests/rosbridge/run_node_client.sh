@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
-# The real-client test: starts the robot side (rosbridge_e2e_server) on an
-# ephemeral port and runs the roslib client (client/client.mjs) against it.
-# Usage: run_node_client.sh <rosbridge_e2e_server> <client dir>
+# The real-client tests: starts the robot side (rosbridge_e2e_server) on an
+# ephemeral port and runs a Node client against it: client/client.mjs (the
+# operator API through roslib), or with `security` client/security.mjs (origin
+# allow-list, token, limits) against a server with a token file and fixed,
+# small limits, after checking that the server refuses to start on a
+# non-loopback address without a token or with a token file others can read.
+# Usage: run_node_client.sh <rosbridge_e2e_server> <client dir> [security]
 # Node.js >= 20 and npm are required: without them the test FAILS (it is not skipped).
 set -u
 server_exe=$1
 client_dir=$2
+mode=${3:-operator_api}
 
 die() { echo "FAIL: $*" >&2; exit 1; }
 
@@ -27,7 +32,36 @@ cleanup() {
 }
 trap cleanup EXIT
 
-"$server_exe" --timeout-s 60 >"$work/server.log" 2>&1 &
+# Refusals at start: exit 3 and the field named.
+expect_refused() {   # <what the output must contain> <server flags...>
+  local want=$1
+  shift
+  local out rc
+  out=$("$server_exe" "$@" 2>&1)
+  rc=$?
+  [ $rc -eq 3 ] || die "the server started (exit $rc) with $*: $out"
+  case "$out" in *"$want"*) echo "ok: refused to start with $*: $out" ;; *) die "refused with $*, but not naming '$want': $out" ;; esac
+}
+
+server_args=(--timeout-s 60)
+client_args=()
+client_script=client.mjs
+if [ "$mode" = security ]; then
+  token_file="$work/token"
+  (umask 077 && printf 'waco-e2e-token-%s\n' "$$" >"$token_file")
+  cp "$token_file" "$work/token_shared" && chmod 644 "$work/token_shared"
+  expect_refused "token_file: host '0.0.0.0' is not a loopback address" --host 0.0.0.0
+  expect_refused "mode 0644 lets group or others at the token" --token-file "$work/token_shared"
+  # Fixed, small limits; the client's checks are counted against exactly these.
+  server_args+=(--security --token-file "$token_file" --allowed-origin http://console.test:8080 --max-clients 4
+                --max-message-bytes 4096 --max-messages-per-s 0.001 --message-burst 20 --auth-timeout-s 60)
+  client_args=("$token_file")
+  client_script=security.mjs
+elif [ "$mode" != operator_api ]; then
+  die "unknown mode '$mode' (operator_api or security)"
+fi
+
+"$server_exe" "${server_args[@]}" >"$work/server.log" 2>&1 &
 server_pid=$!
 
 port=
@@ -42,7 +76,7 @@ if [ -z "$port" ]; then
   die "the server did not report its port"
 fi
 
-node "$client_dir/client.mjs" "ws://127.0.0.1:$port"
+node "$client_dir/$client_script" "ws://127.0.0.1:$port" "${client_args[@]}"
 client_rc=$?
 if [ $client_rc -ne 0 ]; then
   echo "--- server log" >&2

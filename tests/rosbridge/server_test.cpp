@@ -4,7 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -333,6 +341,7 @@ TEST_F(RosbridgeServer, OversizedFrameClosesOnlyThatConnection) {
   big->Send({{"op", "publish"}, {"topic", operator_api::kOperatorCommandTopic}, {"msg", {{"data", std::string(4096, 'x')}}}});
   EXPECT_TRUE(big->WaitClosed(5s));
   EXPECT_EQ(big->close_code(), 1009);
+  EXPECT_EQ(big->close_reason(), "A message was too large");   // websocketpp's reason for 1009
   Sync(*small);
   EXPECT_TRUE(small->open());
 }
@@ -347,6 +356,9 @@ TEST_F(RosbridgeServer, ClientsBeyondTheLimitAreRefused) {
   Sync(*b);
   WsClient c(server_->port());
   EXPECT_FALSE(c.open());
+  EXPECT_EQ(c.http_status(), 503);
+  EXPECT_NE(c.http_reason().find("2 clients connected, max_clients = 2"), std::string::npos) << c.http_reason();
+  EXPECT_NE(c.http_body().find("max_clients = 2"), std::string::npos) << c.http_body();
   b.reset();
   // The slot frees once the close is processed.
   const auto deadline = std::chrono::steady_clock::now() + 5s;
@@ -377,6 +389,277 @@ TEST_F(RosbridgeServer, ShutdownClosesClientsAndIsIdempotent) {
   server_->Shutdown();
   operator_api::PublishTaskStatus(*server_, {});   // a no-op now
   EXPECT_TRUE(server_->Poll().empty());
+}
+
+// ---- who may talk: origins, the token, the rate
+
+constexpr const char* kToken = "s3cret-token-0123456789";   // >= kMinTokenChars
+
+// A private temporary folder holding token files, removed with the fixture.
+class TokenFiles {
+ public:
+  TokenFiles() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "waco_rosbridge_test.XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+    dir_ = tmpl;
+  }
+  ~TokenFiles() { std::filesystem::remove_all(dir_); }
+  std::string Write(const std::string& name, const std::string& text, mode_t mode) const {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    ::chmod(path.c_str(), mode);
+    return path;
+  }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+std::string InvalidArgument(const ServerParams& p) {
+  try {
+    p.Validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(RosbridgeServer, BrowserOriginIsRefusedWith403AndTheReason) {
+  WsClient page(server_->port(), {{"Origin", "https://evil.example"}});
+  EXPECT_FALSE(page.open());
+  EXPECT_EQ(page.http_status(), 403);
+  EXPECT_NE(page.http_reason().find("Origin 'https://evil.example' is not allowed"), std::string::npos)
+      << page.http_reason();
+  EXPECT_NE(page.http_body().find("allowed_origins is empty"), std::string::npos) << page.http_body();
+  EXPECT_EQ(server_->Stats().connections, 0u);
+  EXPECT_EQ(server_->Stats().refused_handshakes, 1u);
+  auto cli = Connect();   // no Origin: a command-line client
+  Sync(*cli);
+}
+
+TEST_F(RosbridgeServer, AllowedOriginIsLetInOthersAreNot) {
+  ServerParams p;
+  p.allowed_origins = {"https://console.example:8443"};
+  Start(p);
+  WsClient listed(server_->port(), {{"Origin", "https://Console.Example:8443"}});
+  EXPECT_TRUE(listed.open()) << "origins compare case-insensitively";
+  WsClient other_port(server_->port(), {{"Origin", "https://console.example"}});
+  EXPECT_FALSE(other_port.open());
+  EXPECT_EQ(other_port.http_status(), 403);
+  WsClient opaque(server_->port(), {{"Origin", "null"}});   // a sandboxed page or a file:// page
+  EXPECT_FALSE(opaque.open());
+  EXPECT_EQ(opaque.http_status(), 403);
+}
+
+TEST_F(RosbridgeServer, MalformedNumberNamesTheFieldAndFailsTheCall) {
+  auto c = Connect();
+  c->SendText(R"({"op": "call_service", "service": "/waco/submit_task", "id": "n1",)"
+              R"( "args": {"task": {"id": "x", "position_m": [1.7, 1e999, 1.0]}}})");
+  const json st = StatusError(*c);
+  EXPECT_EQ(st.value("id", ""), "n1");
+  EXPECT_NE(st.value("msg", "").find("at 'args.task.position_m[1]'"), std::string::npos) << st.dump();
+  EXPECT_NE(st.value("msg", "").find("1e999"), std::string::npos) << st.dump();
+  auto resp = c->WaitForOp("service_response");
+  ASSERT_TRUE(resp);
+  EXPECT_EQ((*resp)["id"], "n1");
+  EXPECT_EQ((*resp)["result"], false);
+  c->SendText(R"({"op": "publish", "topic": "/waco/operator_command", "msg": {"data": NaN}})");
+  EXPECT_NE(StatusError(*c).value("msg", "").find("at 'msg.data'"), std::string::npos);
+  Sync(*c);
+  EXPECT_TRUE(server_->Poll().empty()) << "nothing reached the robot";
+}
+
+TEST_F(RosbridgeServer, AuthWithoutATokenIsIgnored) {
+  auto c = Connect();
+  c->Send({{"op", "set_level"}, {"level", "warning"}});
+  c->Send({{"op", "auth"}, {"mac", "anything"}});
+  auto st = c->WaitForOp("status");
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->value("level", ""), "warning");
+  EXPECT_EQ(st->value("msg", ""), "auth ignored: this server has no token");
+  Sync(*c);
+}
+
+TEST_F(RosbridgeServer, RateLimitRefusesExcessMessagesWithAStatus) {
+  ServerParams p;
+  p.max_messages_per_s = 0.001;   // one more message every 1000 s: none within this test
+  p.message_burst = 5;
+  Start(p);
+  auto c = Connect();
+  constexpr int kSent = 12;
+  for (int i = 0; i < kSent; ++i)
+    c->Send({{"op", "call_service"}, {"service", operator_api::kSkipService}, {"id", "r" + std::to_string(i)}});
+  for (int i = p.message_burst; i < kSent; ++i) {
+    const json st = StatusError(*c);
+    EXPECT_EQ(st.value("id", ""), "r" + std::to_string(i));
+    EXPECT_NE(st.value("msg", "").find("rate limit, max_messages_per_s = 0.001 after a burst of message_burst = 5"),
+              std::string::npos)
+        << st.dump();
+    auto resp = c->WaitFor([&](const json& j) { return j.value("op", "") == "service_response"; });
+    ASSERT_TRUE(resp);
+    EXPECT_EQ((*resp)["result"], false);
+  }
+  // The burst reached the robot; nothing beyond it did.
+  EXPECT_EQ(PollFor(p.message_burst).size(), static_cast<std::size_t>(p.message_burst));
+  EXPECT_TRUE(server_->Poll().empty());
+  EXPECT_TRUE(c->open()) << "refused, not disconnected";
+  EXPECT_EQ(server_->Stats().rate_limited, static_cast<std::uint64_t>(kSent - p.message_burst));
+}
+
+class RosbridgeTokenServer : public RosbridgeServer {
+ protected:
+  // A deadline far beyond any test's duration, unless a test sets its own.
+  static constexpr double kLongAuthTimeout_s = 600.0;
+  void SetUp() override {
+    ServerParams p;
+    p.auth_timeout_s = kLongAuthTimeout_s;
+    StartWithToken(p);
+  }
+  void StartWithToken(ServerParams p) {
+    p.token_file = files_.Write("token", std::string(kToken) + "\n", 0600);
+    Start(p);
+  }
+  static json Auth(const std::string& mac) {
+    // roslib's Ros.authenticate(mac, client, dest, rand, t, level, end) fields.
+    return {{"op", "auth"}, {"mac", mac}, {"client", "127.0.0.1"}, {"dest", "127.0.0.1"},
+            {"rand", "r"},  {"t", 0},     {"level", "admin"},      {"end", 0}};
+  }
+  TokenFiles files_;
+};
+
+TEST_F(RosbridgeTokenServer, WithoutAuthEveryMessageIsRefusedThenTheClientIsClosed) {
+  auto c = Connect();
+  c->Send({{"op", "call_service"}, {"service", operator_api::kPauseService}, {"id", "p1"}});
+  json st = StatusError(*c);
+  EXPECT_EQ(st.value("id", ""), "p1");
+  EXPECT_NE(st.value("msg", "").find("authentication required"), std::string::npos) << st.dump();
+  EXPECT_NE(st.value("msg", "").find("2 of max_auth_attempts = 3 attempts left"), std::string::npos) << st.dump();
+  auto resp = c->WaitForOp("service_response");
+  ASSERT_TRUE(resp) << "the call fails at once: its callback never hangs";
+  EXPECT_EQ((*resp)["result"], false);
+  c->Send({{"op", "subscribe"}, {"topic", operator_api::kRobotStateTopic}});
+  c->Send({{"op", "publish"}, {"topic", operator_api::kOperatorCommandTopic}, {"msg", {{"data", "abort"}}}});
+  EXPECT_TRUE(c->WaitClosed(10s));
+  EXPECT_EQ(c->close_code(), 1008);
+  EXPECT_EQ(c->close_reason(), "not authenticated after max_auth_attempts = 3 messages");
+  EXPECT_TRUE(server_->Poll().empty()) << "nothing reached the robot";
+  EXPECT_EQ(server_->Stats().auth_refusals, 3u);
+  operator_api::PublishRobotState(*server_, {});
+  EXPECT_FALSE(c->WaitForOp("publish", 100ms));
+}
+
+TEST_F(RosbridgeTokenServer, WrongTokenIsRefused) {
+  auto c = Connect();
+  c->Send(Auth(std::string(kToken) + "x"));
+  EXPECT_NE(StatusError(*c).value("msg", "").find("auth refused: wrong token"), std::string::npos);
+  c->Send(Auth(""));
+  EXPECT_NE(StatusError(*c).value("msg", "").find("auth refused: wrong token"), std::string::npos);
+  c->SendText("{\"op\": \"auth\", \"mac\": ");   // malformed: one more attempt
+  EXPECT_NE(StatusError(*c).value("msg", "").find("malformed JSON"), std::string::npos);
+  EXPECT_TRUE(c->WaitClosed(10s));
+  EXPECT_EQ(c->close_code(), 1008);
+}
+
+TEST_F(RosbridgeTokenServer, MacMustBeAString) {
+  auto c = Connect();
+  c->Send({{"op", "auth"}, {"mac", 12345}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("'mac' (the token) must be a string"), std::string::npos);
+  c->Send({{"op", "auth"}});
+  EXPECT_NE(StatusError(*c).value("msg", "").find("'mac' (the token) must be a string"), std::string::npos);
+}
+
+TEST_F(RosbridgeTokenServer, RightTokenOpensTheProtocol) {
+  auto c = Connect();
+  c->Send(Auth(kToken));
+  Sync(*c);   // a service call answered
+  EXPECT_EQ(c->CountOp("status"), 0u);
+  c->Send(Auth(kToken));   // again: ignored
+  Sync(*c);
+  EXPECT_TRUE(c->open());
+  // Another client is not authenticated by the first one.
+  auto d = Connect();
+  d->Send({{"op", "call_service"}, {"service", kPing}, {"id", "d1"}});
+  EXPECT_NE(StatusError(*d).value("msg", "").find("authentication required"), std::string::npos);
+}
+
+TEST_F(RosbridgeTokenServer, SilentClientIsClosedAtTheDeadline) {
+  ServerParams p;
+  p.auth_timeout_s = 0.5;
+  StartWithToken(p);
+  auto c = Connect();
+  EXPECT_TRUE(c->WaitClosed(20s));
+  EXPECT_EQ(c->close_code(), 1008);
+  EXPECT_NE(c->close_reason().find("not authenticated within auth_timeout_s = 0.5 s"), std::string::npos)
+      << c->close_reason();
+  // An authenticated client is not closed by its (cancelled) deadline; 3 s is
+  // ample to authenticate even on a loaded machine.
+  p.auth_timeout_s = 3.0;
+  StartWithToken(p);
+  auto d = Connect();
+  d->Send(Auth(kToken));
+  Sync(*d);
+  EXPECT_FALSE(d->WaitClosed(4s));
+}
+
+TEST(RosbridgeServerParams, NonLoopbackBindNeedsAToken) {
+  ServerParams p;
+  p.host = "0.0.0.0";
+  const std::string what = InvalidArgument(p);
+  EXPECT_EQ(what.rfind("token_file: host '0.0.0.0' is not a loopback address", 0), 0u) << what;
+  p.host = "192.168.1.20";
+  EXPECT_NE(InvalidArgument(p), "");
+  p.host = "robot.local";   // a name is not known to be loopback
+  EXPECT_NE(InvalidArgument(p), "");
+  for (const char* loopback : {"127.0.0.1", "127.0.1.1", "::1", "localhost"}) {
+    p.host = loopback;
+    EXPECT_EQ(InvalidArgument(p), "") << loopback;
+  }
+  TokenFiles files;
+  p.host = "0.0.0.0";
+  p.token_file = files.Write("token", kToken, 0600);
+  EXPECT_EQ(InvalidArgument(p), "");
+  EXPECT_EQ(ReadTokenFile(p.token_file), kToken);
+}
+
+TEST(RosbridgeServerParams, TokenFileMustBeTheOwnersAloneAndHoldAToken) {
+  TokenFiles files;
+  ServerParams p;
+  p.token_file = files.Write("shared", kToken, 0644);
+  EXPECT_NE(InvalidArgument(p).find("mode 0644 lets group or others at the token"), std::string::npos)
+      << InvalidArgument(p);
+  p.token_file = files.Write("group_writable", kToken, 0620);
+  EXPECT_NE(InvalidArgument(p).find("mode 0620"), std::string::npos);
+  p.token_file = files.Write("short", "abc\n", 0600);
+  EXPECT_NE(InvalidArgument(p).find("at least 16 printable characters"), std::string::npos) << InvalidArgument(p);
+  p.token_file = files.Write("empty", "", 0400);
+  EXPECT_NE(InvalidArgument(p).find("at least 16"), std::string::npos);
+  p.token_file = "relative/token";
+  EXPECT_NE(InvalidArgument(p).find("must be an absolute path"), std::string::npos);
+  p.token_file = files.Write("x", kToken, 0600) + ".missing";
+  EXPECT_NE(InvalidArgument(p).find("cannot be read"), std::string::npos);
+  p.token_file = files.Write("crlf", std::string(kToken) + " \r\nsecond line\n", 0400);
+  EXPECT_EQ(InvalidArgument(p), "");
+  EXPECT_EQ(ReadTokenFile(p.token_file), kToken) << "the first line, trailing whitespace cut";
+  p.token_file = files.Write("shared", kToken, 0644);
+  EXPECT_THROW(Server s(p), std::invalid_argument) << "the server refuses to start";
+}
+
+TEST(RosbridgeServerParams, LimitsAndOriginsAreChecked) {
+  auto refused = [](auto&& set) {
+    ServerParams p;
+    set(p);
+    return InvalidArgument(p);
+  };
+  EXPECT_NE(refused([](ServerParams& p) { p.max_messages_per_s = 0.0; }).find("max_messages_per_s"), std::string::npos);
+  EXPECT_NE(refused([](ServerParams& p) { p.max_messages_per_s = std::nan(""); }), "");
+  EXPECT_NE(refused([](ServerParams& p) { p.message_burst = 0; }).find("message_burst"), std::string::npos);
+  EXPECT_NE(refused([](ServerParams& p) { p.auth_timeout_s = -1.0; }).find("auth_timeout_s"), std::string::npos);
+  EXPECT_NE(refused([](ServerParams& p) { p.max_auth_attempts = 0; }).find("max_auth_attempts"), std::string::npos);
+  for (const char* bad : {"*", "console.example", "https://console.example/", "https://", "ftp://x", "null",
+                          "https://a b"})
+    EXPECT_NE(refused([&](ServerParams& p) { p.allowed_origins = {bad}; }).find("allowed_origins"), std::string::npos)
+        << bad;
+  EXPECT_EQ(refused([](ServerParams& p) { p.allowed_origins = {"http://localhost:8080", "https://c.example"}; }), "");
 }
 
 TEST(RosbridgeServerParams, ValidateNamesTheField) {

@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -24,18 +25,17 @@ class WsClient {
   using Client = websocketpp::client<websocketpp::config::asio_client>;
 
   // Connects to ws://127.0.0.1:port; open() says whether the handshake succeeded.
-  explicit WsClient(int port, std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+  explicit WsClient(int port, std::chrono::milliseconds timeout = std::chrono::seconds(5))
+      : WsClient(port, {}, timeout) {}
+  // The same with extra request headers (e.g. {"Origin", "https://evil.example"}).
+  WsClient(int port, const std::map<std::string, std::string>& headers,
+           std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
     client_.clear_access_channels(websocketpp::log::alevel::all);
     client_.clear_error_channels(websocketpp::log::elevel::all);
     client_.init_asio();
     client_.set_open_handler([this](websocketpp::connection_hdl) { SetState(State::kOpen); });
-    client_.set_fail_handler([this](websocketpp::connection_hdl) { SetState(State::kClosed); });
-    client_.set_close_handler([this](websocketpp::connection_hdl h) {
-      std::error_code ec;
-      auto con = client_.get_con_from_hdl(h, ec);
-      if (!ec) close_code_ = con->get_remote_close_code();
-      SetState(State::kClosed);
-    });
+    client_.set_fail_handler([this](websocketpp::connection_hdl h) { Ended(h, true); });
+    client_.set_close_handler([this](websocketpp::connection_hdl h) { Ended(h, false); });
     client_.set_message_handler([this](websocketpp::connection_hdl, Client::message_ptr m) {
       std::lock_guard<std::mutex> lock(mu_);
       received_.push_back(Json::parse(m->get_payload(), nullptr, false));
@@ -47,6 +47,7 @@ class WsClient {
       state_ = State::kClosed;
       return;
     }
+    for (const auto& [name, value] : headers) con->replace_header(name, value);
     hdl_ = con->get_handle();
     client_.connect(con);
     thread_ = std::thread([this] { client_.run(); });
@@ -67,6 +68,23 @@ class WsClient {
   bool open() const { return state() == State::kOpen; }
   bool closed() const { return state() == State::kClosed; }
   int close_code() const { return close_code_; }
+  std::string close_reason() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return close_reason_;
+  }
+  // A refused handshake's HTTP status (0 when none was read), status text and body.
+  int http_status() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return http_status_;
+  }
+  std::string http_reason() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return http_reason_;
+  }
+  std::string http_body() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return http_body_;
+  }
   bool WaitClosed(std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(mu_);
     return cv_.wait_for(lock, timeout, [this] { return state_ == State::kClosed; });
@@ -110,6 +128,23 @@ class WsClient {
 
  private:
   enum class State { kConnecting, kOpen, kClosed };
+  // A refused handshake (`failed`) keeps the HTTP response; a close, its code and reason.
+  void Ended(websocketpp::connection_hdl h, bool failed) {
+    std::error_code ec;
+    auto con = client_.get_con_from_hdl(h, ec);
+    if (!ec) {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (failed) {
+        http_status_ = con->get_response_code();
+        http_reason_ = con->get_response_msg();
+        http_body_ = con->get_response().get_body();
+      } else {
+        close_code_ = con->get_remote_close_code();
+        close_reason_ = con->get_remote_close_reason();
+      }
+    }
+    SetState(State::kClosed);
+  }
   void SetState(State s) {
     std::lock_guard<std::mutex> lock(mu_);
     state_ = s;
@@ -127,6 +162,9 @@ class WsClient {
   std::condition_variable cv_;
   State state_ = State::kConnecting;
   std::atomic<int> close_code_{0};
+  std::string close_reason_;
+  int http_status_ = 0;
+  std::string http_reason_, http_body_;
   std::deque<Json> received_;
 };
 

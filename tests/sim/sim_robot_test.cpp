@@ -1,6 +1,7 @@
 // The simulated robot behind hal::RobotInterface: standing, driving, turning with
 // skid-steer slip, the arm firmware modes and limits, ground-truth contacts,
-// injected dropouts and command validation.
+// injected dropouts and faults (a laser head without returns, an arm joint
+// without torque) and command validation.
 
 #include "waco/sim/sim_robot.hpp"
 
@@ -258,6 +259,78 @@ TEST(SimRobot, LaserReadingArrivesAfterLatencyWithItsTriggerId) {
   EXPECT_EQ(got[0].trigger_id, first);
   EXPECT_EQ(got[1].trigger_id, second);
   EXPECT_DOUBLE_EQ(got[0].t_arrival_s, t_arrival);
+}
+
+// Every triggered reading of `r` over `seconds`, one trigger every 0.1 s.
+std::vector<hal::LaserDistanceReading> TriggerFor(SimRobot& r, double seconds) {
+  std::vector<hal::LaserDistanceReading> got;
+  hal::Readings rd;
+  const int steps = static_cast<int>(std::lround(seconds / r.timestep_s()));
+  const int every = static_cast<int>(std::lround(0.1 / r.timestep_s()));
+  for (int i = 0; i < steps; ++i) {
+    std::uint32_t id = 0;
+    if (i % every == 0) EXPECT_EQ(r.TriggerLaserDistance(id), hal::Status::kOk);
+    r.Step();
+    r.Read(rd);
+    got.insert(got.end(), rd.laser_distances.begin(), rd.laser_distances.end());
+  }
+  return got;
+}
+
+TEST(SimRobot, InjectedNoReturnWindowAnswersEveryTriggerWithoutAReturn) {
+  // Facing the south wall 1 m away: the head's beams return outside the window.
+  SimParams p = NoWatchdog();
+  p.sensors.laser_distance.no_return_s = {{0.5, 1.0}};
+  auto r = MakeRobot(10.0, 1.0, -M_PI / 2, p);
+  const auto got = TriggerFor(*r, 1.5);
+  ASSERT_EQ(got.size(), 15u) << "the readings still arrive (a status, not a dropout)";
+  int returns_outside = 0;
+  for (const auto& x : got) {
+    const bool inside = x.t_s >= 0.5 && x.t_s < 1.0;
+    for (const auto& range : x.range_m) {
+      if (inside) EXPECT_FALSE(range.has_value()) << "t " << x.t_s;
+      returns_outside += !inside && range.has_value();
+    }
+  }
+  EXPECT_GT(returns_outside, 0) << "outside the window the head measures";
+}
+
+TEST(SimRobot, InjectedArmTorqueFaultDeliversNoTorqueFromItsTime) {
+  SimParams p = NoWatchdog();
+  p.faults.arm_torque = {1, 0.1, 0.0};   // j2 from 0.1 s
+  auto r = MakeRobot(12.0, 8.5, 0.0, p);
+  hal::Commands c;
+  c.arm = hal::ArmCommand{};
+  c.arm->mode = hal::ArmMode::kTorque;
+  c.arm->torque_Nm = {5, 30, 5, 2, 2, 2};
+  ASSERT_EQ(r->Write(c), hal::Status::kOk);
+  r->Step();
+  EXPECT_NEAR(r->Truth().arm_tau_Nm[1], 30.0, 1e-9) << "before the fault";
+  while (r->Now() < 0.1 + 1e-9) r->Step();
+  r->Step();
+  const GroundTruth g = r->Truth();
+  EXPECT_EQ(g.arm_tau_Nm[1], 0.0) << "j2 delivers nothing";
+  for (int j : {0, 2, 3, 4, 5}) EXPECT_NEAR(g.arm_tau_Nm[j], c.arm->torque_Nm[j], 1e-9) << "joint " << j + 1;
+  // In joint-position mode too (the firmware's own loop drives the same actuator).
+  c.arm->mode = hal::ArmMode::kJointPosition;
+  c.arm->position_rad = g.arm_q_rad;
+  c.arm->position_rad[1] += 0.3;
+  ASSERT_EQ(r->Write(c), hal::Status::kOk);
+  for (int i = 0; i < 50; ++i) r->Step();
+  EXPECT_EQ(r->Truth().arm_tau_Nm[1], 0.0);
+}
+
+TEST(SimRobot, FaultParamsAreValidated) {
+  SimParams p = NoWatchdog();
+  p.faults.arm_torque.joint = 6;
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  p.faults.arm_torque = {0, 1.0, 1.0};
+  EXPECT_THROW(p.Validate(), std::invalid_argument) << "a scale of 1 is no fault";
+  p.faults.arm_torque = {0, -1.0, 0.0};
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  p.faults.arm_torque = {};
+  p.sensors.laser_distance.no_return_s = {{2.0, 1.0}};
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
 }
 
 TEST(SimRobot, CommandWatchdogStopsTheWheelsAndSaysSo) {

@@ -2,11 +2,55 @@
 
 #include "waco/runner/input_file.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 namespace waco::runner {
+
+namespace {
+
+// The longest array index a path may name (digits): far above any results.json.
+constexpr std::size_t kMaxIndexDigits = 9;
+
+// The index written in path[open + 1, close), or nullopt when it is not 1..9 digits.
+std::optional<std::size_t> ParseIndex(const std::string& path, std::size_t open, std::size_t close) {
+  const std::string digits = path.substr(open + 1, close - open - 1);
+  if (digits.empty() || digits.size() > kMaxIndexDigits || digits.find_first_not_of("0123456789") != std::string::npos)
+    return std::nullopt;
+  return static_cast<std::size_t>(std::stoul(digits));
+}
+
+// Why `path` is not "key(.key|[N])*", or "" when it is.
+std::string PathSyntaxError(const std::string& path) {
+  if (path.empty()) return "an empty path";
+  std::size_t i = 0;
+  bool after_key_or_index = false;
+  while (i < path.size()) {
+    if (path[i] == '[') {
+      const std::size_t close = path.find(']', i);
+      if (close == std::string::npos) return "'[' at byte " + std::to_string(i) + " is never closed";
+      if (!ParseIndex(path, i, close))
+        return "'" + path.substr(i, close - i + 1) + "' at byte " + std::to_string(i) + " is not an index [0-9]+";
+      i = close + 1;
+    } else {
+      if (after_key_or_index) {
+        if (path[i] != '.')
+          return "'" + std::string(1, path[i]) + "' at byte " + std::to_string(i) + ": expected '.' or '['";
+        ++i;
+      }
+      const std::size_t end = std::min(path.find_first_of(".[]", i), path.size());
+      if (end == i) return "an empty key at byte " + std::to_string(i);
+      i = end;
+    }
+    after_key_or_index = true;
+  }
+  return "";
+}
+
+}  // namespace
 
 const nlohmann::json* FindPath(const nlohmann::json& j, const std::string& path) {
   const nlohmann::json* cur = &j;
@@ -19,9 +63,9 @@ const nlohmann::json* FindPath(const nlohmann::json& j, const std::string& path)
     if (path[i] == '[') {
       const std::size_t close = path.find(']', i);
       if (close == std::string::npos) return nullptr;
-      const std::size_t idx = std::stoul(path.substr(i + 1, close - i - 1));
-      if (!cur->is_array() || idx >= cur->size()) return nullptr;
-      cur = &(*cur)[idx];
+      const std::optional<std::size_t> idx = ParseIndex(path, i, close);
+      if (!idx || !cur->is_array() || *idx >= cur->size()) return nullptr;
+      cur = &(*cur)[*idx];
       i = close + 1;
       continue;
     }
@@ -45,6 +89,8 @@ void ValidateCheck(const nlohmann::json& c, std::size_t i) {
   if (!c.is_object()) throw ReferenceError(where + ": expected an object, got " + ShortDump(c));
   if (!c.contains("path") || !c["path"].is_string()) throw ReferenceError(where + ": no string 'path'");
   const std::string at = where + " (" + c["path"].get<std::string>() + ")";
+  if (const std::string bad = PathSyntaxError(c["path"].get<std::string>()); !bad.empty())
+    throw ReferenceError(at + ": 'path': " + bad);
   for (const auto& [key, v] : c.items())
     if (key != "path" && key != "why" && key != "equals" && key != "value" && key != "tol" && key != "min" &&
         key != "max" && key != "tol_why")

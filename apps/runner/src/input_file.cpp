@@ -1,6 +1,7 @@
 #include "waco/runner/input_file.hpp"
 
 #include "waco/common/io.hpp"
+#include "waco/common/json_depth.hpp"
 
 namespace waco::runner {
 
@@ -10,29 +11,13 @@ std::string Cut(const std::string& s, std::size_t max_chars) {
   return s.size() <= max_chars ? s : s.substr(0, max_chars) + "...";
 }
 
-// Refuses nesting deeper than kMaxJsonDepth: brackets outside strings, counted
-// before the (recursive) parser and its error messages see the document.
+// Refuses nesting deeper than kMaxJsonDepth, counted before the (recursive)
+// parser and its error messages see the document.
 void CheckDepth(const std::string& text, const std::string& path) {
-  std::size_t depth = 0, line = 1;
-  bool in_string = false, escaped = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (c == '\n') ++line;
-    if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kMaxJsonDepth)
-        throw InputFileError(path, "line " + std::to_string(line) + ", byte " + std::to_string(i) +
-                                       ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
-                                       " levels (the limit for input files)");
-    } else if ((c == ']' || c == '}') && depth > 0) {
-      --depth;
-    }
-  }
+  if (const auto excess = common::FindJsonNestingBeyond(text, kMaxJsonDepth))
+    throw InputFileError(path, "line " + std::to_string(excess->line) + ", byte " + std::to_string(excess->byte) +
+                                   ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                                   " levels (the limit for input files)");
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 
+#include "mission_faults.hpp"
 #include "mission_results.hpp"
 #include "mission_tasks.hpp"
 #include "mission_trace.hpp"
@@ -45,6 +46,7 @@ class ManagerComponent final : public Component {
         case OperatorCommandType::kResume: m_.Resume(t); break;
         case OperatorCommandType::kSkip: m_.Skip(t); break;
         case OperatorCommandType::kAbort: m_.Abort(t); break;
+        case OperatorCommandType::kEstop: m_.EmergencyStop(t); break;
       }
     }
     m_.Tick(t);
@@ -107,8 +109,21 @@ namespace {
 // After the emulator's ground-truth channel closed: how long the stack has to
 // notice its devices are gone and stop before the run ends.
 constexpr double kLinkLostGraceS = 1.0;
-// After a device stop: how long the run watches the robot stand before it ends.
+// After a stop that ends the mission (a device stop, an arm fault, the
+// emergency stop, a stop signal): how long the run watches the robot stand
+// before it ends.
 constexpr double kDeviceStopDwellS = 1.5;
+
+// What a resumed run took over from the run it resumes.
+json ResumedJson(const Resume& resume, const sim::StartPose& start) {
+  json ended = json::array();
+  for (const JournalTask& t : resume.ended)
+    ended.push_back({{"id", t.id}, {"status", t.status}, {"reason", t.reason}, {"t_s", t.t_s}});
+  return {{"journal", resume.file},
+          {"tasks_ended_before", ended},
+          {"start", {{"x_m", start.x_m}, {"y_m", start.y_m}, {"yaw_rad", start.yaw_rad}}},
+          {"start_source", resume.last_pose ? resume.last_pose_source : "scenario"}};
+}
 
 std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& world, MissionRig& rig, json& r) {
   const std::string log_dir = opt.out_dir + "/log";
@@ -118,11 +133,14 @@ std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& w
   if (!s.stack.calibration_file.empty())
     mgr.SetHeadCalibration(fine_localization::LoadHeadCalibration(s.stack.calibration_file));
   const task_interface::TaskInterface ti = MakeTaskInterface(s.stack_model);
-  const json rejected = AssembleMission(s, *world.as_built, ti, mgr);
+  const json rejected = AssembleMission(s, *world.as_built, ti, mgr, opt.resume.get());
+  // The mission's progress on disk, after the manager's step in each cycle.
+  TaskJournal journal(opt.out_dir + "/" + kTaskJournalFile, s, opt.resume.get(), mgr,
+                      opt.robot == RobotKind::kHardware ? nullptr : &rig.truth, loc.source, s.record.flush_every_s);
 
   // The components; the live operator endpoint after the manager's step in
   // each cycle, so a command acts at the next one.
-  GroundTruthRecorder gt(rig.truth, log_dir);
+  GroundTruthRecorder gt(rig.truth, log_dir, s.record.flush_every_s);
   const double joint_velocity_max_radps = common::Max(world.robot.Chain("arm_base", "ee").velocity_limit());
   MotionMetrics motion(rig.truth, world.robot, s.stack.mpc.limits.base_speed_max_mps,
                        LimitTolerance::FromIntegrator(rig.truth.timestep_s(), s.stack.control.arm.max_accel_radps2,
@@ -133,25 +151,30 @@ std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& w
   std::unique_ptr<EstimatorMetrics> est_metrics;
   if (loc.estimator) {
     rig.exec.Add("estimator", loc.estimator.get(), 0.01);
-    est_metrics = std::make_unique<EstimatorMetrics>(rig.truth, loc.estimator->node(), s.metrics, log_dir);
+    est_metrics = std::make_unique<EstimatorMetrics>(rig.truth, loc.estimator->node(), s.metrics, log_dir,
+                                                     s.record.flush_every_s);
     rig.exec.Add("estimator_metrics", est_metrics.get(), 0.02);
   }
   rig.exec.Add("manager", &mc, s.stack.manager.cycle_s);
+  rig.exec.Add("task_journal", &journal, s.stack.manager.cycle_s);
   if (link) rig.exec.Add("operator_link", link.get(), s.stack.manager.cycle_s);
   rig.attach_motion(motion);
   rig.exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
 
   MissionTrace trace(s, opt, rig.truth, mgr, loc.source);
+  FaultWatch faults(s, rig.truth, mgr, loc.source, motion);
   std::string status = "ok";
   rig.exec.RunUntil(s.duration_s, [&]() {
     trace.Tick();
+    faults.Tick();
     if (rig.truth.mujoco_warnings() > 0) {
       status = "sim_error";
       return true;
     }
-    if (StopRequested()) {
-      status = "interrupted";
-      return true;
+    if (StopRequested() && !mgr.mission_stop()) {
+      // Stop the robot (base stopped, arm held), then watch it stand below.
+      faults.SignalReceived(rig.robot.Now());
+      mgr.Interrupt(rig.robot.Now());
     }
     if (const std::string why = rig.link_lost(); !why.empty()) {
       // The devices' links went with it: let the stack notice and stop (its
@@ -162,14 +185,14 @@ std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& w
         return true;
       }
     }
-    if (!mgr.device_stop().empty()) {
-      // A device stop: watch the robot come to rest for a while, then end.
-      motion.WatchStopFrom(mgr.device_stop_t_s());
-      return rig.robot.Now() > mgr.device_stop_t_s() + kDeviceStopDwellS;
+    if (const auto& stop = mgr.mission_stop()) {
+      // A stop that ends the mission: watch the robot come to rest for a while, then end.
+      motion.WatchStopFrom(stop->t_s);
+      return rig.robot.Now() > stop->t_s + kDeviceStopDwellS;
     }
     return s.mission.stop_when_done && mgr.Done();
   });
-  if (status == "ok" && !mgr.device_stop().empty()) status = "device_lost";
+  if (status == "ok" && mgr.mission_stop()) status = mgr.mission_stop()->status;
   rig.robot.Deactivate();
   trace.RenderDotPatterns();
   trace.RenderEnd();
@@ -179,11 +202,16 @@ std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& w
   WriteMotionResults(mgr, rig.truth, trace, gt, motion, tally, r);
   if (est_metrics) r["estimator"] = est_metrics->Summary();
   if (link) r["operator_link"] = link->Stats();
+  r["task_journal"] = {{"file", kTaskJournalFile}, {"lines", journal.lines_written()}};
+  if (!journal.error().empty()) r["task_journal"]["error"] = journal.error();
+  if (opt.resume) r["resumed"] = ResumedJson(*opt.resume, s.start);
   if (!mgr.device_stop().empty()) {
     r["device_stop"] = {{"reason", mgr.device_stop()}, {"t_s", mgr.device_stop_t_s()}};
     r["device_stop"]["motion"] = motion.StopSummary();
   }
-  return MissionStatus(status, rig.truth, mgr, tally, rejected);
+  const std::string overall = MissionStatus(status, rig.truth, mgr, tally, rejected);
+  r["faults"] = faults.Summary(overall, trace);
+  return overall;
 }
 
 std::string RunMissionSim(const Scenario& s, const RunOptions& opt, json& r) {

@@ -105,6 +105,8 @@ void WriteMotionResults(const manager::Manager& mgr, const TruthView& sim, const
   json mpc = {{"solve_time_ms", StatsJson(mgr.motion().solve_ms())},
               {"solve_cpu_time_ms", StatsJson(mgr.motion().solve_cpu_ms())},
               {"controller_step_us", StatsJson(mgr.motion().controller_us())},
+              {"tracking_error_max_rad", mgr.tracking_error_max_rad()},
+              {"torque_error_max_Nm", mgr.torque_error_max_Nm()},
               {"motion", motion.Summary()}};
   if (!tally.last_reach.is_null()) {
     mpc["final_ee_error_m"] = tally.last_reach["ee_error_m"];

@@ -1,6 +1,7 @@
 #include "mission_tasks.hpp"
 
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -17,10 +18,15 @@ namespace {
 // Draws before a random pose is given up (goals and random starts alike).
 constexpr int kMaxPoseDraws = 5000;
 
-void AddGoals(const Scenario& s, const sim::AsBuiltWorld& world, manager::Manager& mgr) {
+// Where the mission's tasks go: the manager, unless a resumed run's journal
+// says the task ended before.
+using AddTask = std::function<void(manager::ManagedTask)>;
+
+void AddGoals(const Scenario& s, const sim::AsBuiltWorld& world, const sim::StartPose& mission_start,
+              const AddTask& add) {
   std::vector<NavigationGoal> goals = s.mission.goals;
   if (s.mission.random_goals.count > 0) {
-    const auto more = DrawRandomGoals(world, s.mission.random_goals, s.start, common::DeriveSeed(s.seed, "goals"));
+    const auto more = DrawRandomGoals(world, s.mission.random_goals, mission_start, common::DeriveSeed(s.seed, "goals"));
     goals.insert(goals.end(), more.begin(), more.end());
   }
   int n_goal = 0;
@@ -30,19 +36,19 @@ void AddGoals(const Scenario& s, const sim::AsBuiltWorld& world, manager::Manage
     t.type = manager::TaskType::kNavigate;
     t.base_goal = {g.x_m, g.y_m, g.yaw_rad};
     t.location = t.id;
-    mgr.AddTask(t);
+    add(t);
   }
 }
 
 // Resolves a building task and adds it, or lists it in `rejected`.
-void AddBuildingTask(const task_interface::TaskInterface& ti, const task_interface::TaskSpec& spec,
-                     manager::Manager& mgr, json& rejected) {
+void AddBuildingTask(const task_interface::TaskInterface& ti, const task_interface::TaskSpec& spec, const AddTask& add,
+                     json& rejected) {
   const task_interface::Resolution res = ti.Resolve(spec);
   if (!res.task) {
     rejected.push_back({{"id", spec.id}, {"reason", res.reason}});
     return;
   }
-  mgr.AddTask(ManagedTaskFromResolved(*res.task));
+  add(ManagedTaskFromResolved(*res.task));
 }
 
 // Experiment run k's random start: a free pose leave_distance_m from the
@@ -89,7 +95,7 @@ task_interface::TaskSpec ExperimentMark(int k, int dot, const std::string& loc, 
 
 // The paper's experiment loop: per run, a random start, then the location's next dot.
 void AddExperiment(const Scenario& s, const sim::AsBuiltWorld& world, const task_interface::TaskInterface& ti,
-                   manager::Manager& mgr, json& rejected) {
+                   const AddTask& add, json& rejected) {
   const ExperimentLoop& ex = s.mission.experiment;
   if (ex.runs <= 0) return;
   common::Rng rng(common::DeriveSeed(s.seed, "experiment"));
@@ -98,8 +104,8 @@ void AddExperiment(const Scenario& s, const sim::AsBuiltWorld& world, const task
     const std::string& loc = ex.locations[k % ex.locations.size()];
     const int dot = (k / static_cast<int>(ex.locations.size())) % pattern_n;
     const auto& rp = s.site.reference_points.at(loc);
-    mgr.AddTask(LeaveTask(k, rp, loc, ex, world, rng));
-    AddBuildingTask(ti, ExperimentMark(k, dot, loc, rp, ex, s.stack_model), mgr, rejected);
+    add(LeaveTask(k, rp, loc, ex, world, rng));
+    AddBuildingTask(ti, ExperimentMark(k, dot, loc, rp, ex, s.stack_model), add, rejected);
   }
 }
 
@@ -144,11 +150,15 @@ std::vector<NavigationGoal> DrawRandomGoals(const sim::AsBuiltWorld& world, cons
 }
 
 json AssembleMission(const Scenario& s, const sim::AsBuiltWorld& world, const task_interface::TaskInterface& ti,
-                     manager::Manager& mgr) {
-  AddGoals(s, world, mgr);
+                     manager::Manager& mgr, const Resume* resume) {
+  const AddTask add = [&](manager::ManagedTask t) {
+    if (resume && resume->Ended(t.id)) return;   // done (or failed, skipped) before the restart
+    mgr.AddTask(std::move(t));
+  };
+  AddGoals(s, world, resume ? resume->mission_start : s.start, add);
   json rejected = json::array();
-  for (const auto& spec : s.mission.tasks) AddBuildingTask(ti, spec, mgr, rejected);
-  AddExperiment(s, world, ti, mgr, rejected);
+  for (const auto& spec : s.mission.tasks) AddBuildingTask(ti, spec, add, rejected);
+  AddExperiment(s, world, ti, add, rejected);
   return rejected;
 }
 

@@ -62,10 +62,15 @@ void MotionMetrics::Observe(const sim::GroundTruth& g) {
   if (v > kMovingSpeedMps && dq > kMovingRateRadps) simultaneous_s_ += dt;
   if (v > kMovingSpeedMps) base_moving_s_ += dt;
   if (dq > kMovingRateRadps) arm_moving_s_ += dt;
-  if (stop_t_s_ >= 0 && t >= stop_t_s_) {
+  if (stop_t_s_ >= 0 && t >= stop_t_s_ && t <= stop_t_s_ + stop_window_s_) {
     // After a safe stop: when did base and arm come to rest, and do they stay there?
-    if (v > kMovingSpeedMps || dq > kMovingRateRadps) last_moving_after_stop_s_ = t;
-    if (t >= stop_t_s_ + kStopSettleS) speed_after_stop_max_ = std::max(speed_after_stop_max_, v);
+    if (v > kMovingSpeedMps) last_base_moving_s_ = t;
+    if (dq > kMovingRateRadps) last_arm_moving_s_ = t;
+    last_moving_after_stop_s_ = std::max(last_base_moving_s_, last_arm_moving_s_);
+    if (t >= stop_t_s_ + kStopSettleS) {
+      speed_after_stop_max_ = std::max(speed_after_stop_max_, v);
+      arm_rate_after_stop_max_ = std::max(arm_rate_after_stop_max_, dq);
+    }
   }
 }
 
@@ -73,8 +78,12 @@ json MotionMetrics::StopSummary() const {
   if (stop_t_s_ < 0) return nullptr;
   return {{"stop_t_s", stop_t_s_},
           {"at_rest_after_s", std::max(0.0, last_moving_after_stop_s_ - stop_t_s_)},
+          {"base_at_rest_after_s", std::max(0.0, last_base_moving_s_ - stop_t_s_)},
+          {"arm_at_rest_after_s", std::max(0.0, last_arm_moving_s_ - stop_t_s_)},
           {"base_speed_max_after_settle_mps", speed_after_stop_max_},
+          {"arm_speed_max_after_settle_radps", arm_rate_after_stop_max_},
           {"settle_s", kStopSettleS},
+          {"window_s", std::isfinite(stop_window_s_) ? json(stop_window_s_) : json(nullptr)},
           {"rest", {{"base_speed_mps", kMovingSpeedMps}, {"joint_speed_radps", kMovingRateRadps}}}};
 }
 

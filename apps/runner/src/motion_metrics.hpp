@@ -11,6 +11,7 @@
 // the largest measured value over its limit, whatever the tolerance.
 
 #include <array>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -51,11 +52,16 @@ class MotionMetrics final : public Component {
   // measured value over its limit), the joint and time of each, violations (steps
   // over a limit plus its tolerance), the tolerances and the limits.
   nlohmann::json LimitsSummary() const;
-  // From robot time `t_s` on (a device stop): when base and arm came to rest
-  // and the base's largest speed once settled (StopSummary; null when unset).
-  void WatchStopFrom(double t_s) {
-    if (stop_t_s_ < 0) stop_t_s_ = last_moving_after_stop_s_ = t_s;
+  // From robot time `t_s` on (a safe stop), for `window_s`: when base and arm
+  // came to rest and their largest speeds once settled (StopSummary; null when
+  // unset). The first call counts.
+  void WatchStopFrom(double t_s, double window_s = std::numeric_limits<double>::infinity()) {
+    if (stop_t_s_ >= 0) return;
+    stop_t_s_ = last_moving_after_stop_s_ = last_base_moving_s_ = last_arm_moving_s_ = t_s;
+    stop_window_s_ = window_s;
   }
+  // {stop_t_s, at_rest_after_s, base_at_rest_after_s, arm_at_rest_after_s,
+  // base_speed_max_after_settle_mps, arm_speed_max_after_settle_radps, settle_s, window_s, rest}
   nlohmann::json StopSummary() const;
 
  private:
@@ -70,6 +76,7 @@ class MotionMetrics final : public Component {
   double simultaneous_s_ = 0, base_moving_s_ = 0, arm_moving_s_ = 0, last_t_ = -1;
   static constexpr double kStopSettleS = 0.5;   // braking from 0.5 m/s at the planner's deceleration
   double stop_t_s_ = -1, last_moving_after_stop_s_ = -1, speed_after_stop_max_ = 0;
+  double stop_window_s_ = 0, last_base_moving_s_ = -1, last_arm_moving_s_ = -1, arm_rate_after_stop_max_ = 0;
 };
 
 }  // namespace waco::runner

@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <thread>
+#include <type_traits>
+#include <utility>
 
 #include "waco/common/config.hpp"
 #include "waco/rosbridge/operator_api.hpp"
+#include "waco/runner/input_file.hpp"
 #include "waco/runner/scenario.hpp"
 
 namespace waco::runner {
@@ -40,11 +43,61 @@ manager::ManagedTask ManagedTaskFromResolved(const task_interface::ResolvedTask&
   return t;
 }
 
+namespace {
+
+// Checks that every field a JSON object gives has the JSON type of the Params
+// member it sets (the YAML loader alone would read the string "1.5" as a number
+// and "true" as a boolean, since YAML scalars carry no type). Unknown keys are
+// left to the loader, which refuses them.
+class JsonTypeCheck {
+ public:
+  JsonTypeCheck(const json& object, std::string path) : object_(object), path_(std::move(path)) {}
+  template <class T>
+  void operator()(const char* key, T& field) {
+    const auto it = object_.find(key);
+    if (it != object_.end()) Check(*it, path_ + "." + key, field);
+  }
+
+ private:
+  [[noreturn]] static void Fail(const std::string& path, const char* expected, const json& v) {
+    throw common::ConfigError("rosbridge " + std::string(api::kSubmitTaskService) + ": " + path + ": expected " +
+                              expected + ", got " + v.type_name() + " " + ShortDump(v));
+  }
+  template <class T>
+  static void Check(const json& v, const std::string& path, T& field) {
+    if constexpr (common::HasVisitFields<T>::value) {
+      if (!v.is_object()) Fail(path, "an object", v);
+      JsonTypeCheck nested(v, path);
+      field.VisitFields(nested);
+    } else if constexpr (std::is_same_v<T, bool>) {
+      if (!v.is_boolean()) Fail(path, "true or false", v);
+    } else if constexpr (std::is_integral_v<T>) {
+      if (!v.is_number_integer()) Fail(path, "a whole number", v);
+    } else if constexpr (std::is_floating_point_v<T>) {
+      if (!v.is_number()) Fail(path, "a number", v);
+    } else if constexpr (std::is_same_v<T, std::string> || std::is_enum_v<T>) {
+      if (!v.is_string()) Fail(path, "a string", v);
+    } else {
+      static_assert(std::is_base_of_v<Eigen::MatrixBase<T>, T>, "a TaskSpec field type this check does not know");
+      if (!v.is_array()) Fail(path, "a list of numbers", v);
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (!v[i].is_number()) Fail(path + "[" + std::to_string(i) + "]", "a number", v[i]);
+    }
+  }
+  const json& object_;
+  std::string path_;
+};
+
+}  // namespace
+
 task_interface::TaskSpec TaskSpecFromJson(const json& task) {
-  // JSON is YAML's flow style: the scenario loader's checks apply as they are.
+  task_interface::TaskSpec spec;
+  JsonTypeCheck types(task, "task");
+  spec.VisitFields(types);
+  // JSON is YAML's flow style: the scenario loader's checks (unknown fields,
+  // finite numbers, ranges) apply as they are.
   const YAML::Node node = YAML::Load(task.dump());
   const common::ConfigContext ctx{"rosbridge " + std::string(api::kSubmitTaskService), "task"};
-  task_interface::TaskSpec spec;
   common::LoadParams(node, ctx, spec);
   if (spec.id.empty()) common::ThrowConfigError(ctx.Child("id"), node["id"], "a task needs an id");
   return spec;
@@ -74,6 +127,7 @@ rosbridge::ServiceReply OperatorLink::Handle(const rosbridge::Request& r, double
       case api::Command::kResume: manager_.Resume(t); break;
       case api::Command::kSkip: manager_.Skip(t); break;
       case api::Command::kAbort: manager_.Abort(t); break;
+      case api::Command::kEstop: manager_.EmergencyStop(t); break;
     }
     return api::TriggerReply(true, std::string(api::CommandName(*c)) + " at t = " + std::to_string(t) + " s");
   }
@@ -155,7 +209,9 @@ json OperatorLink::Stats() const {
   const rosbridge::ServerStats s = server_->Stats();
   return {{"port", server_->port()},           {"requests", requests_},       {"commands", commands_},
           {"tasks_submitted", submitted_},     {"tasks_rejected", rejected_}, {"connections", s.connections},
-          {"published", s.published},          {"errors", s.errors}};
+          {"published", s.published},          {"errors", s.errors},
+          {"refused_handshakes", s.refused_handshakes}, {"auth_refusals", s.auth_refusals},
+          {"rate_limited", s.rate_limited}};
 }
 
 }  // namespace waco::runner

@@ -26,7 +26,7 @@ std::string F(double v) {
 }  // namespace
 
 RecordingRobot::RecordingRobot(hal::RobotInterface& inner, const RecordParams& params, const std::string& log_dir)
-    : inner_(inner), params_(params), dir_(log_dir) {
+    : inner_(inner), params_(params), dir_(log_dir), flush_(params.flush_every_s) {
   common::MakeDirectories(dir_);
   if (params_.imu) imu_ = OpenCsv(dir_ + "/imu.csv", "t_s,wx_radps,wy_radps,wz_radps,fx_mps2,fy_mps2,fz_mps2");
   if (params_.wheel_encoders)
@@ -102,6 +102,7 @@ hal::Status RecordingRobot::Read(hal::Readings& out) noexcept {
       scans_ << scan.sequence << "," << F(scan.t_start_s) << "," << F(scan.t_end_s) << "," << scan.points.size() << ","
              << ply << "\n";
     }
+    if (flush_.Due(inner_.Now())) Flush();
   } catch (...) {
     // Logging must never take the robot down; a failed write shows in the counts.
   }
@@ -162,7 +163,8 @@ void RecordingRobot::WriteScanPly(const hal::LidarScan& scan) {
   common::WriteFileAtomic(dir_ + name, out);
 }
 
-GroundTruthRecorder::GroundTruthRecorder(const TruthView& sim, const std::string& log_dir) : sim_(sim) {
+GroundTruthRecorder::GroundTruthRecorder(const TruthView& sim, const std::string& log_dir, double flush_every_s)
+    : sim_(sim), flush_(flush_every_s) {
   common::MakeDirectories(log_dir);
   std::string h = "t_s,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,wz_radps,ee_x_m,ee_y_m,ee_z_m";
   for (int j = 1; j <= 6; ++j) h += ",q" + std::to_string(j);
@@ -184,6 +186,7 @@ void GroundTruthRecorder::Tick(double) {
        << F(ee.y()) << "," << F(ee.z());
   for (double v : g.arm_q_rad) out_ << "," << F(v);
   out_ << "," << F(g.marker_compression_m) << "\n";
+  if (flush_.Due(g.t_s)) out_.flush();
 }
 
 }  // namespace waco::runner

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <memory>
 
@@ -19,6 +20,7 @@
 #include "waco/runner/scripted_driver.hpp"
 #include "waco/runner/stack_components.hpp"
 #include "waco/runner/stations.hpp"
+#include "waco/runner/task_journal.hpp"
 #include "waco/runner/world.hpp"
 
 namespace waco::runner {
@@ -110,7 +112,7 @@ std::string RunDriver(const Scenario& s, const RunOptions& opt, json& r) {
   SimRig rig(world, s.sim, s.start, s.seed, s.record, log_dir);
   ScriptedDriver driver(rig.mux.NewClient("driver"), common::BaseGeometryFromModel(world.robot), s.driver);
   const SimTruth truth(rig.sim);
-  GroundTruthRecorder gt(truth, log_dir);
+  GroundTruthRecorder gt(truth, log_dir, s.record.flush_every_s);
   LockstepExecutor exec(rig.sim);
   exec.Add("driver", &driver, 0.01);
   std::unique_ptr<EstimatorComponent> estimator;
@@ -119,7 +121,7 @@ std::string RunDriver(const Scenario& s, const RunOptions& opt, json& r) {
     estimator = std::make_unique<EstimatorComponent>(
         rig.mux.NewClient("estimator"), MakeEstimatorNode(s, world.robot, rig.sim.Info().wheel_encoder_ticks_per_rev));
     exec.Add("estimator", estimator.get(), 0.01);
-    est_metrics = std::make_unique<EstimatorMetrics>(truth, estimator->node(), s.metrics, log_dir);
+    est_metrics = std::make_unique<EstimatorMetrics>(truth, estimator->node(), s.metrics, log_dir, s.record.flush_every_s);
     exec.Add("estimator_metrics", est_metrics.get(), 0.02);
   }
   exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
@@ -171,16 +173,71 @@ json RunAndWrite(const Scenario& s, const RunOptions& opt,
 
 }  // namespace
 
+std::string StagingFolder(const std::string& out_dir) {
+  std::string out = out_dir;
+  while (out.size() > 1 && out.back() == '/') out.pop_back();
+  return out + kStagingSuffix;
+}
+
+// A folder `waco run` may replace or reuse (--out or its staging folder):
+// absent, empty, or one of its own (results.json or the run marker in it).
+static void CheckRunFolder(const std::string& out_dir, const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::string at = "--out " + out_dir + ": " + (dir == out_dir ? "" : dir + " ");
+  std::error_code ec;
+  const auto st = fs::symlink_status(dir, ec);
+  if (ec || st.type() == fs::file_type::not_found) return;
+  if (st.type() != fs::file_type::directory)
+    throw common::ConfigError(at + "exists and is not a folder; choose another --out");
+  if (fs::is_empty(dir, ec) || fs::exists(fs::path(dir) / "results.json") || fs::exists(fs::path(dir) / kRunMarker))
+    return;
+  throw common::ConfigError(at + "is a folder that holds no waco run (no results.json); refusing to replace it: "
+                                 "choose a new or empty folder");
+}
+
 json RunScenario(const Scenario& s, const RunOptions& opt) {
   const bool mission = s.stations.empty() && (!s.mission.empty() || s.operator_link);
   if (opt.robot != RobotKind::kSim && !mission)
     throw common::ConfigError(s.file + ": --robot " + ToString(opt.robot) +
                               " runs missions (tasks, goals, experiment); this scenario is a " +
                               (s.stations.empty() ? "scripted driver" : "stations") + " run: use --robot sim");
-  common::MakeDirectories(opt.out_dir);
-  if (!s.stations.empty()) return RunAndWrite(s, opt, RunStations);
-  if (!s.mission.empty() || s.operator_link) return RunAndWrite(s, opt, RunMission);
-  return RunAndWrite(s, opt, RunDriver);
+  // The run writes into a staging folder beside --out and replaces --out with
+  // it as a whole at its end (also when interrupted): --out always holds one
+  // run's matching results and logs, the previous run's until then. A run that
+  // throws leaves --out as it was and its logs in the staging folder.
+  if (opt.resume && !mission)
+    throw common::ConfigError(s.file + ": --resume resumes a mission's tasks; this scenario is a " +
+                              (s.stations.empty() ? "scripted driver" : "stations") + " run");
+  const std::string staging = StagingFolder(opt.out_dir);
+  CheckRunFolder(opt.out_dir, opt.out_dir);
+  CheckRunFolder(opt.out_dir, staging);
+  std::error_code ec;
+  std::filesystem::remove_all(staging, ec);
+  if (ec) throw common::ConfigError("--out " + opt.out_dir + ": cannot clear " + staging + ": " + ec.message());
+  try {
+    common::MakeDirectories(staging);
+    common::WriteFileAtomic(staging + "/" + kRunMarker, s.file + "\n");
+    // The resumed journal may have been the staging folder's: on disk again
+    // before anything can fail.
+    if (opt.resume) common::WriteFileAtomic(staging + "/" + kTaskJournalFile, JournalStart(s, opt.resume.get()));
+  } catch (const std::exception& e) {
+    throw common::ConfigError("--out " + opt.out_dir + ": cannot write beside it: " + e.what());
+  }
+  RunOptions staged = opt;
+  staged.out_dir = staging;
+  json r;
+  try {
+    if (!s.stations.empty()) r = RunAndWrite(s, staged, RunStations);
+    else if (mission) r = RunAndWrite(s, staged, RunMission);
+    else r = RunAndWrite(s, staged, RunDriver);
+  } catch (const std::exception& e) {
+    spdlog::error("{}: the run failed; {} is unchanged, this run's logs are in {}", s.name, opt.out_dir, staging);
+    const auto* config = dynamic_cast<const common::ConfigError*>(&e);
+    if (!config || std::string(e.what()).rfind(s.file, 0) == 0) throw;
+    throw common::ConfigError(s.file + ": " + e.what());   // e.g. a start pose in a wall
+  }
+  common::ReplaceDirectory(staging, opt.out_dir);
+  return r;
 }
 
 }  // namespace waco::runner

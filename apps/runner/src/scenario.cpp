@@ -5,11 +5,22 @@
 #include <optional>
 #include <sstream>
 #include <set>
+#include <tuple>
 
+#include <arpa/inet.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <initializer_list>
+
+#include "waco/common/base_geometry.hpp"
 #include "waco/common/config.hpp"
 #include "waco/common/geometry.hpp"
 #include "waco/common/io.hpp"
 #include "waco/common/robot_model.hpp"
+#include "waco/fine_localization/calibration.hpp"
+#include "waco/sim/drives.hpp"
+#include "waco/sim/sim_robot.hpp"
 
 namespace waco::runner {
 
@@ -18,11 +29,36 @@ using common::ConfigContext;
 void RecordParams::Validate() const {
   if (lidar_every_n_scans < 0) throw std::invalid_argument("lidar_every_n_scans must be >= 0");
   common::RequirePositive(ground_truth_rate_hz, "ground_truth_rate_hz");
+  if (!(flush_every_s >= 0.01 && flush_every_s <= 60.0))
+    throw std::invalid_argument("flush_every_s must be within 0.01..60 s");
 }
 
 void RenderParams::Validate() const {
   if (width < 64 || height < 64 || width > 4096 || height > 4096)
     throw std::invalid_argument("width/height must be within 64..4096 pixels");
+}
+
+// A rough start guess is off by at most this much (m): beyond it the
+// estimator's first scan matches another wall, not a worse guess.
+constexpr double kMaxGuessErrorM = 5.0;
+
+void PoseError::Validate() const {
+  if (std::hypot(x_m, y_m) > kMaxGuessErrorM)
+    throw std::invalid_argument("(x_m, y_m) = (" + common::NumberText(x_m) + ", " + common::NumberText(y_m) +
+                                ") m: a start guess's error must be within " + common::NumberText(kMaxGuessErrorM) +
+                                " m");
+  common::RequireInRange(yaw_rad, -M_PI, M_PI, "yaw_rad");
+}
+
+void MetricsParams::Validate() const {
+  common::RequireNonNegative(estimator_settle_s, "estimator_settle_s");
+  common::RequireNonNegative(recovery_time_s, "recovery_time_s");
+  for (const auto* windows : {&standstill_windows_s, &dropout_windows_s})
+    for (const auto& w : *windows)
+      if (!(w[0] >= 0.0 && w[0] < w[1]))
+        throw std::invalid_argument(std::string(windows == &dropout_windows_s ? "dropout" : "standstill") +
+                                    "_windows_s: [" + common::NumberText(w[0]) + ", " + common::NumberText(w[1]) +
+                                    "] s: a window must be [from, to] with 0 <= from < to");
 }
 
 void InitialPoseParams::Validate() const {
@@ -45,9 +81,29 @@ std::string ApplyLocationDefaults(const std::map<std::string, sim::ReferencePoin
   return "";
 }
 
+namespace {
+// The robot's root link: the simulator's free joint and every frame of the
+// stack hang from it.
+constexpr const char* kBaseLink = "base_link";
+
+// The shipped robot model (waco.urdf), read once; a tree rooted anywhere but
+// the base (a joint's parent and child swapped) is refused by name.
+const common::RobotModel& ShippedRobot() {
+  static const common::RobotModel robot = [] {
+    common::RobotModel r = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
+    const std::string& root = r.links()[r.root_link()].name;
+    if (root != kBaseLink)
+      throw std::runtime_error(common::DefaultUrdfPath() + ": the tree's root link is '" + root + "', not '" +
+                               kBaseLink + "': a joint's parent and child are swapped or a link is detached");
+    return r;
+  }();
+  return robot;
+}
+}  // namespace
+
 // The task interface on the as-planned model with the robot's sensor head.
 task_interface::TaskInterface MakeTaskInterface(const common::BuildingModel& model) {
-  static const common::RobotModel robot = common::RobotModel::LoadUrdf(common::DefaultUrdfPath());
+  const common::RobotModel& robot = ShippedRobot();
   std::array<Eigen::Matrix3d, 3> R_flange_lds;
   for (int k = 0; k < 3; ++k) R_flange_lds[k] = robot.FixedTransform("flange", "lds_" + std::to_string(k)).R;
   return task_interface::TaskInterface(model, R_flange_lds);
@@ -180,12 +236,24 @@ void ReadStack(const YAML::Node& stack, const ConfigContext& sc, const std::stri
   if (const YAML::Node est = stack["estimator"]) {
     out.estimator = true;
     const ConfigContext ec = sc.Child("estimator");
-    YAML::Node params = YAML::Clone(est);
-    if (params["initial_pose_error"]) {
+    // initial_pose_error is read, then taken out of the scenario's own tree (a
+    // copy of the section would lose every line number) before the estimator's
+    // parameters are read from what is left.
+    YAML::Node params = est;
+    if (params.IsMap() && params["initial_pose_error"]) {
       common::LoadParams(params["initial_pose_error"], ec.Child("initial_pose_error"), out.initial_pose_error);
       params.remove("initial_pose_error");
     }
     out.estimator_params = estimation::LoadEstimatorNodeParams(params, ec);
+  }
+  // The run reads the head calibration: so does validation (and names it).
+  if (!out.calibration_file.empty()) {
+    try {
+      (void)fine_localization::LoadHeadCalibration(out.calibration_file);
+    } catch (const std::runtime_error& e) {
+      common::ThrowConfigError(sc.Child("calibration_file"), stack["calibration_file"],
+                               std::string("cannot load the head calibration: ") + e.what());
+    }
   }
 }
 
@@ -317,6 +385,164 @@ void CheckAsBuilt(const YAML::Node& root, const ConfigContext& ctx, const Scenar
                    ab["dynamic_obstacles"][i]["material"]);
 }
 
+// The node at root[k0][k1]...: an undefined node (no line) where a key is
+// missing, where yaml-cpp's chained operator[] would throw.
+YAML::Node NodeAt(const YAML::Node& root, std::initializer_list<const char*> keys) {
+  YAML::Node n = root;   // a handle; reset() rebinds it and never changes the tree
+  for (const char* k : keys) {
+    if (!n.IsDefined() || !n.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node& map = n;
+    const YAML::Node next = map[k];
+    if (!next.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
+    n.reset(next);
+  }
+  return n;
+}
+
+// Item `i` of the list `key` under `parent`, or an undefined node when the file
+// has none there: the loader adds a component of its own for each open door.
+YAML::Node ListItemNode(const YAML::Node& parent, const char* key, std::size_t i) {
+  const YAML::Node list = NodeAt(parent, {key});
+  if (!list.IsDefined() || !list.IsSequence() || i >= list.size()) return YAML::Node(YAML::NodeType::Undefined);
+  return list[i];
+}
+
+// The site's model bounds in (x, y), grown by `margin_m` on every side.
+Eigen::AlignedBox2d SiteArea(const Scenario& s, double margin_m) {
+  const Eigen::AlignedBox3d b = s.site.model.Bounds();
+  const Eigen::Vector2d grow(margin_m, margin_m);
+  return Eigen::AlignedBox2d(b.min().head<2>() - grow, b.max().head<2>() + grow);
+}
+
+// Throws unless (x, y) lies in `area`, naming it and the site.
+void RequireInArea(double x_m, double y_m, const Eigen::AlignedBox2d& area, const Scenario& s,
+                   const ConfigContext& ctx, const YAML::Node& node) {
+  if (area.contains(Eigen::Vector2d(x_m, y_m))) return;
+  common::ThrowConfigError(ctx, node,
+                           "(" + common::NumberText(x_m) + ", " + common::NumberText(y_m) + ") lies outside x in [" +
+                               common::NumberText(area.min().x()) + ", " + common::NumberText(area.max().x()) +
+                               "] m, y in [" + common::NumberText(area.min().y()) + ", " +
+                               common::NumberText(area.max().y()) + "] m (the site " + s.site.mesh_path + ")");
+}
+
+// As-built deviations are small next to the site, and what they add stands near
+// it: an offset or an object as large as the site itself, or one more than the
+// site's size away from it, is a typo (1e12 instead of 1e-2).
+void CheckAsBuiltExtent(const YAML::Node& root, const ConfigContext& ctx, const Scenario& s) {
+  const YAML::Node ab = NodeAt(root, {"as_built"});
+  const ConfigContext abc = ctx.Child("as_built");
+  const double site_m = s.site.model.Bounds().diagonal().norm();
+  const Eigen::AlignedBox2d near_site = SiteArea(s, site_m);
+  const auto too_large = [&](double size_m, const ConfigContext& c, const YAML::Node& n, const std::string& what) {
+    if (size_m <= site_m) return;
+    common::ThrowConfigError(c, n, what + " of " + common::NumberText(size_m) + " m is larger than the site itself (" +
+                                       common::NumberText(site_m) + " m across its model " + s.site.mesh_path + ")");
+  };
+  for (std::size_t i = 0; i < s.as_built.components.size(); ++i)
+    too_large(s.as_built.components[i].offset_m.norm(), abc.Child("components").Index(i).Child("offset_m"),
+              NodeAt(ListItemNode(ab, "components", i), {"offset_m"}), "an offset");
+  for (std::size_t i = 0; i < s.as_built.objects.size(); ++i) {
+    const sim::StaticObject& o = s.as_built.objects[i];
+    const ConfigContext c = abc.Child("objects").Index(i);
+    const YAML::Node n = ListItemNode(ab, "objects", i);
+    too_large(std::max({o.size_m.maxCoeff(), 2.0 * o.radius_m, o.length_m}), c, n, "an object");
+    RequireInArea(o.position_m.x(), o.position_m.y(), near_site, s, c.Child("position_m"), NodeAt(n, {"position_m"}));
+  }
+  for (std::size_t i = 0; i < s.as_built.dynamic_obstacles.size(); ++i)
+    for (std::size_t k = 0; k < s.as_built.dynamic_obstacles[i].path.size(); ++k) {
+      const auto& wp = s.as_built.dynamic_obstacles[i].path[k];
+      RequireInArea(wp.x_m, wp.y_m, near_site, s, abc.Child("dynamic_obstacles").Index(i).Child("path").Index(k),
+                    ListItemNode(ListItemNode(ab, "dynamic_obstacles", i), "path", k));
+    }
+}
+
+// Headings in any turn are wrapped into (-pi, pi]; beyond this magnitude a
+// double's spacing exceeds 1e-9 rad (4e6 rad: 4.7e-10), so what the wrap gives
+// is rounding noise, not the heading written (yaw_deg: 1e308).
+constexpr double kMaxHeadingRad = 4.0e6;
+
+// A pose's (x, y) over the site and its heading within kMaxHeadingRad; `node`
+// is the pose's mapping (its yaw given as yaw_rad or yaw_deg).
+void CheckPose(double x_m, double y_m, double yaw_rad, const YAML::Node& node, const ConfigContext& ctx,
+               const Scenario& s) {
+  RequireInArea(x_m, y_m, SiteArea(s, 0.0), s, ctx, node);
+  if (std::abs(yaw_rad) <= kMaxHeadingRad) return;
+  const bool in_deg = node && node.IsMap() && node["yaw_deg"];
+  const char* key = in_deg ? "yaw_deg" : "yaw_rad";
+  const YAML::Node yaw = node && node.IsMap() ? node[key] : node;
+  const std::string text = yaw && yaw.IsScalar() ? yaw.Scalar() : common::NumberText(yaw_rad);   // as written
+  common::ThrowConfigError(ctx.Child(key), yaw,
+                           std::string(key) + " = " + text + ": beyond " + common::NumberText(kMaxHeadingRad) +
+                               " rad a heading cannot be wrapped to within 1e-9 rad (double precision)");
+}
+
+// An arm posture within the URDF's joint limits.
+void CheckArmPosture(const std::vector<double>& q_rad, const hal::HardwareInfo& info, const ConfigContext& ctx,
+                     const YAML::Node& node) {
+  for (std::size_t j = 0; j < q_rad.size() && j < static_cast<std::size_t>(hal::kNumArmJoints); ++j)
+    if (!(q_rad[j] >= info.arm_position_lower_rad[j] && q_rad[j] <= info.arm_position_upper_rad[j]))
+      common::ThrowConfigError(ctx, node,
+                               "joint " + info.arm_joint_names[j] + " = " + common::NumberText(q_rad[j]) + " rad (" +
+                                   common::NumberText(q_rad[j] * 180.0 / M_PI) + " deg) is outside its limits [" +
+                                   common::NumberText(info.arm_position_lower_rad[j]) + ", " +
+                                   common::NumberText(info.arm_position_upper_rad[j]) + "] rad (" +
+                                   common::DefaultUrdfPath() + ")");
+}
+
+// The scripted driver's steps within the robot's limits: wheel speeds within the
+// motor controller's (drives.yaml), arm targets within the joints' (waco.urdf),
+// laser triggers at most one per physics step; the start posture and the MPC's
+// base limits likewise; ground truth sampled at most once per physics step.
+void CheckDriverLimits(const YAML::Node& root, const ConfigContext& ctx, const Scenario& s) {
+  const common::RobotModel& robot = ShippedRobot();
+  const hal::HardwareInfo info = sim::WacoHardwareInfo(robot, sim::LoadDriveParams(sim::DefaultDrivesPath()), s.sim);
+  const common::BaseGeometry base = common::BaseGeometryFromModel(robot);
+  const double physics_hz = 1.0 / s.sim.physics.timestep_s;
+  const YAML::Node start = root["start"];
+  CheckArmPosture(std::vector<double>(s.start.arm_q_rad.begin(), s.start.arm_q_rad.end()), info,
+                  ctx.Child("start").Child("arm_q_rad"), start ? start : root);
+  for (std::size_t i = 0; i < s.driver.size(); ++i) {
+    const DriverStep& d = s.driver[i];
+    const ConfigContext c = ctx.Child("driver").Index(i);
+    const YAML::Node n = ListItemNode(root, "driver", i);
+    double wheel_radps = 0.0;
+    for (const double w : base.WheelVelocities(d.v_mps, d.omega_radps))
+      wheel_radps = std::max(wheel_radps, std::abs(w));
+    if (wheel_radps > info.wheel_velocity_limit_radps)
+      common::ThrowConfigError(c, n,
+                               "v_mps = " + common::NumberText(d.v_mps) + ", omega_radps = " +
+                                   common::NumberText(d.omega_radps) + " turn a wheel at " +
+                                   common::NumberText(wheel_radps) + " rad/s, above the limit " +
+                                   common::NumberText(info.wheel_velocity_limit_radps) + " rad/s (at most " +
+                                   common::NumberText(info.wheel_velocity_limit_radps * base.wheel_radius_m) +
+                                   " m/s straight; " + sim::DefaultDrivesPath() + ")");
+    if (d.action == DriverAction::kArm) CheckArmPosture(d.q_rad, info, c.Child("q_rad"), n);
+    if ((d.action == DriverAction::kTouch || d.action == DriverAction::kLds) && d.trigger_hz > physics_hz)
+      common::ThrowConfigError(c.Child("trigger_hz"), NodeAt(n, {"trigger_hz"}),
+                               common::NumberText(d.trigger_hz) + " Hz is above the physics rate " +
+                                   common::NumberText(physics_hz) + " Hz (1 / sim.physics.timestep_s)");
+  }
+  // The MPC's base limits within what the wheels can do.
+  const double v_max_mps = info.wheel_velocity_limit_radps * base.wheel_radius_m;
+  const double yaw_max_radps = 2.0 * v_max_mps / base.track_m;
+  const YAML::Node limits = NodeAt(root, {"stack", "mpc", "limits"});
+  const ConfigContext lc = ctx.Child("stack").Child("mpc").Child("limits");
+  for (const auto& [key, value, limit] : {std::tuple<const char*, double, double>{
+                                              "base_speed_max_mps", s.stack.mpc.limits.base_speed_max_mps, v_max_mps},
+                                          {"base_yaw_rate_max_radps", s.stack.mpc.limits.base_yaw_rate_max_radps,
+                                           yaw_max_radps}})
+    if (value > limit)
+      common::ThrowConfigError(lc.Child(key), NodeAt(limits, {key}),
+                               common::NumberText(value) + " is above what the wheels allow, " +
+                                   common::NumberText(limit) + " (" + sim::DefaultDrivesPath() +
+                                   " wheels.max_velocity_radps with the URDF's wheel radius and track)");
+  if (s.record.ground_truth_rate_hz > physics_hz)
+    common::ThrowConfigError(ctx.Child("record").Child("ground_truth_rate_hz"),
+                             NodeAt(root, {"record", "ground_truth_rate_hz"}),
+                             common::NumberText(s.record.ground_truth_rate_hz) + " Hz is above the physics rate " +
+                                 common::NumberText(physics_hz) + " Hz (1 / sim.physics.timestep_s)");
+}
+
 // Stations and their jobs must name reference points of the site.
 void CheckStationLocations(const YAML::Node& root, const ConfigContext& ctx, const Scenario& s) {
   auto known = [&](const std::string& loc, const ConfigContext& cc, const YAML::Node& n) {
@@ -385,6 +611,9 @@ void HardwareEndpoints::Validate() const {
     if (baud != 9600 && baud != 19200 && baud != 38400 && baud != 57600 && baud != 115200 && baud != 230400 &&
         baud != 460800 && baud != 921600)
       throw std::invalid_argument(std::string(name) + " = " + std::to_string(baud) + ": not a serial baud rate");
+  in_addr source{};
+  if (!lidar_source.empty() && inet_pton(AF_INET, lidar_source.c_str(), &source) != 1)
+    throw std::invalid_argument("lidar_source = '" + lidar_source + "': not an IPv4 address (\"\" accepts any sender)");
   for (const auto& [name, path] : {std::pair<const char*, const std::string*>{"imu_device", &imu_device},
                                    {"base_device", &base_device},
                                    {"laser_device", &laser_device}})
@@ -407,17 +636,19 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   common::ValidateAt(s.sim, root["sim"], ctx.Child("sim"));
   ResolveStorey(root, ctx, s);
   CheckAsBuilt(root, ctx, s);
+  CheckAsBuiltExtent(root, ctx, s);   // before the doors add their removals: only what the file gives
   ApplyDoors(root, ctx, s);
   CheckStationLocations(root, ctx, s);
   ResolveTasks(root, ctx, task_file, s);
+  CheckDriverLimits(root, ctx, s);
+  CheckPose(s.start.x_m, s.start.y_m, s.start.yaw_rad, NodeAt(root, {"start"}), ctx.Child("start"), s);
+  for (std::size_t i = 0; i < s.mission.goals.size(); ++i)
+    CheckPose(s.mission.goals[i].x_m, s.mission.goals[i].y_m, s.mission.goals[i].yaw_rad,
+              ListItemNode(root, "goals", i),
+              ctx.Child("goals").Index(i), s);
   // Headings in any turn (yaw_deg: 540) are kept in (-pi, pi].
   s.start.yaw_rad = common::WrapHeading(s.start.yaw_rad);
   for (NavigationGoal& g : s.mission.goals) g.yaw_rad = common::WrapHeading(g.yaw_rad);
-  const auto bounds = s.site.model.Bounds();
-  if (!bounds.contains(Eigen::Vector3d(s.start.x_m, s.start.y_m, bounds.center().z())))
-    common::ThrowConfigError(ctx.Child("start"), root["start"],
-                             "start (" + std::to_string(s.start.x_m) + ", " + std::to_string(s.start.y_m) +
-                                 ") lies outside the site's bounds");
   return s;
 }
 

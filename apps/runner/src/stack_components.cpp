@@ -28,8 +28,8 @@ void EstimatorComponent::Tick(double t) {
 }
 
 EstimatorMetrics::EstimatorMetrics(const TruthView& sim, const estimation::EstimatorNode& node,
-                                   const MetricsParams& params, const std::string& log_dir)
-    : sim_(sim), node_(node), params_(params) {
+                                   const MetricsParams& params, const std::string& log_dir, double flush_every_s)
+    : sim_(sim), node_(node), params_(params), flush_(flush_every_s) {
   common::MakeDirectories(log_dir);
   const std::string path = log_dir + "/estimate.csv";
   out_.open(path, std::ios::trunc);
@@ -47,18 +47,49 @@ void EstimatorMetrics::Tick(double t) {
   const Eigen::Vector3d p_true = g.T_building_base.translation();
   const double pos_err = (e->T_building_base.p - p_true).norm();
   const double yaw_err = common::WrapAngle(common::YawOf(e->T_building_base.R) - common::YawOf(g.T_building_base.linear()));
-  samples_.push_back({t, pos_err, yaw_err, e->T_building_base.p});
+  samples_.push_back({t, pos_err, yaw_err, e->T_building_base.p, g.v_building_base_mps.norm()});
   char line[256];
   std::snprintf(line, sizeof(line), "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", t, e->T_building_base.p.x(),
                 e->T_building_base.p.y(), e->T_building_base.p.z(), common::YawOf(e->T_building_base.R),
                 std::sqrt(e->covariance(0, 0)), std::sqrt(e->covariance(1, 1)), std::sqrt(e->covariance(5, 5)), pos_err,
                 yaw_err);
   out_ << line;
+  if (flush_.Due(t)) out_.flush();
 }
 
 namespace {
 using common::Median;
 using common::Percentile;
+
+// The base counts as stopped below this true speed (the manager's settle speed, docs/faults.md).
+constexpr double kStoppedSpeedMps = 0.02;
+
+// The estimator's sensor-fault detections and its health (docs/faults.md). A
+// localization_lost event carries, from ground truth, how long the base took
+// to fall below kStoppedSpeedMps (null: it did not before the estimate came back).
+template <class Samples>
+nlohmann::json HealthSummary(const estimation::EstimatorNode& node, const Samples& samples) {
+  nlohmann::json events = nlohmann::json::array();
+  for (const auto& f : node.faults()) {
+    events.push_back({{"t_s", f.t_s}, {"kind", f.kind}, {"detail", f.detail}});
+    if (f.kind != "localization_lost") continue;
+    nlohmann::json after = nullptr;
+    for (const auto& s : samples)
+      if (s.t >= f.t_s && s.v_true_mps < kStoppedSpeedMps) {
+        after = s.t - f.t_s;
+        break;
+      }
+    events.back()["base_stopped_after_s"] = after;
+  }
+  nlohmann::json stuck = nlohmann::json::array();
+  for (int i = 0; i < hal::kNumWheels; ++i)
+    if (node.mhe().stuck_wheels()[i]) stuck.push_back(i);
+  const auto& st = node.stats();
+  return {{"final", estimation::ToString(node.health())}, {"final_reason", node.health_reason()},
+          {"events", events}, {"imu_spikes_rejected", st.imu_spikes}, {"imu_saturated_rejected", st.imu_saturated},
+          {"wheels_stuck", stuck}, {"odometry_intervals_without_a_wheel", node.mhe().wheel_exclusions()},
+          {"max_dead_reckoning_s", st.max_dead_reckoning_s}, {"max_dead_reckoning_m", st.max_dead_reckoning_m}};
+}
 }  // namespace
 
 nlohmann::json EstimatorMetrics::Summary() const {
@@ -117,6 +148,7 @@ nlohmann::json EstimatorMetrics::Summary() const {
   j["iterations_p95"] = Percentile(st.iterations, 0.95);
   j["keyframes"] = node_.mhe().stats().keyframes;
   j["marginalized"] = node_.mhe().stats().marginalized;
+  j["health"] = HealthSummary(node_, samples_);
   return j;
 }
 

@@ -177,7 +177,7 @@ void RunStation(const Scenario& s, const RunOptions& opt, const World& world, co
   QueueJobs(s, st, g, exec);
   ExecutorComponent comp(exec);
   const SimTruth truth(rig.sim);
-  GroundTruthRecorder gt(truth, log_dir);
+  GroundTruthRecorder gt(truth, log_dir, s.record.flush_every_s);
   LockstepExecutor lock(rig.sim);
   lock.Add("station", &comp, 0.01);
   lock.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);

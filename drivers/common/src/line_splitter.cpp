@@ -34,7 +34,14 @@ void LineSplitter::Feed(const char* data, std::size_t n, std::vector<std::string
 }
 
 void LineSplitter::EndLine(std::vector<std::string>& lines) {
-  if (ending_ == Ending::kCrLf && !partial_.empty() && partial_.back() == kCr) partial_.pop_back();
+  if (ending_ == Ending::kCrLf && !partial_.empty()) {
+    if (partial_.back() == kCr) {
+      partial_.pop_back();
+    } else if (partial_.size() == max_buffered_) {   // the byte kept for the CR is not one: one byte too long
+      ++overflows_;
+      skipping_ = true;
+    }
+  }
   if (!skipping_ && !partial_.empty()) lines.push_back(partial_);
   partial_.clear();
   skipping_ = false;

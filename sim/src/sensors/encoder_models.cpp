@@ -1,6 +1,8 @@
 #include "waco/sim/sensors/encoder_models.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "waco/common/config.hpp"
 
@@ -10,6 +12,24 @@ void WheelEncoderParams::Validate() const {
   common::RequirePositive(rate_hz, "rate_hz");
   common::RequirePositive(ticks_per_rev, "ticks_per_rev");
   ValidateDropouts(dropouts_s, "dropouts_s");
+  if (stuck_wheel < -1 || stuck_wheel >= hal::kNumWheels)
+    throw std::invalid_argument("stuck_wheel = " + std::to_string(stuck_wheel) +
+                                ": must be -1 (none) or a wheel index 0..3 (front_left, front_right, rear_left, rear_right)");
+  common::RequireNonNegative(stuck_from_s, "stuck_from_s");
+}
+
+WheelEncoderModel::WheelEncoderModel(const WheelEncoderParams& params) : params_(params) { params_.Validate(); }
+
+hal::WheelEncoderSample WheelEncoderModel::Sample(double t_s, const std::array<double, hal::kNumWheels>& angle) {
+  hal::WheelEncoderSample s = SampleWheelEncoders(params_, t_s, angle);
+  const int w = params_.stuck_wheel;
+  if (w < 0 || t_s < params_.stuck_from_s) return s;
+  if (!frozen_) {
+    frozen_ = true;
+    frozen_ticks_ = s.ticks[w];
+  }
+  s.ticks[w] = frozen_ticks_;
+  return s;
 }
 
 hal::WheelEncoderSample SampleWheelEncoders(const WheelEncoderParams& p, double t_s,

@@ -27,6 +27,7 @@ void LaserDistanceParams::Validate() const {
       throw std::invalid_argument("calibration_error.offset_m above 0.05 m: calibration errors are small");
   }
   ValidateDropouts(dropouts_s, "dropouts_s");
+  ValidateDropouts(no_return_s, "no_return_s");
 }
 
 LaserDistanceModel::LaserDistanceModel(const LaserDistanceParams& params) : params_(params) {
@@ -36,6 +37,7 @@ LaserDistanceModel::LaserDistanceModel(const LaserDistanceParams& params) : para
 
 std::optional<double> LaserDistanceModel::Measure(int sensor, const Eigen::Isometry3d& T_world_nominal, double t_s,
                                                   const AsBuiltWorld& world, common::Rng* rng) const {
+  if (InDropout(params_.no_return_s, t_s)) return std::nullopt;
   const Eigen::Isometry3d T = T_world_nominal * T_nominal_true_[sensor];
   const Eigen::Vector3d o = T.translation();
   const Eigen::Vector3d d = T.linear().col(2);

@@ -19,6 +19,7 @@ void Vlp16Params::Validate() const {
   common::RequireInRange(max_incidence_rad, 0.0, M_PI / 2, "max_incidence_rad");
   common::RequireNonNegative(latency_s, "latency_s");
   ValidateDropouts(dropouts_s, "dropouts_s");
+  ValidateDropouts(blackouts_s, "blackouts_s");
 }
 
 const std::array<double, hal::kNumLidarRings>& Vlp16Model::LaserElevationsRad() {
@@ -95,7 +96,7 @@ void Vlp16Model::Advance(double t0, double t1, const Eigen::Isometry3d& T0, cons
   const auto per_rev = static_cast<std::uint64_t>(firings_per_rev_);
   Batch batch;
   auto flush = [&]() {
-    if (!current_dropped_) FireBatch(batch, world, &rng, current_);
+    if (!current_dropped_ && !current_blind_) FireBatch(batch, world, &rng, current_);
     batch.n = 0;
   };
   for (;;) {
@@ -108,9 +109,10 @@ void Vlp16Model::Advance(double t0, double t1, const Eigen::Isometry3d& T0, cons
       current_.sequence = static_cast<std::uint32_t>(k / per_rev);
       current_.points.reserve(static_cast<std::size_t>(per_rev) * hal::kNumLidarRings);
       current_dropped_ = InDropout(params_.dropouts_s, t_fire);
+      current_blind_ = InDropout(params_.blackouts_s, t_fire);
       sweep_open_ = true;
     }
-    if (!current_dropped_) {
+    if (!current_dropped_ && !current_blind_) {
       const double s = span > 0 ? std::clamp((t_fire - t0) / span, 0.0, 1.0) : 0.0;
       Eigen::Isometry3d& T = batch.T[batch.n];
       T.setIdentity();

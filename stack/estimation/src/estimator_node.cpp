@@ -1,6 +1,8 @@
 #include "waco/estimation/estimator_node.hpp"
 
 #include <chrono>
+#include <algorithm>
+#include <cstdio>
 
 #include "waco/concurrency/background_worker.hpp"
 #include "waco/common/base_geometry.hpp"
@@ -23,8 +25,18 @@ Extrinsics ExtrinsicsFrom(const common::RobotModel& robot, double ticks) {
 }
 }  // namespace
 
+void EstimatorHealthParams::Validate() const {
+  common::RequirePositive(dead_reckoning_after_s, "dead_reckoning_after_s");
+  common::RequirePositive(lost_sigma_m, "lost_sigma_m");
+  common::RequirePositive(dead_reckoning_lost_m, "dead_reckoning_lost_m");
+  common::RequirePositive(imu_gap_lost_s, "imu_gap_lost_s");
+  common::RequirePositive(fault_hold_s, "fault_hold_s");
+}
+
 void EstimatorNodeParams::Validate() const {
   mhe.Validate();
+  imu_gate.Validate();
+  health.Validate();
   icp.Validate();
   map.Validate();
   common::RequireNonNegative(icp_compute_time_s, "icp_compute_time_s");
@@ -38,6 +50,8 @@ EstimatorNodeParams LoadEstimatorNodeParams(const YAML::Node& node, const common
   EstimatorNodeParams p;
   common::FieldReader r(node, ctx);
   r("mhe", p.mhe);
+  r("imu_gate", p.imu_gate);
+  r("health", p.health);
   r("map", p.map);
   r("icp_compute_time_s", p.icp_compute_time_s);
   r("icp_extra_delay_s", p.icp_extra_delay_s);
@@ -52,11 +66,19 @@ EstimatorNodeParams LoadEstimatorNodeParams(const YAML::Node& node, const common
 
 EstimatorNode::EstimatorNode(const EstimatorNodeParams& params, const common::BuildingModel& model,
                              const common::RobotModel& robot, double ticks)
-    : params_(params), map_(model, params.map), icp_(map_, params.icp), mhe_(params.mhe, ExtrinsicsFrom(robot, ticks)) {
+    : params_(params),
+      map_(model, params.map),
+      icp_(map_, params.icp),
+      mhe_(params.mhe, ExtrinsicsFrom(robot, ticks)),
+      imu_gate_(params.imu_gate) {
   params_.Validate();
 }
 
-void EstimatorNode::Initialize(double t, const common::Rigidd& T_building_base) { mhe_.Initialize(t, T_building_base); }
+void EstimatorNode::Initialize(double t, const common::Rigidd& T_building_base) {
+  mhe_.Initialize(t, T_building_base);
+  t_last_pose_s_ = t;
+  p_last_pose_ = T_building_base.p;
+}
 
 namespace {
 // A device at fault (or in emergency stop) delivers nothing the estimator trusts.
@@ -69,8 +91,9 @@ bool Trusted(const hal::Readings& r, hal::Device d) {
 void EstimatorNode::Ingest(const hal::Readings& r) {
   if (Trusted(r, hal::Device::kImu)) {
     for (const auto& s : r.imu) {
-      mhe_.AddImu(s);
-      last_imu_ = s;
+      const ImuVerdict v = imu_gate_.Check(s);
+      if (v == ImuVerdict::kAccepted) mhe_.AddImu(s);
+      else NoteImuReject(s, v);
     }
   } else {
     stats_.ignored_samples += static_cast<int>(r.imu.size());
@@ -85,6 +108,17 @@ void EstimatorNode::Ingest(const hal::Readings& r) {
   } else {
     stats_.ignored_samples += static_cast<int>(r.lidar_scans.size());
   }
+}
+
+void EstimatorNode::NoteImuReject(const hal::ImuSample& s, ImuVerdict v) {
+  int& count = v == ImuVerdict::kSaturated ? stats_.imu_saturated : stats_.imu_spikes;
+  ++count;
+  const bool new_burst = s.t_s - t_last_reject_s_ > params_.health.fault_hold_s;
+  t_last_reject_s_ = s.t_s;
+  if (!new_burst) return;
+  const bool sat = v == ImuVerdict::kSaturated;
+  Report(s.t_s, sat ? "imu_saturated" : "imu_spike",
+         sat ? "IMU sample at its range (saturated): rejected" : "IMU sample jumps past the plausibility gate: rejected");
 }
 
 void EstimatorNode::ProcessScan(hal::LidarScan scan, double now) {
@@ -150,8 +184,13 @@ void EstimatorNode::Tick(double t) {
     }
     ++stats_.icp_ok;
     const PoseUpdate u = mhe_.AddLidarPose(p.t_scan, o.result.T_building_lidar, o.result.covariance);
-    if (u == PoseUpdate::kApplied) changed = true;
-    else ++stats_.icp_rejected;
+    if (u == PoseUpdate::kApplied) {
+      changed = true;
+      t_last_pose_s_ = t;
+      pose_applied_ = true;
+    } else {
+      ++stats_.icp_rejected;
+    }
   }
   if (changed) {
     const auto t0 = Clock::now();
@@ -160,6 +199,76 @@ void EstimatorNode::Tick(double t) {
     stats_.solve_ms.push_back(mhe_.stats().last_solve_ms);
     stats_.covariance_ms.push_back(mhe_.stats().last_covariance_ms);
     stats_.iterations.push_back(mhe_.stats().last_iterations);
+  }
+  UpdateHealth(t);
+}
+
+namespace {
+std::string Fixed(double v, const char* unit, double scale = 1.0, int decimals = 1) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f %s", decimals, v * scale, unit);
+  return buf;
+}
+void Append(std::string& to, const std::string& what) { to += (to.empty() ? "" : "; ") + what; }
+}  // namespace
+
+void EstimatorNode::UpdateHealth(double t) {
+  const EstimatorHealthParams& hp = params_.health;
+  // Dead reckoning: no LiDAR pose for a while.
+  const double no_pose_s = t - t_last_pose_s_;
+  stats_.max_dead_reckoning_s = std::max(stats_.max_dead_reckoning_s, no_pose_s);
+  const auto now = mhe_.StateAt(t);
+  const Eigen::Vector3d p_now = now ? mhe_.BasePose(*now).p : p_last_pose_;
+  if (pose_applied_) p_last_pose_ = p_now;
+  pose_applied_ = false;
+  const double drift_m = (p_now - p_last_pose_).norm();
+  stats_.max_dead_reckoning_m = std::max(stats_.max_dead_reckoning_m, drift_m);
+  if (!dead_reckoning_ && no_pose_s > hp.dead_reckoning_after_s) {
+    dead_reckoning_ = true;
+    Report(t, "lidar_no_pose", "no LiDAR pose for " + Fixed(no_pose_s, "s") + ": dead reckoning on IMU and odometry");
+  } else if (dead_reckoning_ && no_pose_s <= hp.dead_reckoning_after_s) {
+    dead_reckoning_ = false;
+    Report(t, "lidar_pose_back", "LiDAR pose applied again");
+  }
+  // Stuck wheels: declared or readmitted by the odometry's check.
+  const auto& stuck = mhe_.stuck_wheels();
+  for (int i = 0; i < hal::kNumWheels; ++i) {
+    if (stuck[i] == stuck_reported_[i]) continue;
+    stuck_reported_[i] = stuck[i];
+    Report(t, stuck[i] ? "wheel_stuck" : "wheel_readmitted",
+           std::string("wheel encoder ") + std::to_string(i) +
+               (stuck[i] ? " stands while its partner turns: left out of the odometry" : " turns again: readmitted"));
+  }
+  std::string lost, degraded;
+  const Mat6 cov = mhe_.NewestPoseCovariance();
+  const double sigma = std::sqrt(std::max(0.0, cov.topLeftCorner<3, 3>().eigenvalues().real().maxCoeff()));
+  if (!(sigma <= hp.lost_sigma_m))
+    Append(lost, "position sigma " + Fixed(sigma, "mm", 1e3) + " above " + Fixed(hp.lost_sigma_m, "mm", 1e3));
+  const auto& imu = imu_gate_.last_accepted();
+  const double imu_gap = imu ? t - imu->t_s : 0.0;
+  if (imu_gap > hp.imu_gap_lost_s) Append(lost, "no usable IMU sample for " + Fixed(imu_gap, "s"));
+  if (drift_m > hp.dead_reckoning_lost_m)
+    Append(lost, "dead reckoning " + Fixed(drift_m, "m", 1.0, 2) + " without a LiDAR pose (limit " +
+                     Fixed(hp.dead_reckoning_lost_m, "m", 1.0, 2) + ")");
+  if (dead_reckoning_) Append(degraded, "no LiDAR pose for " + Fixed(no_pose_s, "s"));
+  for (int i = 0; i < hal::kNumWheels; ++i)
+    if (stuck[i]) Append(degraded, "wheel encoder " + std::to_string(i) + " stuck (left out)");
+  if (t - t_last_reject_s_ <= hp.fault_hold_s)
+    Append(degraded, "IMU samples rejected (" + std::to_string(stats_.imu_spikes) + " spikes, " +
+                         std::to_string(stats_.imu_saturated) + " saturated)");
+  const EstimatorHealth was = health_;
+  health_ = !lost.empty() ? EstimatorHealth::kLost : !degraded.empty() ? EstimatorHealth::kDegraded : EstimatorHealth::kOk;
+  health_reason_ = !lost.empty() ? lost : degraded;
+  if (!lost.empty() && !was_usable_) return;   // still on the start's prior
+  was_usable_ = true;
+  // Before the first usable estimate (the start's wide prior) nothing is lost yet.
+  if (health_ == EstimatorHealth::kLost && was != EstimatorHealth::kLost) {
+    lost_reported_ = true;
+    Report(t, "localization_lost", health_reason_);
+  }
+  if (health_ != EstimatorHealth::kLost && lost_reported_) {
+    lost_reported_ = false;
+    Report(t, "localization_recovered", "estimate usable again (" + std::string(ToString(health_)) + ")");
   }
 }
 
@@ -170,8 +279,12 @@ std::optional<BaseEstimate> EstimatorNode::Estimate(double t) const {
   e.t_s = t;
   e.T_building_base = mhe_.BasePose(*s);
   e.v_building_mps = s->v;
-  e.omega_base_radps = Eigen::Vector3d(last_imu_.angular_velocity_radps.data()) - s->bg;
+  // The last accepted IMU sample: a rejected spike never reaches the controller.
+  const auto& imu = imu_gate_.last_accepted();
+  e.omega_base_radps = Eigen::Vector3d(imu ? Eigen::Vector3d(imu->angular_velocity_radps.data()) : Eigen::Vector3d::Zero()) - s->bg;
   e.covariance = mhe_.NewestPoseCovariance();
+  e.health = health_;
+  e.health_reason = health_reason_;
   return e;
 }
 

@@ -36,6 +36,7 @@ void MheParams::Validate() const {
   common::RequirePositive(pose_min_sigma_rad, "pose_min_sigma_rad");
   common::RequirePositive(pose_gate_sigmas, "pose_gate_sigmas");
   common::RequirePositive(pose_gate_min_m, "pose_gate_min_m");
+  wheels.Validate();
 }
 
 const char* ToString(PoseUpdate u) {
@@ -48,7 +49,7 @@ const char* ToString(PoseUpdate u) {
 }
 
 MovingHorizonEstimator::MovingHorizonEstimator(const MheParams& params, const Extrinsics& ex)
-    : params_(params), ex_(ex) {
+    : params_(params), ex_(ex), wheels_(params.wheels) {
   params_.Validate();
   T_imu_base_ = ex_.T_base_imu.Inverse();
   T_imu_lidar_ = T_imu_base_ * ex_.T_base_lidar;
@@ -156,15 +157,20 @@ std::optional<std::array<std::int64_t, hal::kNumWheels>> MovingHorizonEstimator:
 }
 
 OdometryMeasurement MovingHorizonEstimator::Odometry(const std::array<std::int64_t, 4>& a,
-                                                     const std::array<std::int64_t, 4>& b) const {
+                                                     const std::array<std::int64_t, 4>& b) {
   const OdometryNoise& n = params_.odometry;
   OdometryMeasurement m;
-  std::int64_t max_delta = 0;
-  double d[4];
-  for (int i = 0; i < 4; ++i) {
-    max_delta = std::max<std::int64_t>(max_delta, std::llabs(b[i] - a[i]));
+  std::array<double, 4> d{};
+  for (int i = 0; i < 4; ++i)
     d[i] = static_cast<double>(b[i] - a[i]) / ex_.wheel_ticks_per_rev * 2.0 * M_PI * ex_.base.wheel_radius_m;
+  // A stuck wheel stands while its partner turns: the side's travel is its partner's.
+  const std::array<bool, 4> use = wheels_.Update(d);
+  std::int64_t max_delta = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (!use[i]) d[i] = d[WheelConsistency::Partner(i)];
+    else max_delta = std::max<std::int64_t>(max_delta, std::llabs(b[i] - a[i]));
   }
+  if (!(use[0] && use[1] && use[2] && use[3])) ++wheel_exclusions_;
   // A tick of jitter at standstill (0.25 mm of tyre) is not motion.
   if (max_delta <= 1) {
     m.sigma << n.standstill_sigma_m, n.standstill_sigma_m, n.standstill_sigma_m, n.standstill_sigma_rad,

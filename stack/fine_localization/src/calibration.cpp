@@ -21,6 +21,16 @@ common::Rigidd SensorCalibration::Transform() const {
   return T;
 }
 
+void SensorCalibration::Validate() const {
+  for (int i = 0; i < 3; ++i) {
+    const std::string axis = "[" + std::to_string(i) + "]";
+    common::RequireInRange(rotation_rad[i], -kMaxRotationRad, kMaxRotationRad, ("rotation_rad" + axis).c_str());
+    common::RequireInRange(offset_m[i], -kMaxOffsetM, kMaxOffsetM, ("offset_m" + axis).c_str());
+    common::RequireNonNegative(rotation_sigma_rad[i], ("rotation_sigma_rad" + axis).c_str());
+    common::RequireNonNegative(offset_sigma_m[i], ("offset_sigma_m" + axis).c_str());
+  }
+}
+
 void CalibrationParams::Validate() const {
   common::RequirePositive(rotation_prior_sigma_rad, "rotation_prior_sigma_rad");
   common::RequirePositive(offset_prior_sigma_m, "offset_prior_sigma_m");

@@ -78,7 +78,8 @@ ModelMap::ModelMap(const common::BuildingModel& model, const ModelMapParams& par
       found.clear();
       tree_->index.radiusSearch(points_[i].data(), r2, found, nanoflann::SearchParams(10, 0.f, false));
       const Eigen::Vector3f& ni = normals_[i];
-      for (const auto& [j, d2] : found) {
+      for (const auto& hit : found) {
+        const std::uint32_t j = hit.first;   // a plain variable: C++17 lambdas cannot capture a structured binding
         const Eigen::Vector3f& nj = normals_[j];
         auto same_plane = [&](const Eigen::Vector3f& n, const Eigen::Vector3f& p) {
           return std::abs(n.dot(nj)) > kSameNormal && std::abs(n.dot(points_[j] - p)) < kSameOffset_m;

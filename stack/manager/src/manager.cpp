@@ -58,6 +58,7 @@ void ManagerParams::Validate() const {
   if (reach_hold_s < 0.0) throw std::invalid_argument("reach_hold_s must be >= 0");
   common::RequirePositive(cycle_s, "cycle_s");
   if (stop_settle_s < 0.0) throw std::invalid_argument("stop_settle_s must be >= 0");
+  tracking_watch.Validate();
 }
 
 const char* ToString(TaskType t) {
@@ -88,7 +89,8 @@ Manager::Manager(hal::RobotInterface& robot, hal::RobotInterface& station_robot,
                  const common::BuildingModel* as_planned,
                  const mpc::MpcParams& mpc, const control::WholeBodyControllerParams& control,
                  const ManagerParams& params, EstimateSource estimate)
-    : robot_(robot),
+    : tracking_watch_(params.tracking_watch),
+      robot_(robot),
       station_robot_(station_robot),
       model_(model),
       as_planned_(as_planned),
@@ -120,8 +122,9 @@ void Manager::AddTask(ManagedTask task) {
   }
   task.status = TaskStatus::kPending;
   tasks_.push_back(std::move(task));
-  // Added after every task was handled (an operator's submit_task): it runs next.
-  if (mode_ == Mode::kDone) {
+  // Added after every task was handled (an operator's submit_task): it runs next;
+  // not after a stop that ended the mission (it stays pending).
+  if (mode_ == Mode::kDone && !mission_stop_) {
     current_ = static_cast<int>(tasks_.size()) - 2;
     mode_ = Mode::kIdle;
   }
@@ -135,6 +138,10 @@ bool Manager::EstimateOk(double t, estimation::BaseEstimate* out, std::string* w
   }
   if (!e->T_building_base.p.allFinite() || !e->T_building_base.R.allFinite()) {
     *why = "estimator lost: non-finite pose";
+    return false;
+  }
+  if (e->health == estimation::EstimatorHealth::kLost) {   // the estimator's own verdict (docs/faults.md)
+    *why = "estimator lost: " + e->health_reason;
     return false;
   }
   const Eigen::Matrix3d P = e->covariance.topLeftCorner<3, 3>();
@@ -241,6 +248,7 @@ std::vector<mpc::BasePlanSample> Manager::PlanFromTrajectory() const {
 }
 
 void Manager::WriteHold() {
+  last_torque_cmd_.reset();
   hal::Commands c;
   c.wheels = hal::WheelVelocityCommand{};
   if (!hold_q_ && arm_) hold_q_ = arm_->position_rad;
@@ -259,7 +267,10 @@ void Manager::WriteMotion(double t, const estimation::BaseEstimate& est) {
   b.T_building_base = est.T_building_base;
   b.v_building_mps = est.v_building_mps;
   b.omega_building_radps = est.T_building_base.R * est.omega_base_radps;
-  robot_.Write(motion_->Step(t, b, *arm_));
+  const hal::Commands c = motion_->Step(t, b, *arm_);
+  robot_.Write(c);
+  last_torque_cmd_.reset();
+  if (c.arm && c.arm->mode == hal::ArmMode::kTorque) last_torque_cmd_ = c.arm->torque_Nm;
   hold_q_.reset();
 }
 
@@ -271,6 +282,7 @@ void Manager::SafeStop(double t, const std::string& why) {
   WriteHold();
   mode_ = Mode::kStopped;
   t_mode_ = t;
+  stops_.push_back({t, why});
   Log(t, "safe stop: " + why);
 }
 
@@ -476,7 +488,7 @@ void Manager::Abort(double t, const std::string& why) {
 // navigating share the plan check (a re-plan while navigating can lose the
 // path): TickPlanning, then, with a plan to follow, TickNavigating.
 bool Manager::CheckDevices(double t) {
-  if (mode_ == Mode::kDone && !device_stop_.empty()) {
+  if (mission_stop_) {
     WriteHold();
     return true;
   }
@@ -486,11 +498,38 @@ bool Manager::CheckDevices(double t) {
     device_stop_ = std::string(hal::ToString(d)) + " " + hal::ToString(st.health) +
                    (st.detail.empty() ? "" : ": " + st.detail);
     device_stop_t_s_ = t;
-    if (current_ >= 0 && current_ < static_cast<int>(tasks_.size()) && tasks_[current_].status == TaskStatus::kActive)
-      FinishTask(t, TaskStatus::kFailed, "device lost: " + device_stop_);
-    Abort(t, "device lost: " + device_stop_);
+    EndMission(t, "device_lost", "device lost: " + device_stop_, TaskStatus::kFailed);
     return true;
   }
+  return false;
+}
+
+void Manager::EndMission(double t, const std::string& status, const std::string& reason, TaskStatus active_becomes) {
+  if (mission_stop_) return;   // the first stop stands
+  mission_stop_ = MissionStop{status, reason, t};
+  if (current_ >= 0 && current_ < static_cast<int>(tasks_.size()) && tasks_[current_].status == TaskStatus::kActive)
+    FinishTask(t, active_becomes, reason);
+  Abort(t, reason);
+}
+
+void Manager::EmergencyStop(double t, const std::string& why) { EndMission(t, "estop", why, TaskStatus::kSkipped); }
+
+void Manager::Interrupt(double t, const std::string& why) { EndMission(t, "interrupted", why, TaskStatus::kSkipped); }
+
+bool Manager::WatchTracking(double t, const std::optional<hal::ArmVector>& torque_in_effect) {
+  const control::ArmTorqueController& loop = motion_->controller().arm();
+  if (!arm_ || !loop.initialized()) {
+    tracking_watch_.Reset();
+    return true;
+  }
+  hal::ArmVector q_ref{};
+  for (int j = 0; j < hal::kNumArmJoints; ++j) q_ref[j] = loop.q_ref()[j];
+  // The torque check needs this cycle's reading, taken while the last cycle's command was applied.
+  const bool fresh = readings_.arm.has_value();
+  const auto fault = tracking_watch_.Update(t, q_ref, arm_->position_rad, fresh ? torque_in_effect : std::nullopt,
+                                            arm_->torque_Nm);
+  if (!fault) return true;
+  EndMission(t, "arm_fault", "arm fault: " + fault->Describe(), TaskStatus::kFailed);
   return false;
 }
 
@@ -586,6 +625,7 @@ bool Manager::TickPlanning(double t, const estimation::BaseEstimate& est) {
       << at.yaw_rad * 180.0 / M_PI << " deg)"
       << (navigator_->no_path_reason().empty() ? "" : ": " + navigator_->no_path_reason());
     Log(t, m.str());
+    stops_.push_back({t, "holding: " + m.str()});   // the hold below, until a path or the timeout
   }
   if (t - t_no_path_ > params_.no_path_timeout_s) {
     t_no_path_ = -1.0;
@@ -654,7 +694,9 @@ void Manager::MaybeStartApproach(double t, const estimation::BaseEstimate& est, 
 }
 
 bool Manager::WriteMotionOrFail(double t, const estimation::BaseEstimate& est) {
+  const std::optional<hal::ArmVector> torque_in_effect = last_torque_cmd_;   // while this cycle's reading was taken
   WriteMotion(t, est);
+  if (!WatchTracking(t, torque_in_effect)) return false;
   if (motion_->status() != MotionStatus::kFailed) return true;
   FinishTask(t, TaskStatus::kFailed, "whole-body motion failed: " + motion_->failure());
   return false;

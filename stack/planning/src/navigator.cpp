@@ -3,6 +3,7 @@
 #include "waco/concurrency/background_worker.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "waco/common/config.hpp"
@@ -16,6 +17,7 @@ void NavigatorParams::Validate() const {
     throw std::invalid_argument("map_update_every_n_scans must be in 1..1000");
   common::RequireInRange(sample_period_s, 1e-3, 1.0, "sample_period_s");
   common::RequireNonNegative(blocked_retry_period_s, "blocked_retry_period_s");
+  common::RequireInRange(max_goal_beyond_map_m, 0.0, 1e4, "max_goal_beyond_map_m");
 }
 
 const char* ToString(NavStatus s) {
@@ -52,9 +54,26 @@ Navigator::Navigator(const NavigatorParams& params, const common::BuildingModel*
       planner_(params.planner),
       doors_(model ? DoorsOf(*model) : std::vector<Door>{}) {}
 
+std::string Navigator::GoalBeyondMap(const Pose2& start) const {
+  const std::shared_ptr<const ObstacleGrid> grid = map_.Grid();
+  Eigen::AlignedBox2d known(Eigen::Vector2d(start.x_m, start.y_m));   // where the robot is, and the map
+  if (grid->nx() > 0 && grid->ny() > 0) known.extend(grid->Bounds());
+  const Eigen::Vector2d goal(goal_->pose.x_m, goal_->pose.y_m);
+  if (!goal.allFinite()) return {};   // the planner refuses it as invalid
+  const double beyond_m = known.exteriorDistance(goal);
+  if (beyond_m <= params_.max_goal_beyond_map_m) return {};
+  std::ostringstream m;
+  m << "goal (" << goal.x() << ", " << goal.y() << ") lies " << beyond_m << " m outside the known map (limit "
+    << params_.max_goal_beyond_map_m << " m, max_goal_beyond_map_m)";
+  return m.str();
+}
+
 PlanResult Navigator::PlanFrom(const Pose2& start, double t_s) {
   last_attempt_s_ = t_s;
-  PlanResult r = planner_.Plan(map_.Grid(), start, *goal_);
+  std::string far = GoalBeyondMap(start);
+  PlanResult r;
+  if (far.empty()) r = planner_.Plan(map_.Grid(), start, *goal_);
+  else r.status = PlanStatus::kInvalidGoal;   // nothing planned: it costs no planning time
   escape_end_ = 0;
   if (r.status == PlanStatus::kSolved) {
     trajectory_ = TimeParameterize(r.path, params_.planner.limits, params_.planner.allow_reverse, t_s,
@@ -68,7 +87,7 @@ PlanResult Navigator::PlanFrom(const Pose2& start, double t_s) {
   } else {
     trajectory_ = BaseTrajectory();
   }
-  no_path_reason_.clear();
+  no_path_reason_ = std::move(far);
   if (r.status == PlanStatus::kNoPath)
     no_path_reason_ = ExplainNoPath(*map_.Grid(), params_.planner.footprint, start,
                                     Eigen::Vector2d(goal_->pose.x_m, goal_->pose.y_m), goal_->position_tolerance_m, doors_);

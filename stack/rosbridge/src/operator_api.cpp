@@ -7,7 +7,7 @@ namespace waco::rosbridge::operator_api {
 using nlohmann::json;
 
 void Declare(Server& server) {
-  for (const char* s : {kPauseService, kResumeService, kSkipService, kAbortService})
+  for (const char* s : {kPauseService, kResumeService, kSkipService, kAbortService, kEstopService})
     server.AdvertiseService(s, kTriggerType);
   server.AdvertiseService(kSubmitTaskService, kSubmitTaskType);
   server.Advertise(kRobotStateTopic, kRobotStateType);
@@ -21,15 +21,16 @@ const char* CommandName(Command c) {
     case Command::kResume: return "resume";
     case Command::kSkip: return "skip";
     case Command::kAbort: return "abort";
+    case Command::kEstop: return "estop";
   }
   return "?";
 }
 
 std::optional<Command> ParseCommand(const Request& request) {
-  constexpr Command kAll[] = {Command::kPause, Command::kResume, Command::kSkip, Command::kAbort};
+  constexpr Command kAll[] = {Command::kPause, Command::kResume, Command::kSkip, Command::kAbort, Command::kEstop};
   if (request.kind == Request::Kind::kServiceCall) {
-    const char* services[] = {kPauseService, kResumeService, kSkipService, kAbortService};
-    for (int i = 0; i < 4; ++i)
+    const char* services[] = {kPauseService, kResumeService, kSkipService, kAbortService, kEstopService};
+    for (int i = 0; i < 5; ++i)
       if (request.name == services[i]) return kAll[i];
     return std::nullopt;
   }
@@ -51,6 +52,9 @@ std::optional<json> SubmitTaskArgs(const Request& request, std::string* error) {
     return std::nullopt;
   };
   if (!IsSubmitTask(request)) return fail(std::string("not a ") + kSubmitTaskService + " call");
+  for (const auto& item : request.args.items())
+    if (item.key() != "task")
+      return fail("unknown field '" + item.key() + "' in the " + kSubmitTaskService + " request (it has only 'task')");
   auto task = request.args.find("task");
   if (task == request.args.end()) return fail("missing field 'task'");
   if (!task->is_object()) return fail(std::string("field 'task' must be an object, got ") + task->type_name());

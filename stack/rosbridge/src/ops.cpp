@@ -25,8 +25,12 @@ void Server::Impl::Dispatch(Session& s, Hdl hdl, const protocol::Frame& f) {
   if (op == "publish") return OpPublish(s, f.msg, f.id);
   if (op == "call_service") return OpCallService(s, f.msg, f.id);
   if (op == "set_level") return OpSetLevel(s, f.msg);
+  if (op == "auth")   // reaches here only when authenticated, or without a token (as rosbridge: ignored)
+    return SendStatus(hdl, StatusLevel::kWarning,
+                      token_.empty() ? "auth ignored: this server has no token" : "auth ignored: already authenticated",
+                      f.id);
   static const std::set<std::string> kUnsupported = {
-      "advertise_service", "unadvertise_service", "service_response", "fragment", "png", "auth",
+      "advertise_service", "unadvertise_service", "service_response", "fragment", "png",
       "send_action_goal", "cancel_action_goal", "advertise_action", "unadvertise_action", "action_result",
       "action_feedback"};
   if (kUnsupported.count(op)) throw ProtocolError("op '" + op + "' is not supported by this server");

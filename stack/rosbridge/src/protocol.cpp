@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
 #include <utility>
+#include <vector>
+
+#include "waco/common/json_depth.hpp"
 
 namespace waco::rosbridge::protocol {
 
@@ -14,26 +18,87 @@ constexpr std::pair<StatusLevel, const char*> kLevelNames[] = {
 
 constexpr long kMaxCount = 1L << 30;   // larger counts (throttle_rate, queue_length, ...) are capped
 
-// Whether the brackets of JSON text (outside strings) nest deeper than `limit`:
-// copying or printing a deeply nested value recurses, so a client could
-// overflow the stack; depth is checked before parsing.
-bool NestedDeeperThan(const std::string& text, int limit) {
-  int depth = 0;
-  bool in_string = false, escaped = false;
-  for (char c : text) {
-    if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > limit) return true;
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
+// Where a JSON text stops parsing, for the error message: a SAX pass that
+// tracks the path of the value being read (args.task.position_m[0]) and keeps
+// the top-level op, id and service read before the error. Runs only after
+// json::parse failed, on text whose depth is already bounded.
+class ErrorLocator {
+ public:
+  bool null() { return Value(); }
+  bool boolean(bool) { return Value(); }
+  bool number_integer(json::number_integer_t v) { return Value(json(v)); }
+  bool number_unsigned(json::number_unsigned_t v) { return Value(json(v)); }
+  bool number_float(json::number_float_t v, const std::string&) { return Value(json(v)); }
+  bool string(std::string& v) { return Value(json(v)); }
+  bool binary(json::binary_t&) { return Value(); }
+  bool start_object(std::size_t) { return Open(false); }
+  bool start_array(std::size_t) { return Open(true); }
+  bool end_object() { return Close(); }
+  bool end_array() { return Close(); }
+  bool key(std::string& k) {
+    path_.back().key = k;
+    return true;
   }
-  return false;
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) { return false; }
+
+  // The path of the value being read, e.g. "args.task.position_m[0]" ("" at the top level).
+  std::string Where() const {
+    std::string p;
+    for (std::size_t i = 0; i < path_.size(); ++i) {
+      const Level& l = path_[i];
+      // The innermost array's failing element was not begun; an outer array's open one was.
+      const bool innermost = i + 1 == path_.size();
+      if (l.array) p += "[" + std::to_string(innermost || l.count == 0 ? l.count : l.count - 1) + "]";
+      else if (!l.key.empty()) p += (p.empty() ? "" : ".") + l.key;
+    }
+    return p;
+  }
+  void FillFrame(Frame* frame) const {
+    if (top_.count("id")) frame->id = top_.at("id");
+    if (top_.count("op") && top_.at("op").is_string()) frame->op = top_.at("op").get<std::string>();
+    if (top_.count("service") && top_.at("service").is_string())
+      frame->service = top_.at("service").get<std::string>();
+  }
+
+ private:
+  struct Level {
+    bool array = false;
+    std::string key;       // objects: the key being read
+    std::size_t count = 0; // arrays: elements begun
+  };
+  void Begin() {
+    if (!path_.empty() && path_.back().array) ++path_.back().count;
+  }
+  bool Value(const json& v = json()) {
+    Begin();
+    const bool top = path_.size() == 1 && !path_.back().array;
+    const std::string& k = top ? path_.back().key : std::string();
+    if (top && (k == "op" || k == "id" || k == "service") && (v.is_string() || v.is_number())) top_[k] = v;
+    return true;
+  }
+  bool Open(bool array) {
+    Begin();
+    path_.push_back(Level{array, "", 0});
+    return true;
+  }
+  bool Close() {
+    path_.pop_back();
+    return true;
+  }
+  std::vector<Level> path_;
+  std::map<std::string, json> top_;   // the top-level op, id, service (strings or numbers)
+};
+
+// The ProtocolError for `payload`, which json::parse refused with `e`.
+ProtocolError MalformedJson(const std::string& payload, const json::exception& e, Frame* frame) {
+  ErrorLocator locator;
+  json::sax_parse(payload, &locator);
+  locator.FillFrame(frame);
+  constexpr int kNumberOverflow = 406;   // nlohmann's out_of_range id for 1e999
+  std::string what = "malformed JSON";
+  if (const std::string where = locator.Where(); !where.empty()) what += " at '" + where + "'";
+  if (e.id == kNumberOverflow) what += " (a number beyond the range of a double; JSON has no Inf or NaN)";
+  return ProtocolError(what + ": " + e.what());
 }
 
 std::string Field(const char* key) { return std::string("field '") + key + "'"; }
@@ -57,12 +122,13 @@ StatusLevel ParseStatusLevel(const std::string& name) {
 
 void ParseFrame(const std::string& payload, bool is_text, int max_depth, Frame* frame) {
   if (!is_text) throw ProtocolError("binary frames are not supported (only JSON text, compression 'none')");
-  if (NestedDeeperThan(payload, max_depth))
-    throw ProtocolError("JSON nested deeper than " + std::to_string(max_depth) + " levels");
+  if (const auto excess = common::FindJsonNestingBeyond(payload, static_cast<std::size_t>(max_depth)))
+    throw ProtocolError("JSON nested deeper than " + std::to_string(max_depth) + " levels (at byte " +
+                        std::to_string(excess->byte) + ")");
   try {
     frame->msg = json::parse(payload);
-  } catch (const json::parse_error& e) {
-    throw ProtocolError(std::string("malformed JSON: ") + e.what());
+  } catch (const json::exception& e) {   // parse_error, and out_of_range for 1e999
+    throw MalformedJson(payload, e, frame);
   }
   const json& msg = frame->msg;
   if (!msg.is_object()) throw ProtocolError(std::string("message must be a JSON object, got ") + msg.type_name());
@@ -71,6 +137,16 @@ void ParseFrame(const std::string& payload, bool is_text, int max_depth, Frame* 
   if (op == msg.end()) throw ProtocolError("missing field 'op'");
   if (!op->is_string()) throw ProtocolError(std::string("field 'op' must be a string, got ") + op->type_name());
   frame->op = op->get<std::string>();
+  if (auto service = msg.find("service"); service != msg.end() && service->is_string())
+    frame->service = service->get<std::string>();
+}
+
+bool SameSecret(const std::string& given, const std::string& expected) {
+  // Every byte of `expected` is compared, whatever differs first.
+  unsigned char diff = given.size() == expected.size() ? 0 : 1;
+  for (std::size_t i = 0; i < expected.size(); ++i)
+    diff |= static_cast<unsigned char>(expected[i] ^ (i < given.size() ? given[i] : '\0'));
+  return diff == 0;
 }
 
 std::string OptString(const json& m, const char* key, const std::string& fallback) {

@@ -27,16 +27,25 @@ StatusLevel ParseStatusLevel(const std::string& name);
 inline bool Reaches(StatusLevel status, StatusLevel client_level) { return status >= client_level; }
 
 // A client's text frame: the object, its `id` (a string or number; null when
-// absent or of another type) and its `op`.
+// absent or of another type), its `op` and, for a call_service, its `service`.
 struct Frame {
   json msg;
   json id;
   std::string op;
+  std::string service;   // a string `service` of the top-level object ("" when none)
 };
 // Throws ProtocolError for a binary frame, nesting deeper than `max_depth`,
-// malformed JSON, a non-object, a missing or non-string op. frame->id is set
-// as soon as it is known, for the error reply to echo.
+// malformed JSON, a non-object, a missing or non-string op. The id, op and
+// service are set as soon as they are known, for the error reply to echo; for
+// malformed JSON (a syntax error, or a number out of the range of a double such
+// as 1e999: JSON has no NaN or Inf) they are those read before the error, and
+// the message names the field where it is, e.g.
+// "malformed JSON at 'args.task.position_m[0]': number overflow parsing '1e999'".
 void ParseFrame(const std::string& payload, bool is_text, int max_depth, Frame* frame);
+
+// Whether two secrets are equal, in a time that depends only on the length of
+// `expected` (not on where they differ).
+bool SameSecret(const std::string& given, const std::string& expected);
 
 // Field readers; each throws ProtocolError naming the field.
 std::string OptString(const json& m, const char* key, const std::string& fallback = "");

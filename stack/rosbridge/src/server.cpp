@@ -2,6 +2,9 @@
 
 #include "waco/rosbridge/server.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -9,24 +12,11 @@
 
 namespace waco::rosbridge {
 
-void ServerParams::Validate() const {
-  if (host.empty()) throw std::invalid_argument("host must not be empty");
-  if (port < 0 || port > 65535) throw std::invalid_argument("port = " + std::to_string(port) + ": must be in [0, 65535]");
-  if (max_message_bytes < 64)
-    throw std::invalid_argument("max_message_bytes = " + std::to_string(max_message_bytes) + ": must be >= 64");
-  if (max_json_depth < 2)
-    throw std::invalid_argument("max_json_depth = " + std::to_string(max_json_depth) + ": must be >= 2");
-  if (max_clients < 1) throw std::invalid_argument("max_clients = " + std::to_string(max_clients) + ": must be >= 1");
-  if (max_pending_requests < 1)
-    throw std::invalid_argument("max_pending_requests = " + std::to_string(max_pending_requests) + ": must be >= 1");
-  if (max_send_buffer_bytes < 1)
-    throw std::invalid_argument("max_send_buffer_bytes = " + std::to_string(max_send_buffer_bytes) + ": must be >= 1");
-}
-
 namespace {
 constexpr long kCloseHandshakeTimeout_ms = 500;
 constexpr long kOpenHandshakeTimeout_ms = 5000;
 constexpr auto kShutdownWait = std::chrono::milliseconds(1500);   // for clients to acknowledge the close
+constexpr std::size_t kMaxQuotedChars = 200;   // of a client's Origin quoted in a refusal
 
 const ServerParams& Validated(const ServerParams& params) {
   params.Validate();
@@ -36,6 +26,7 @@ const ServerParams& Validated(const ServerParams& params) {
 
 // params_ is declared before queue_: validated before the queue takes its capacity.
 Server::Impl::Impl(const ServerParams& params) : params_(Validated(params)), queue_(params_.max_pending_requests) {
+  if (!params_.token_file.empty()) token_ = ReadTokenFile(params_.token_file);
   ws_.clear_access_channels(websocketpp::log::alevel::all);
   ws_.clear_error_channels(websocketpp::log::elevel::all);
   ws_.set_max_message_size(static_cast<std::size_t>(params_.max_message_bytes));
@@ -100,52 +91,103 @@ ServerStats Server::Impl::Stats() const {
   s.errors = errors_;
   s.published = published_;
   s.dropped = dropped_;
+  s.refused_handshakes = refused_handshakes_;
+  s.auth_refusals = auth_refusals_;
+  s.rate_limited = rate_limited_;
   return s;
 }
 
-bool Server::Impl::OnValidate(Hdl hdl) {
-  if (static_cast<int>(sessions_.size()) < params_.max_clients) return true;
+bool Server::Impl::RefuseHandshake(Hdl hdl, websocketpp::http::status_code::value status, const std::string& reason) {
   std::error_code ec;
   auto con = ws_.get_con_from_hdl(hdl, ec);
-  if (!ec) con->set_status(websocketpp::http::status_code::service_unavailable);
+  if (ec) return false;
+  ++refused_handshakes_;
+  con->set_status(status, reason);
+  con->set_body(reason + "\n");
+  con->replace_header("Content-Type", "text/plain");
   return false;
+}
+
+bool Server::Impl::OnValidate(Hdl hdl) {
+  std::error_code ec;
+  auto con = ws_.get_con_from_hdl(hdl, ec);
+  if (ec) return false;
+  const std::string& origin = con->get_request_header("Origin");
+  auto same = [&](const std::string& allowed) {
+    return std::equal(allowed.begin(), allowed.end(), origin.begin(), origin.end(), [](char a, char b) {
+      return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+    });
+  };
+  if (!origin.empty() && std::none_of(params_.allowed_origins.begin(), params_.allowed_origins.end(), same)) {
+    const std::string allowed = params_.allowed_origins.empty()
+                                    ? "none are allowed (allowed_origins is empty)"
+                                    : "it is not in allowed_origins (" +
+                                          std::to_string(params_.allowed_origins.size()) + " configured)";
+    return RefuseHandshake(hdl, websocketpp::http::status_code::forbidden,
+                           "Forbidden: Origin '" + origin.substr(0, kMaxQuotedChars) +
+                               "' is not allowed: " + allowed + "; clients outside a browser send no Origin");
+  }
+  if (static_cast<int>(admitted_.size()) >= params_.max_clients)
+    return RefuseHandshake(hdl, websocketpp::http::status_code::service_unavailable,
+                           "Service Unavailable: " + std::to_string(admitted_.size()) +
+                               " clients connected, max_clients = " + std::to_string(params_.max_clients));
+  admitted_.insert(hdl);
+  return true;
 }
 
 void Server::Impl::OnOpen(Hdl hdl) {
   Session s;
   s.id = next_id_++;
+  s.authenticated = token_.empty();
+  s.budget = TokenBucket(params_.max_messages_per_s, params_.message_burst, Now_s());
   by_id_[s.id] = hdl;
-  sessions_[hdl] = std::move(s);
+  Session& stored = sessions_[hdl] = std::move(s);
+  if (!stored.authenticated) StartAuthDeadline(stored, hdl);
   ++connections_;
   clients_ = static_cast<int>(sessions_.size());
 }
 
 void Server::Impl::OnClose(Hdl hdl) {
+  admitted_.erase(hdl);
   auto it = sessions_.find(hdl);
   if (it == sessions_.end()) return;
+  if (it->second.auth_deadline) it->second.auth_deadline->cancel();
   by_id_.erase(it->second.id);
   sessions_.erase(it);
   clients_ = static_cast<int>(sessions_.size());
 }
 
 void Server::Impl::OnMessage(Hdl hdl, const WsServer::message_ptr& m) noexcept {
-  protocol::Frame frame;   // its id is echoed in error replies once known
-  bool is_call = false;
-  std::string service;
+  protocol::Frame frame;   // its id, op and service are echoed in error replies once known
   try {
     auto it = sessions_.find(hdl);
     if (it == sessions_.end()) return;
-    protocol::ParseFrame(m->get_payload(), m->get_opcode() == websocketpp::frame::opcode::text,
-                         params_.max_json_depth, &frame);
-    if (frame.op == "call_service") {
-      is_call = true;
-      service = protocol::OptString(frame.msg, "service");
+    Session& s = it->second;
+    const bool within_rate = s.budget.Take(Now_s());
+    std::string malformed;   // why the frame did not parse ("" when it did)
+    try {
+      protocol::ParseFrame(m->get_payload(), m->get_opcode() == websocketpp::frame::opcode::text,
+                           params_.max_json_depth, &frame);
+    } catch (const protocol::ProtocolError& e) {
+      malformed = e.what();
     }
-    Dispatch(it->second, hdl, frame);
+    if (!within_rate) {
+      ++rate_limited_;
+      std::ostringstream what;
+      what << "message refused: rate limit, max_messages_per_s = " << params_.max_messages_per_s
+           << " after a burst of message_burst = " << params_.message_burst << " on this connection";
+      throw protocol::ProtocolError(what.str());
+    }
+    if (!s.authenticated) {   // a malformed frame is one more attempt too
+      if (!malformed.empty()) return RefuseUnauthenticated(s, hdl, frame, malformed);
+      return Authenticate(s, hdl, frame);
+    }
+    if (!malformed.empty()) throw protocol::ProtocolError(malformed);
+    Dispatch(s, hdl, frame);
   } catch (const std::exception& e) {
-    ReplyError(hdl, e.what(), frame.id, is_call, service);
+    ReplyError(hdl, e.what(), frame.id, frame.op == "call_service", frame.service);
   } catch (...) {
-    ReplyError(hdl, "internal error", frame.id, is_call, service);
+    ReplyError(hdl, "internal error", frame.id, frame.op == "call_service", frame.service);
   }
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 // Server::Impl (private to waco_rosbridge), in three parts by responsibility:
 //   server.cpp      connection handling: the WebSocket server, its thread,
-//                   open / close / frame handlers, shutdown;
+//                   handshake checks (origin, client limit), open / close /
+//                   frame handlers (rate limit), shutdown;
+//   auth.cpp        the token: the auth op, its deadline and attempts;
 //   ops.cpp         the protocol ops a client sends, on its session;
 //   publishing.cpp  what the server sends: publish frames to subscribers,
 //                   service responses, status messages (by the client's level).
@@ -26,12 +28,17 @@
 #include "protocol.hpp"
 #include "registry.hpp"
 #include "request_queue.hpp"
+#include "token_bucket.hpp"
 #include "waco/rosbridge/server.hpp"
 #include "websocket.hpp"
 
 namespace waco::rosbridge {
 
 class Server::Impl {
+  // tests/fuzz/rosbridge_message_fuzz.cpp hands it frames as OnMessage gets them
+  // from the network thread, without a client socket.
+  friend struct ImplFuzzAccess;
+
  public:
   explicit Impl(const ServerParams& params);
   ~Impl() { Shutdown(); }
@@ -59,6 +66,10 @@ class Server::Impl {
     std::map<std::string, Subscription> subscriptions;   // by topic
     std::set<std::string> advertised;                     // topics this client advertised
     protocol::StatusLevel status_level = protocol::kDefaultStatusLevel;   // set_level
+    bool authenticated = false;                           // true from the start without a token
+    int auth_attempts = 0;                                // messages while not authenticated
+    WsServer::timer_ptr auth_deadline;                    // closes an unauthenticated client
+    TokenBucket budget{1.0, 1.0, 0.0};                    // replaced in OnOpen
   };
 
   // ---- connection handling (server.cpp)
@@ -71,9 +82,20 @@ class Server::Impl {
     }
   }
   bool OnValidate(Hdl hdl);
+  // Refuses the handshake with `status` and `reason` (status text and body).
+  bool RefuseHandshake(Hdl hdl, websocketpp::http::status_code::value status, const std::string& reason);
   void OnOpen(Hdl hdl);
   void OnClose(Hdl hdl);
   void OnMessage(Hdl hdl, const WsServer::message_ptr& m) noexcept;
+  double Now_s() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+
+  // ---- authentication (auth.cpp)
+  void StartAuthDeadline(Session& s, Hdl hdl);
+  void OnAuthDeadline(Hdl hdl);
+  // A message from a client not yet authenticated: the auth op with the right
+  // token authenticates it; anything else is refused (and at the limit closes it).
+  void Authenticate(Session& s, Hdl hdl, const protocol::Frame& f);
+  void RefuseUnauthenticated(Session& s, Hdl hdl, const protocol::Frame& f, const std::string& why);
 
   // ---- ops (ops.cpp); a ProtocolError refuses the request
   void Dispatch(Session& s, Hdl hdl, const protocol::Frame& f);
@@ -94,6 +116,9 @@ class Server::Impl {
   void SendStatus(Hdl hdl, protocol::StatusLevel level, const std::string& what, const json& id);
   void Send(Hdl hdl, const std::string& text);
 
+  std::string token_;                   // "" without token_file
+  const Clock::time_point t0_ = Clock::now();
+
   WsServer ws_;
   std::thread thread_;
   std::future<void> done_;
@@ -106,10 +131,12 @@ class Server::Impl {
   // Network thread only.
   std::map<Hdl, Session, std::owner_less<Hdl>> sessions_;
   std::map<ClientId, Hdl> by_id_;
+  std::set<Hdl, std::owner_less<Hdl>> admitted_;   // handshakes accepted and not yet closed (max_clients)
   ClientId next_id_ = 1;
 
   std::atomic<int> clients_{0};
   std::atomic<std::uint64_t> connections_{0}, requests_{0}, errors_{0}, published_{0}, dropped_{0};
+  std::atomic<std::uint64_t> refused_handshakes_{0}, auth_refusals_{0}, rate_limited_{0};
 };
 
 }  // namespace waco::rosbridge

@@ -58,7 +58,7 @@ inline constexpr int kMaxYamlNesting = 64;
 
 // Loads a YAML file; throws ConfigError naming the file (and line) when it is not
 // a regular file of at most kMaxConfigFileBytes (common/io.hpp), nests deeper than
-// kMaxYamlNesting, has a syntax error, or repeats a key in a mapping.
+// kMaxYamlNesting, has a syntax error or a second document, or repeats a key (or has a list or mapping as key).
 YAML::Node LoadYamlFile(const std::string& path);
 
 // Where a node came from, for error messages.
@@ -359,6 +359,8 @@ YAML::Node ParamsToYaml(const P& params) {
 }
 
 // Helpers for Validate() implementations.
+// A number for a message: 6 significant digits ("1e+308", "0.002", "-5").
+std::string NumberText(double value);
 void RequirePositive(double value, const char* field);
 void RequireNonNegative(double value, const char* field);
 void RequireInRange(double value, double lo, double hi, const char* field);

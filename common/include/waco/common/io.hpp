@@ -12,6 +12,12 @@ namespace waco::common {
 void WriteFileAtomic(const std::string& path, const std::string& content);
 // Creates a directory and its parents; throws naming the path on failure.
 void MakeDirectories(const std::string& path);
+// Puts the directory `staged` at `path` as a whole: when `path` exists, the two
+// are exchanged in one step (renameat2 RENAME_EXCHANGE; where the file system
+// lacks it, two renames) and the old content is removed; otherwise `staged` is
+// renamed to `path`. Both must be on the same file system (siblings are).
+// Throws std::runtime_error naming both paths; `path` is untouched then.
+void ReplaceDirectory(const std::string& staged, const std::string& path);
 // Resolves `relative` against the directory of `base_file` (absolute paths pass).
 std::string ResolvePath(const std::string& base_file, const std::string& relative);
 

@@ -64,6 +64,28 @@ struct StaleLimits {
   }
 };
 
+// Injected actuator faults (scenario `sim.faults`; docs/faults.md).
+struct ArmTorqueFault {
+  int joint = -1;               // 0..5 (j1..j6); -1: no fault
+  double from_s = 0.0;          // s, robot clock: from then on the joint's actuator ...
+  double torque_scale = 0.0;    // ... delivers this fraction of its torque, [0, 1) (0: none: it stops following)
+  template <class V>
+  void VisitFields(V& v) {
+    v("joint", joint);
+    v("from_s", from_s);
+    v("torque_scale", torque_scale);
+  }
+  bool Active(double t_s) const { return joint >= 0 && t_s >= from_s; }
+};
+struct FaultParams {
+  ArmTorqueFault arm_torque;
+  template <class V>
+  void VisitFields(V& v) {
+    v("arm_torque", arm_torque);
+  }
+  void Validate() const;
+};
+
 struct SimParams {
   PhysicsParams physics;
   SensorParams sensors;
@@ -74,6 +96,7 @@ struct SimParams {
   // torque mode: switches to position mode where it is). 0: off.
   double command_timeout_s = 0.1;
   StaleLimits stale_after;
+  FaultParams faults;           // injected actuator faults (the sensors' are under sensors.*)
   template <class V>
   void VisitFields(V& v) {
     v("physics", physics);
@@ -81,6 +104,7 @@ struct SimParams {
     v("settle_time_s", settle_time_s);
     v("command_timeout_s", command_timeout_s);
     v("stale_after", stale_after);
+    v("faults", faults);
   }
   void Validate() const;   // also checks that sensor rates fall on physics steps
 };
@@ -125,6 +149,8 @@ struct ContactEvent {
 
 class SimRobot final : public hal::RobotInterface {
  public:
+  // Throws common::ConfigError ("start: the pose ... puts the robot's <link>
+  // into the world's <geom> ...") when the robot at `start` intersects the world.
   SimRobot(const common::RobotModel& robot, const sim::DriveParams& drives,
            std::shared_ptr<const AsBuiltWorld> world, const SimParams& params, const StartPose& start,
            std::uint64_t seed);
@@ -168,6 +194,9 @@ class SimRobot final : public hal::RobotInterface {
  private:
   void ApplyArmFirmware();
   void SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0);
+  // Throws std::runtime_error naming the link, the world geom and the depth
+  // when the robot placed at `start` intersects the world.
+  void ThrowIfStartCollides(const StartPose& start);
   void CheckContacts();
   void CheckMarker();
   void ApplyWatchdog(double t);
@@ -212,6 +241,7 @@ class SimRobot final : public hal::RobotInterface {
   // Sensors.
   common::Rng rng_imu_, rng_arm_, rng_lidar_, rng_lds_;
   std::unique_ptr<ImuModel> imu_;
+  std::unique_ptr<WheelEncoderModel> encoders_;   // counts, with the injected stuck wheel
   std::unique_ptr<Vlp16Model> lidar_;
   std::unique_ptr<LaserDistanceModel> lds_;
   std::uint64_t imu_every_ = 1, enc_every_ = 1, arm_every_ = 1;

@@ -5,8 +5,10 @@
 //   - queued requests are drained in arrival order: /waco/pause, resume, skip,
 //     abort (services, or words on /waco/operator_command) act on the manager
 //     at the current simulation time; /waco/submit_task turns its `task`
-//     object into a task_interface::TaskSpec (the YAML loader's checks: an
-//     unknown field or a wrong type is refused with the field named),
+//     object into a task_interface::TaskSpec (each field's JSON type checked
+//     against the TaskSpec member, then the YAML loader's checks: an unknown
+//     field, a wrong type or a non-finite number is refused with the field
+//     named, and nothing changes),
 //     resolves it against the building model (a task off the wall is refused
 //     with the reason) and appends it to the manager's list, which runs it
 //     after the tasks before it (also after all were handled);
@@ -20,8 +22,10 @@
 // follow it (0: as fast as it goes).
 //
 // Scenario section:
-//   operator_link: {server: {host, port, ...}, state_period_s, status_period_s,
-//                   pace_real_time_factor}
+//   operator_link: {server: {host, port, allowed_origins, token_file, ...},
+//                   state_period_s, status_period_s, pace_real_time_factor}
+// (server: rosbridge::ServerParams; a non-loopback host without token_file is a
+// ConfigError naming operator_link.server.token_file at load).
 
 #include <chrono>
 #include <cstdint>
@@ -60,7 +64,9 @@ struct OperatorLinkParams {
 manager::ManagedTask ManagedTaskFromResolved(const task_interface::ResolvedTask& r);
 
 // A submit_task `task` object as a TaskSpec. Throws common::ConfigError naming
-// the field (the same checks as a scenario's `tasks:` entry).
+// the field: a JSON value of the wrong type (the string "1.5" for a number,
+// "true" for a boolean), then the same checks as a scenario's `tasks:` entry
+// (unknown fields, non-finite numbers, unknown type or tool, ranges).
 task_interface::TaskSpec TaskSpecFromJson(const nlohmann::json& task);
 
 class OperatorLink final : public Component {
@@ -77,7 +83,8 @@ class OperatorLink final : public Component {
   void Tick(double t_s) override;
 
   int port() const { return server_->port(); }
-  // {requests, commands, tasks_submitted, tasks_rejected, clients_connected, published}
+  // {port, requests, commands, tasks_submitted, tasks_rejected, connections,
+  //  published, errors, refused_handshakes, auth_refusals, rate_limited}
   nlohmann::json Stats() const;
 
  private:

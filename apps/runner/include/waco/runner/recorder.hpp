@@ -18,6 +18,22 @@
 
 namespace waco::runner {
 
+// When a log's buffered lines are due on disk (robot clock): at least every
+// `every_s`, so a crash or kill loses at most that much of the log.
+class FlushClock {
+ public:
+  explicit FlushClock(double every_s) : every_s_(every_s) {}
+  bool Due(double t_s) {
+    if (t_s < next_t_s_) return false;
+    next_t_s_ = t_s + every_s_;
+    return true;
+  }
+
+ private:
+  double every_s_;
+  double next_t_s_ = 0.0;
+};
+
 struct StreamCounts {
   std::uint64_t imu = 0, wheel_encoders = 0, arm_states = 0, lidar_scans = 0, lidar_points = 0,
                 laser_readings = 0, laser_no_returns = 0, commands = 0, rejected_commands = 0;
@@ -55,18 +71,20 @@ class RecordingRobot final : public hal::RobotInterface {
   StreamCounts counts_;
   double newest_arrival_s_ = -std::numeric_limits<double>::infinity();
   std::vector<double> sensor_to_command_ms_;
+  FlushClock flush_;
 };
 
 // Samples simulator ground truth at a fixed rate into ground_truth.csv.
 class GroundTruthRecorder final : public Component {
  public:
-  GroundTruthRecorder(const TruthView& sim, const std::string& log_dir);
+  GroundTruthRecorder(const TruthView& sim, const std::string& log_dir, double flush_every_s);
   void Tick(double t_s) override;
   double distance_travelled_m() const { return distance_m_; }
 
  private:
   const TruthView& sim_;
   std::ofstream out_;
+  FlushClock flush_;
   bool have_last_ = false;
   Eigen::Vector3d last_p_ = Eigen::Vector3d::Zero();
   double distance_m_ = 0.0;

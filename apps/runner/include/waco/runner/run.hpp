@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,8 @@
 #include "waco/runner/scenario.hpp"
 
 namespace waco::runner {
+
+struct Resume;   // task_journal.hpp
 
 // Which robot a run drives (docs/hal_iface.md): the in-process simulator in
 // lockstep; the drivers against the device emulator (a child process) in real
@@ -28,7 +31,18 @@ struct RunOptions {
   RobotKind robot = RobotKind::kSim;
   std::vector<emulator::StreamCut> hil_cuts;   // hil: streams the emulator cuts (link-loss tests)
   double hil_crash_at_s = std::numeric_limits<double>::infinity();   // hil: the emulator dies then
+  // --resume: the journal of the run this one resumes (task_journal.hpp); its
+  // ended tasks are not run again. The scenario's start is already ResumeStart's.
+  std::shared_ptr<const Resume> resume;
 };
+
+// A run's folder (docs/logs.md): the run writes into StagingFolder(out_dir)
+// (out_dir + ".partial", marked by kRunMarker) and replaces out_dir with it as
+// a whole at its end, so out_dir always holds one run's matching results and
+// logs. out_dir must be absent, empty or a run folder (ConfigError otherwise).
+inline constexpr const char* kStagingSuffix = ".partial";
+inline constexpr const char* kRunMarker = ".waco-run";
+std::string StagingFolder(const std::string& out_dir);
 
 // Returns the results JSON it wrote. Throws std::runtime_error on I/O failures;
 // a simulation fault (MuJoCo divergence) ends the run early and is reported in

@@ -51,6 +51,7 @@ struct RecordParams {
   bool laser_distance = true;           // laser_distance.csv
   int lidar_every_n_scans = 10;         // every Nth LiDAR sweep as lidar/*.ply; 0: none
   double ground_truth_rate_hz = 50.0;   // Hz; ground_truth.csv sampling rate
+  double flush_every_s = 1.0;           // s, robot clock; logs reach the disk at least this often (0.01..60)
   template <class V>
   void VisitFields(V& v) {
     v("imu", imu);
@@ -59,6 +60,7 @@ struct RecordParams {
     v("laser_distance", laser_distance);
     v("lidar_every_n_scans", lidar_every_n_scans);
     v("ground_truth_rate_hz", ground_truth_rate_hz);
+    v("flush_every_s", flush_every_s);
   }
   void Validate() const;
 };
@@ -87,6 +89,7 @@ struct PoseError {
     v("y_m", y_m);
     v("yaw_rad", yaw_rad);
   }
+  void Validate() const;   // a rough guess: within kMaxGuessErrorM and half a turn
 };
 
 // The base pose the stack's station work starts from: the true pose perturbed by
@@ -247,13 +250,15 @@ struct ExperimentLoop {
   void Validate() const;
 };
 
-// An operator command at a time.
-enum class OperatorCommandType { kPause, kResume, kSkip, kAbort };
-constexpr std::array<std::pair<OperatorCommandType, const char*>, 4> EnumValues(OperatorCommandType) {
+// An operator command at a time. estop: the emergency stop (base stopped, arm
+// held at once, the mission ends with status estop; docs/faults.md).
+enum class OperatorCommandType { kPause, kResume, kSkip, kAbort, kEstop };
+constexpr std::array<std::pair<OperatorCommandType, const char*>, 5> EnumValues(OperatorCommandType) {
   return {{{OperatorCommandType::kPause, "pause"},
            {OperatorCommandType::kResume, "resume"},
            {OperatorCommandType::kSkip, "skip"},
-           {OperatorCommandType::kAbort, "abort"}}};
+           {OperatorCommandType::kAbort, "abort"},
+           {OperatorCommandType::kEstop, "estop"}}};
 }
 struct OperatorCommand {
   double t_s = 0.0;                           // s, simulated; acts at the first manager tick at or after it
@@ -293,6 +298,7 @@ struct MetricsParams {
     v("dropout_windows_s", dropout_windows_s);
     v("recovery_time_s", recovery_time_s);
   }
+  void Validate() const;   // windows [from, to] with 0 <= from < to; times >= 0
 };
 
 // `hardware:` where the robot's devices are, for `waco run --robot hardware`

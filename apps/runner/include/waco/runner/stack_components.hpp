@@ -11,6 +11,7 @@
 #include "waco/sim/sim_robot.hpp"
 #include "waco/hal_iface/robot_interface.hpp"
 #include "waco/runner/lockstep.hpp"
+#include "waco/runner/recorder.hpp"
 #include "waco/runner/scenario.hpp"
 #include "waco/runner/truth_view.hpp"
 
@@ -40,7 +41,7 @@ class EstimatorComponent final : public Component {
 class EstimatorMetrics final : public Component {
  public:
   EstimatorMetrics(const TruthView& sim, const estimation::EstimatorNode& node, const MetricsParams& params,
-                   const std::string& log_dir);
+                   const std::string& log_dir, double flush_every_s);
   void Tick(double t_s) override;
   nlohmann::json Summary() const;
 
@@ -48,11 +49,13 @@ class EstimatorMetrics final : public Component {
   struct Sample {
     double t, pos_err, yaw_err;
     Eigen::Vector3d p_est;
+    double v_true_mps;   // the base's true speed, for the stops after a lost estimate
   };
   const TruthView& sim_;
   const estimation::EstimatorNode& node_;
   MetricsParams params_;
   std::ofstream out_;
+  FlushClock flush_;
   std::vector<Sample> samples_;
 };
 

@@ -36,6 +36,9 @@ struct LaserDistanceParams {
   double latency_s = 0.02;              // trigger to reading
   std::array<ExtrinsicError, hal::kNumLaserSensors> calibration_error{};   // injected, per sensor lds_0..2
   DropoutWindows dropouts_s;            // no readings within these [start, end) (s)
+  // Injected fault: within these [start, end) (s) every beam of every reading
+  // is "no return" (a dirty or blinded head): readings still arrive, unlike a dropout.
+  DropoutWindows no_return_s;
   template <class V>
   void VisitFields(V& v) {
     v("noise_sigma_m", noise_sigma_m);
@@ -45,6 +48,7 @@ struct LaserDistanceParams {
     v("latency_s", latency_s);
     v("calibration_error", calibration_error);
     v("dropouts_s", dropouts_s);
+    v("no_return_s", no_return_s);
   }
   void Validate() const;
 };
@@ -53,7 +57,7 @@ class LaserDistanceModel {
  public:
   explicit LaserDistanceModel(const LaserDistanceParams& params);
   // Range along +z of the *true* sensor pose (nominal pose times the injected
-  // error); noiseless when rng is null.
+  // error); noiseless when rng is null; no return (nullopt) within no_return_s.
   std::optional<double> Measure(int sensor, const Eigen::Isometry3d& T_world_lds_nominal, double t_s,
                                 const AsBuiltWorld& world, common::Rng* rng) const;
   const LaserDistanceParams& params() const { return params_; }

@@ -31,6 +31,10 @@ struct Vlp16Params {
   double max_incidence_rad = 1.50;         // ~86 deg: steeper grazing returns are lost
   double latency_s = 0.0;                  // after the last firing of a sweep
   DropoutWindows dropouts_s;               // sweeps starting within these [start, end) (s) are lost
+  // Injected fault: sweeps starting within these [start, end) (s) arrive on time
+  // but with no return at all (the window covered, dust, a dead emitter): the
+  // link is alive, the sensor sees nothing.
+  DropoutWindows blackouts_s;
   template <class V>
   void VisitFields(V& v) {
     v("rate_hz", rate_hz);
@@ -43,6 +47,7 @@ struct Vlp16Params {
     v("max_incidence_rad", max_incidence_rad);
     v("latency_s", latency_s);
     v("dropouts_s", dropouts_s);
+    v("blackouts_s", blackouts_s);
   }
   void Validate() const;
 };
@@ -89,6 +94,7 @@ class Vlp16Model {
   std::uint64_t next_firing_ = 0;
   hal::LidarScan current_;
   bool current_dropped_ = false;
+  bool current_blind_ = false;   // a blackout sweep: delivered, no returns
   bool sweep_open_ = false;   // between a sweep's first and last firing
 };
 

@@ -6,6 +6,12 @@
 // deterministic), feeds IMU, wheel odometry and ICP poses to the moving-horizon
 // estimator, and answers the controller's question "where is the base now?"
 // with the estimate forward-propagated through the IMU to the asked time.
+//
+// Sensor faults (docs/faults.md): IMU samples pass ImuGate first (spikes and
+// saturated samples are rejected and counted); the estimator leaves a stuck
+// wheel encoder out of its odometry (sensor_checks.hpp); without LiDAR poses it
+// dead-reckons on IMU and odometry. Its health (ok / degraded / lost, with the
+// reason) comes with every estimate, and every detection is a FaultEvent.
 
 #include <deque>
 #include <future>
@@ -15,16 +21,58 @@
 #include <vector>
 
 #include "waco/common/building_model.hpp"
+#include "waco/common/config.hpp"
 #include "waco/common/robot_model.hpp"
 #include "waco/estimation/mhe.hpp"
+#include "waco/estimation/sensor_checks.hpp"
 #include "waco/hal_iface/types.hpp"
 #include "waco/localization/icp.hpp"
 #include "waco/localization/model_map.hpp"
 
 namespace waco::estimation {
 
+// When the estimate is degraded (usable, a sensor out) or lost (do not move on it).
+struct EstimatorHealthParams {
+  double dead_reckoning_after_s = 1.0;   // no LiDAR pose applied for this long: degraded (dead reckoning)
+  double lost_sigma_m = 0.10;            // largest position sigma (m, 1-sigma, worst axis) of a usable estimate
+  // Dead reckoning this far (m, straight line from the estimate at the last
+  // applied LiDAR pose): lost. The window's covariance is no guard on its own
+  // over long dead reckoning (fault_lidar_blackout: its sigma fell from 11 to
+  // 3 cm at a standstill with no LiDAR); the distance is.
+  double dead_reckoning_lost_m = 2.0;
+  double imu_gap_lost_s = 0.5;           // no accepted IMU sample for this long: lost (nothing to propagate)
+  double fault_hold_s = 1.0;             // a rejected IMU sample keeps the estimate degraded this long
+  template <class V>
+  void VisitFields(V& v) {
+    v("dead_reckoning_after_s", dead_reckoning_after_s);
+    v("lost_sigma_m", lost_sigma_m);
+    v("dead_reckoning_lost_m", dead_reckoning_lost_m);
+    v("imu_gap_lost_s", imu_gap_lost_s);
+    v("fault_hold_s", fault_hold_s);
+  }
+  void Validate() const;
+};
+
+enum class EstimatorHealth { kOk, kDegraded, kLost };
+constexpr std::array<std::pair<EstimatorHealth, const char*>, 3> EnumValues(EstimatorHealth) {
+  return {{{EstimatorHealth::kOk, "ok"}, {EstimatorHealth::kDegraded, "degraded"}, {EstimatorHealth::kLost, "lost"}}};
+}
+inline const char* ToString(EstimatorHealth h) { return common::EnumName(h); }
+
+// One detection (or its end), at robot time t_s. Kinds: imu_spike,
+// imu_saturated (the first of a burst: none for fault_hold_s before),
+// wheel_stuck, wheel_readmitted, lidar_no_pose, lidar_pose_back,
+// localization_lost, localization_recovered.
+struct FaultEvent {
+  double t_s = 0.0;
+  std::string kind;
+  std::string detail;
+};
+
 struct EstimatorNodeParams {
   MheParams mhe;
+  ImuGateParams imu_gate;
+  EstimatorHealthParams health;
   localization::IcpParams icp;
   localization::ModelMapParams map;
   double icp_compute_time_s = 0.02;   // modelled compute time of one ICP (s; lockstep)
@@ -39,8 +87,8 @@ struct EstimatorNodeParams {
   void Validate() const;
 };
 
-// Loads `estimator:` (mhe, icp, map, icp_compute_time_s, icp_extra_delay_s,
-// pipeline_icp, guess_sigma_floor_m).
+// Loads `estimator:` (mhe, imu_gate, health, icp, map, icp_compute_time_s,
+// icp_extra_delay_s, pipeline_icp, guess_sigma_floor_m).
 EstimatorNodeParams LoadEstimatorNodeParams(const YAML::Node& node, const common::ConfigContext& ctx);
 
 struct BaseEstimate {
@@ -49,6 +97,8 @@ struct BaseEstimate {
   Eigen::Vector3d v_building_mps = Eigen::Vector3d::Zero();
   Eigen::Vector3d omega_base_radps = Eigen::Vector3d::Zero();
   Mat6 covariance = Mat6::Identity();   // [position, rotation] of the newest keyframe
+  EstimatorHealth health = EstimatorHealth::kOk;
+  std::string health_reason;            // empty when ok
 };
 
 struct EstimatorNodeStats {
@@ -60,6 +110,9 @@ struct EstimatorNodeStats {
   // Samples not fused because their device reported a fault or an emergency
   // stop at the time of the read (docs/hal_iface.md, device-health policy).
   int ignored_samples = 0;
+  int imu_spikes = 0, imu_saturated = 0;   // IMU samples the gate rejected
+  double max_dead_reckoning_s = 0.0;       // longest time without an applied LiDAR pose (after the first)
+  double max_dead_reckoning_m = 0.0;       // and the farthest the estimate went from where that pose put it
 };
 
 class EstimatorNode {
@@ -80,6 +133,9 @@ class EstimatorNode {
   std::optional<BaseEstimate> Estimate(double t_s) const;
   const EstimatorNodeStats& stats() const { return stats_; }
   const MovingHorizonEstimator& mhe() const { return mhe_; }
+  EstimatorHealth health() const { return health_; }
+  const std::string& health_reason() const { return health_reason_; }
+  const std::vector<FaultEvent>& faults() const { return faults_; }
 
  private:
   // Starts the ICP of a sweep (on the worker when pipelined); its result joins
@@ -100,7 +156,22 @@ class EstimatorNode {
     std::future<IcpOutcome> outcome;   // pipelined: the worker's; inline: ready
   };
   std::deque<PendingPose> pending_;
-  hal::ImuSample last_imu_;
+  // Health: evaluated at the end of every Tick; events on every change.
+  void UpdateHealth(double t);
+  void NoteImuReject(const hal::ImuSample& s, ImuVerdict v);
+  void Report(double t, const std::string& kind, const std::string& detail) { faults_.push_back({t, kind, detail}); }
+  ImuGate imu_gate_;
+  double t_last_pose_s_ = 0.0;     // the last applied LiDAR pose (or the start)
+  bool pose_applied_ = false;      // in this Tick
+  Eigen::Vector3d p_last_pose_ = Eigen::Vector3d::Zero();   // the base position estimated then (building frame)
+  double t_last_reject_s_ = -1e300;
+  bool dead_reckoning_ = false;
+  bool was_usable_ = false;      // an estimate was usable once (the start's prior is not)
+  bool lost_reported_ = false;
+  std::array<bool, hal::kNumWheels> stuck_reported_{};
+  EstimatorHealth health_ = EstimatorHealth::kOk;
+  std::string health_reason_;
+  std::vector<FaultEvent> faults_;
   EstimatorNodeStats stats_;
 };
 

@@ -25,6 +25,7 @@
 
 #include "waco/common/base_geometry.hpp"
 #include "waco/estimation/factors.hpp"
+#include "waco/estimation/sensor_checks.hpp"
 #include "waco/hal_iface/types.hpp"
 
 namespace waco::estimation {
@@ -92,6 +93,7 @@ struct MheParams {
   // pose_gate_sigmas x the combined sigma of prediction and ICP).
   double pose_gate_sigmas = 6.0;
   double pose_gate_min_m = 0.05;
+  WheelCheckParams wheels;   // the stuck-encoder check on every odometry interval (sensor_checks.hpp)
   template <class V>
   void VisitFields(V& v) {
     v("keyframe_period_s", keyframe_period_s);
@@ -106,6 +108,7 @@ struct MheParams {
     v("pose_min_sigma_rad", pose_min_sigma_rad);
     v("pose_gate_sigmas", pose_gate_sigmas);
     v("pose_gate_min_m", pose_gate_min_m);
+    v("wheels", wheels);
   }
   void Validate() const;
 };
@@ -164,6 +167,10 @@ class MovingHorizonEstimator {
   const MheStats& stats() const { return stats_; }
   double TotalCost() const;
   const Extrinsics& extrinsics() const { return ex_; }
+  // Wheels declared stuck (left out of the odometry), hal order.
+  const std::array<bool, hal::kNumWheels>& stuck_wheels() const { return wheels_.stuck(); }
+  // Odometry intervals that left out at least one wheel.
+  int wheel_exclusions() const { return wheel_exclusions_; }
 
  private:
   struct Keyframe {
@@ -182,7 +189,8 @@ class MovingHorizonEstimator {
   template <class F>
   void ForEachImuInterval(double t0, double t1, F&& f) const;
   std::optional<std::array<std::int64_t, hal::kNumWheels>> TicksAt(double t_s) const;
-  OdometryMeasurement Odometry(const std::array<std::int64_t, 4>& a, const std::array<std::int64_t, 4>& b) const;
+  // The odometry between two counts, from the wheels the stuck check lets through.
+  OdometryMeasurement Odometry(const std::array<std::int64_t, 4>& a, const std::array<std::int64_t, 4>& b);
   void UpdateCovariance();
 
   MheParams params_;
@@ -197,6 +205,8 @@ class MovingHorizonEstimator {
   std::deque<hal::WheelEncoderSample> encoders_;
   Mat6 newest_cov_ = Mat6::Identity();
   MheStats stats_;
+  WheelConsistency wheels_;
+  int wheel_exclusions_ = 0;
 };
 
 }  // namespace waco::estimation

@@ -29,6 +29,11 @@ struct SensorCalibration {
     v("rotation_sigma_rad", rotation_sigma_rad);
     v("offset_sigma_m", offset_sigma_m);
   }
+  // A calibration corrects assembly errors: each rotation within kMaxRotationRad,
+  // each offset within kMaxOffsetM, sigmas >= 0.
+  static constexpr double kMaxRotationRad = 0.1;   // 5 x CalibrationParams' rotation prior (5.7 deg)
+  static constexpr double kMaxOffsetM = 0.05;      // 5 x CalibrationParams' offset prior
+  void Validate() const;
   // T_nominal_true: the sensor's true pose in its nominal frame.
   common::Rigidd Transform() const;
 };

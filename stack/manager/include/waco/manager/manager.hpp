@@ -23,6 +23,15 @@
 // task is failed with the reason; the manager goes on with the next task.
 // Operator commands (Pause, Resume, Skip, Abort) work in every mode.
 //
+// Stops that end the mission (mission_stop(): docs/faults.md): a device that
+// is stale, faulty or emergency-stopped (device_lost), an arm joint that stops
+// following its reference in the torque loop (arm_fault: the joint tracking
+// watch), the operator's emergency stop (estop) and a stop signal to the
+// process (interrupted). Each stops the base and holds the arm in the cycle it
+// happens, ends the active task (failed; skipped for estop and interrupted)
+// and skips the rest; the manager then only holds. Every safe stop, and every
+// hold while there is no path, is recorded (stops()).
+//
 // The manager sees the robot only through hal::RobotInterface (two clients of
 // one hal::Multiplexer: its own for arm states and LiDAR sweeps, and one for the
 // station work), and the estimator through an estimate callback.
@@ -35,6 +44,7 @@
 
 #include "waco/common/building_model.hpp"
 #include "waco/common/robot_model.hpp"
+#include "waco/control/joint_tracking_watch.hpp"
 #include "waco/control/whole_body_controller.hpp"
 #include "waco/estimation/estimator_node.hpp"
 #include "waco/hal_iface/robot_interface.hpp"
@@ -82,6 +92,8 @@ struct ManagerParams {
   double cycle_s = 0.01;                        // s; the manager / MPC / controller period
   double stop_settle_s = 1.0;                   // s; after a stop, before the next task
   double self_filter_radius_m = 0.15;           // m; LiDAR returns this close to the arm's links are dropped (0: off)
+  // An arm joint not following the torque loop's reference: arm_fault (driving, approaching, holding).
+  control::JointTrackingWatchParams tracking_watch;
   template <class V>
   void VisitFields(V& v) {
     v("motion", motion);
@@ -108,6 +120,7 @@ struct ManagerParams {
     v("cycle_s", cycle_s);
     v("stop_settle_s", stop_settle_s);
     v("self_filter_radius_m", self_filter_radius_m);
+    v("tracking_watch", tracking_watch);
   }
   void Validate() const;
 };
@@ -153,6 +166,20 @@ const char* ToString(Mode m);
 
 using EstimateSource = std::function<std::optional<estimation::BaseEstimate>(double t_s)>;
 
+// A safe stop (the robot stopped, the arm held) and why.
+struct StopRecord {
+  double t_s = 0.0;
+  std::string reason;
+};
+
+// A stop that ended the mission: its status (device_lost, arm_fault, estop,
+// interrupted), why, and when (robot clock).
+struct MissionStop {
+  std::string status;
+  std::string reason;
+  double t_s = -1.0;
+};
+
 struct ManagerStats {
   std::vector<double> planning_ms;   // per planner call
   int replans = 0;
@@ -186,6 +213,12 @@ class Manager {
   void Resume(double t_s);
   void Skip(double t_s, const std::string& why = "skipped by the operator");
   void Abort(double t_s, const std::string& why = "aborted by the operator");
+  // The operator's emergency stop: base stopped and arm held in this call, the
+  // active and pending tasks skipped, the mission ended (status estop). Latched:
+  // resume and new tasks do not restart it.
+  void EmergencyStop(double t_s, const std::string& why = "emergency stop by the operator");
+  // The process was asked to stop (SIGTERM, SIGINT): as EmergencyStop, status interrupted.
+  void Interrupt(double t_s, const std::string& why = "interrupted: the process was asked to stop");
 
   Mode mode() const { return mode_; }
   bool Done() const { return mode_ == Mode::kDone; }
@@ -203,12 +236,25 @@ class Manager {
   // empty otherwise (docs/hal_iface.md, device-health policy).
   const std::string& device_stop() const { return device_stop_; }
   double device_stop_t_s() const { return device_stop_t_s_; }   // when (robot clock); -1: none
+  // The stop that ended the mission, if one did (see the file comment).
+  const std::optional<MissionStop>& mission_stop() const { return mission_stop_; }
+  // Every safe stop, in order, and every hold while there is no path (its first tick).
+  const std::vector<StopRecord>& stops() const { return stops_; }
+  // The largest joint tracking error the watch saw (rad; the torque loop's reference minus the measurement).
+  double tracking_error_max_rad() const { return tracking_watch_.max_error_seen_rad(); }
+  double torque_error_max_Nm() const { return tracking_watch_.max_torque_error_seen_Nm(); }   // commanded - measured
 
  private:
   // The device-health policy: a stale, faulty or emergency-stopped IMU, base,
   // LiDAR or arm stops the base, holds the arm, fails the active task and ends
   // the mission with the device and its state as the reason. True when it did.
   bool CheckDevices(double t);
+  // Ends the mission (the first call only): records the stop, ends the active
+  // task as `active_becomes` with the reason, skips the rest, holds.
+  void EndMission(double t, const std::string& status, const std::string& reason, TaskStatus active_becomes);
+  // After a motion step, with the torque command the arm applied while this
+  // cycle's reading was taken: false when the arm faulted (the mission ended).
+  bool WatchTracking(double t, const std::optional<hal::ArmVector>& torque_in_effect);
   void StartTask(double t);
   // A reach or mark task's tool pre-pose, the MPC's rest state for it, the rest
   // and approach poses; false (the task failed) when out of reach or blocked.
@@ -242,6 +288,10 @@ class Manager {
 
   std::string device_stop_;
   double device_stop_t_s_ = -1.0;
+  std::optional<MissionStop> mission_stop_;
+  std::vector<StopRecord> stops_;
+  control::JointTrackingWatch tracking_watch_;
+  std::optional<hal::ArmVector> last_torque_cmd_;   // the last torque-mode arm command written
   hal::RobotInterface& robot_;
   hal::RobotInterface& station_robot_;
   const common::RobotModel& model_;

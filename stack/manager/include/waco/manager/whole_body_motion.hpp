@@ -121,6 +121,8 @@ class WholeBodyMotion {
   const std::vector<double>& controller_us() const { return controller_us_; }
   const mpc::WholeBodyMpc& mpc() const { return *mpc_; }
   const mpc::MpcParams& mpc_params() const { return mpc_params_; }
+  // The motion controller (its arm loop's position reference: the tracking watch's input).
+  const control::WholeBodyController& controller() const { return controller_; }
   double alpha(double t_s) const { return reference_.alpha.At(t_s); }
   // How far the base plan's clock is behind the robot clock (s): the plan is
   // read at t - plan_delay_s(). Add it to the plan's times (its end).

@@ -65,6 +65,9 @@ struct NavigatorParams {
   // set free (OccupancyMap::ClearFootprint): the robot is standing there.
   bool clear_own_footprint = true;
   bool pipeline_map_updates = false;   // insert on the background worker, report at the next sweep (header comment)
+  // A goal farther than this outside the map's known extent (m) is refused at
+  // once (kInvalidGoal, no_path_reason says why) instead of being planned for.
+  double max_goal_beyond_map_m = 20.0;
   template <class V>
   void VisitFields(V& v) {
     v("map", map);
@@ -74,6 +77,7 @@ struct NavigatorParams {
     v("blocked_retry_period_s", blocked_retry_period_s);
     v("clear_own_footprint", clear_own_footprint);
     v("pipeline_map_updates", pipeline_map_updates);
+    v("max_goal_beyond_map_m", max_goal_beyond_map_m);
   }
   void Validate() const;
 };
@@ -126,7 +130,8 @@ class Navigator {
   std::size_t progress_index() const { return progress_; }
   int replans() const { return replans_; }
   const std::optional<PlanResult>& last_plan() const { return last_plan_; }
-  // After a kNoPath plan: the doors that explain it (door_passage.hpp), else empty.
+  // After a kNoPath plan: the doors that explain it (door_passage.hpp); after
+  // a goal refused as too far outside the map: by how much; else empty.
   const std::string& no_path_reason() const { return no_path_reason_; }
   OccupancyMap& map() {
     Join();
@@ -140,6 +145,8 @@ class Navigator {
 
  private:
   PlanResult PlanFrom(const Pose2& start, double t_s);
+  // Why the goal is out of reach before any planning (empty: it may be reached).
+  std::string GoalBeyondMap(const Pose2& start) const;
   void UpdateProgress(const Pose2& pose);
   // The insertion of one sweep and the clearing of the base (what the worker runs).
   struct Inserted {

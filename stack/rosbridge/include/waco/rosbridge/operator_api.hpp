@@ -10,7 +10,8 @@
 //       request {task: {id, type, component, position_m: [x, y, z],
 //                       lateral_reference, pattern: {rows, cols, spacing_m},
 //                       tool, hal, location, group}}
-//         (the fields of task_interface::TaskSpec, passed through unchecked)
+//         (the fields of task_interface::TaskSpec, passed through unchecked;
+//         a request field other than `task` is refused)
 //       response {success: bool, message: string}
 // Topics the robot publishes (subscribe):
 //   /waco/robot_state    waco_msgs/RobotState
@@ -36,6 +37,9 @@ inline constexpr const char* kPauseService = "/waco/pause";
 inline constexpr const char* kResumeService = "/waco/resume";
 inline constexpr const char* kSkipService = "/waco/skip";
 inline constexpr const char* kAbortService = "/waco/abort";
+// Emergency stop: the base stops and the arm holds at once; the mission ends
+// with status estop (a resume does not undo it).
+inline constexpr const char* kEstopService = "/waco/estop";
 inline constexpr const char* kTriggerType = "std_srvs/Trigger";
 inline constexpr const char* kSubmitTaskService = "/waco/submit_task";
 inline constexpr const char* kSubmitTaskType = "waco_msgs/SubmitTask";
@@ -50,19 +54,20 @@ inline constexpr const char* kOperatorCommandType = "std_msgs/String";
 // Declares all of the above on `server`.
 void Declare(Server& server);
 
-enum class Command { kPause, kResume, kSkip, kAbort };
+enum class Command { kPause, kResume, kSkip, kAbort, kEstop };
 const char* CommandName(Command c);   // "pause", ...
 
-// The command a request carries: a call of one of the four Trigger services, or
-// an /waco/operator_command message whose data is one of the four words.
+// The command a request carries: a call of one of the five Trigger services, or
+// an /waco/operator_command message whose data is one of the five words.
 // nullopt for anything else (including an operator_command with another word).
 std::optional<Command> ParseCommand(const Request& request);
 
 // Whether `request` is a /waco/submit_task call.
 bool IsSubmitTask(const Request& request);
 // Its `task` object; nullopt, with *error set, when the request is not a
-// submit_task call or `task` is missing or not an object (answer with
-// TriggerReply(false, *error)). The task's fields are not checked here.
+// submit_task call, `task` is missing or not an object, or the request has
+// another field (answer with TriggerReply(false, *error)). The task's fields
+// are not checked here.
 std::optional<nlohmann::json> SubmitTaskArgs(const Request& request, std::string* error);
 
 // {success, message}: the response of every service above (the call's rosbridge

@@ -4,8 +4,8 @@
 // robot without ROS being installed on either side.
 //
 // Protocol subset (text frames, one JSON object per frame):
-//   client -> server   advertise, unadvertise, publish, subscribe, unsubscribe,
-//                      call_service, set_level
+//   client -> server   auth, advertise, unadvertise, publish, subscribe,
+//                      unsubscribe, call_service, set_level
 //   server -> client   publish (to subscribers), service_response, status
 // Anything else - malformed JSON, a missing or unknown op, an unknown topic or
 // service, a field of the wrong type, an unsupported compression, a bad
@@ -14,7 +14,8 @@
 // additionally answered with a service_response whose result is false and whose
 // values is the reason (as rosbridge does), so that a client's callback never
 // hangs. Bad input never throws out of, or stops, the network thread. A frame
-// larger than `max_message_bytes` closes that connection (WebSocket code 1009).
+// larger than `max_message_bytes` closes that connection (WebSocket code 1009,
+// websocketpp's reason "A message was too large").
 //
 // Status levels (set_level, per client): "info" < "warning" < "error" <
 // "none". A status message below the client's level is not sent to it; the
@@ -22,8 +23,22 @@
 // what was not subscribed, unadvertising what was not advertised) reach only
 // clients that set "warning" or "info", and "none" silences every status
 // (service responses are still sent). This server sends no info statuses.
-// Not supported: compression other than "none", fragment, png, cbor, auth,
+// Not supported: compression other than "none", fragment, png, cbor,
 // advertise_service (clients cannot offer services), call_service timeouts.
+//
+// Who may talk (ServerParams): a handshake whose Origin header is not in
+// `allowed_origins` gets HTTP 403, one beyond `max_clients` HTTP 503, each with
+// the reason as the status text and the body. With a `token_file`, a client's
+// first message must be the rosbridge v2 auth op with the token as `mac` (its
+// other fields, client, dest, rand, t, level, end, are optional and not
+// checked); every other message before it is refused with a status error (a
+// call also with a failed service_response), and after `max_auth_attempts`
+// such messages or wrong tokens, or `auth_timeout_s` without auth, the
+// connection is closed with code 1008 (policy violation) and the reason.
+// Without a token, an auth op is ignored (a warning status). Each connection
+// may send `max_messages_per_s` messages per second sustained after a burst of
+// `message_burst`; a message beyond is refused with a status error naming the
+// limit (and is not acted on).
 //
 // Threading and determinism. The server owns one network thread (started by
 // the constructor, joined by Shutdown() or the destructor). The robot side is a
@@ -47,6 +62,7 @@
 // copies the owner keeps as long as it likes.
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -58,14 +74,35 @@
 namespace waco::rosbridge {
 
 struct ServerParams {
-  // Interface to listen on: loopback by default, "0.0.0.0" to accept remote
-  // operators (there is no authentication: only do that on a trusted network).
+  // Interface to listen on: loopback by default. Any other address (e.g.
+  // "0.0.0.0" for remote operators) needs `token_file`: Validate() refuses it
+  // without one.
   std::string host = "127.0.0.1";
   int port = 9090;                       // 0: an ephemeral port, see Server::port()
-  int max_message_bytes = 1 << 20;       // a larger incoming frame closes the connection
+  // Web origins ("https://console.example:8443": scheme://host[:port], exact,
+  // case-insensitive) whose pages may connect. A handshake with an Origin header
+  // not listed is refused with HTTP 403 and the reason; one without an Origin
+  // (command-line clients, roslibpy, Node) is let in. Empty: no browser page at
+  // all (a browser always sends Origin), so no web page open on the operator's
+  // machine can command the robot.
+  std::vector<std::string> allowed_origins;
+  // An absolute path to a file holding the token (one line, >= kMinTokenChars
+  // printable characters), readable by its owner only (mode 0600 or 0400: a
+  // file group or others may read or write is refused, as ssh refuses a key).
+  // With a token, a client's first message must be {"op":"auth","mac":<token>};
+  // "" (default): no authentication (loopback only).
+  std::string token_file;
+  double auth_timeout_s = 5.0;           // s, wall clock; a client not authenticated by then is closed (1008)
+  int max_auth_attempts = 3;             // messages before a successful auth; at the limit the client is closed (1008)
+  int max_message_bytes = 1 << 20;       // a larger incoming frame closes the connection (1009)
   int max_json_depth = 64;               // deeper nesting of arrays / objects is refused (status error)
   int max_clients = 16;                  // further handshakes are refused (HTTP 503)
   int max_pending_requests = 1024;       // queued and not yet polled; beyond, requests are refused
+  // Per connection, a token bucket: a console sends a few messages a second
+  // (the robot answers at its 100 Hz manager step); a message beyond the
+  // sustained rate once `message_burst` are spent is refused with a status error.
+  double max_messages_per_s = 100.0;     // 1/s, sustained
+  int message_burst = 200;               // messages at once
   // Outgoing publish messages to a client with more than this many bytes not yet
   // written to its socket are dropped for that client (a slow client must not
   // grow memory without bound). Service responses and status are never dropped.
@@ -74,15 +111,34 @@ struct ServerParams {
   void VisitFields(V& v) {
     v("host", host);
     v("port", port);
+    v("allowed_origins", allowed_origins);
+    v("token_file", token_file);
+    v("auth_timeout_s", auth_timeout_s);
+    v("max_auth_attempts", max_auth_attempts);
     v("max_message_bytes", max_message_bytes);
     v("max_json_depth", max_json_depth);
     v("max_clients", max_clients);
     v("max_pending_requests", max_pending_requests);
+    v("max_messages_per_s", max_messages_per_s);
+    v("message_burst", message_burst);
     v("max_send_buffer_bytes", max_send_buffer_bytes);
   }
-  // Throws std::invalid_argument naming the field.
+  // Throws std::invalid_argument naming the field: also for a non-loopback host
+  // without token_file, and for a token file that cannot be read, is not the
+  // owner's alone, or holds no usable token (the file is read here).
   void Validate() const;
 };
+
+inline constexpr std::size_t kMinTokenChars = 16;       // a token shorter than this is refused
+inline constexpr std::uintmax_t kMaxTokenFileBytes = 4096;
+
+// The token in `path` (its first line without trailing whitespace). Throws
+// std::invalid_argument naming token_file and the file for any of the reasons
+// under ServerParams::token_file.
+std::string ReadTokenFile(const std::string& path);
+
+// Whether `host` is a loopback address (127.0.0.0/8, ::1) or "localhost".
+bool IsLoopbackHost(const std::string& host);
 
 // Identifies one WebSocket connection for the lifetime of the Server (never reused).
 using ClientId = std::uint64_t;
@@ -120,6 +176,9 @@ struct ServerStats {
   std::uint64_t errors = 0;          // requests refused with a status error (sent or not: set_level), internal errors
   std::uint64_t published = 0;       // publish frames written to clients
   std::uint64_t dropped = 0;         // publish frames dropped (send buffer full)
+  std::uint64_t refused_handshakes = 0;   // HTTP 403 (origin) and 503 (max_clients)
+  std::uint64_t auth_refusals = 0;        // messages refused before auth (no auth op, wrong token)
+  std::uint64_t rate_limited = 0;         // messages refused beyond the rate limit
 };
 
 class Server {
@@ -169,6 +228,7 @@ class Server {
   void Shutdown();
 
  private:
+  friend struct ImplFuzzAccess;   // tests/fuzz/rosbridge_message_fuzz.cpp: frames without a socket
   class Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -1,0 +1,2 @@
+# Bad input: only a comment: no document
+# nothing here

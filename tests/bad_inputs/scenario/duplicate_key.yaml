@@ -1,0 +1,9 @@
+# Bad input: duration_s given twice: the second must not be silently dropped
+name: bad_input
+seed: 1
+site: ../../../scenes/hall/site.yaml
+duration_s: 0.5
+duration_s: 100
+start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
+driver:
+  - {action: stop, duration_s: 0.5}

@@ -1,0 +1,13 @@
+# Bad input: stack.estimator.gain is no estimator parameter (must be reported at its own line)
+name: bad_input
+seed: 1
+site: ../../../scenes/hall/site.yaml
+duration_s: 0.5
+start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
+driver:
+  - {action: stop, duration_s: 0.5}
+stack:
+  localization: estimator
+
+  estimator:
+    gain: 3

@@ -1,0 +1,13 @@
+# Bad input: stack.estimator.mhe.window_s is a string (reported at its own line)
+name: bad_input
+seed: 1
+site: ../../../scenes/hall/site.yaml
+duration_s: 0.5
+start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
+driver:
+  - {action: stop, duration_s: 0.5}
+stack:
+  estimator:
+    initial_pose_error: {x_m: 0.1}
+    mhe:
+      window_s: long

@@ -1,0 +1,8 @@
+# Bad input: goals[0] 1000 km away
+name: bad_input
+seed: 1
+site: ../../../scenes/hall/site.yaml
+duration_s: 0.5
+start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
+goals:
+  - {x_m: 1.0e6, y_m: 3.0, yaw_deg: 0}

@@ -1,0 +1,6 @@
+# Bad input: no site
+name: bad_input
+duration_s: 0.5
+start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
+driver:
+  - {action: stop, duration_s: 0.5}

@@ -1,0 +1,2 @@
+# Bad input: the file is a single string, not a mapping
+just some words

@@ -1,0 +1,12 @@
+# Bad input: sim.sensors.lidar.dropouts_s window ends before it starts
+name: bad_input
+seed: 1
+site: ../../../scenes/hall/site.yaml
+duration_s: 0.5
+start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
+driver:
+  - {action: stop, duration_s: 0.5}
+sim:
+  sensors:
+    lidar:
+      dropouts_s: [[13.0, 12.0]]

@@ -1,0 +1,7 @@
+# Bad input: the site file does not exist
+name: bad_input
+site: no_such_site.yaml
+duration_s: 0.5
+start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
+driver:
+  - {action: stop, duration_s: 0.5}

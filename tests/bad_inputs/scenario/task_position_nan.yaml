@@ -1,0 +1,8 @@
+# Bad input: tasks[0].position_m NaN
+name: bad_input
+seed: 1
+site: ../../../scenes/hall/site.yaml
+duration_s: 0.5
+start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
+tasks:
+  - {id: t, type: mark, location: A, position_m: [.nan, 0.0, 1.0]}

@@ -1,0 +1,9 @@
+# Bad input: both tasks and task_file
+name: bad_input
+seed: 1
+site: ../../../scenes/hall/site.yaml
+duration_s: 0.5
+start: {x_m: 1.7, y_m: 1.55, yaw_deg: -90.0}
+tasks:
+  - {id: t, type: mark, location: A}
+task_file: ../tasks/wrong_section.yaml

@@ -1,0 +1,3 @@
+# Bad input: a glTF whose JSON is cut off
+name: gltf_malformed
+mesh: model.gltf

@@ -1,0 +1,3 @@
+# Bad input: an OBJ vertex at infinity
+name: mesh_inf
+mesh: model.obj

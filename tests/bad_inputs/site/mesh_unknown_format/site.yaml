@@ -1,0 +1,3 @@
+# Bad input: a mesh in a format no loader knows (.xyz)
+name: mesh_unknown_format
+mesh: model.xyz

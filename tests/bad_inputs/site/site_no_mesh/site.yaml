@@ -1,0 +1,3 @@
+# Bad input: no mesh key
+name: site_no_mesh
+mesh: ''

@@ -1,0 +1,3 @@
+<!-- Bad input: plain text, not XML -->
+robot waco
+  link base_link

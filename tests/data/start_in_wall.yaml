@@ -1,0 +1,8 @@
+# A start pose 5 cm from wall_A's centre line: the base is inside the wall.
+# `waco validate` and `waco run` must refuse it naming the link, the wall and
+# the depth (issue #23), never run it to status ok with collisions.
+name: start_in_wall
+seed: 1
+site: ../../scenes/hall/site.yaml
+duration_s: 2
+start: {x_m: 3.0, y_m: 0.05, yaw_deg: 0}
