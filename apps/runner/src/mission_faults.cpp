@@ -48,7 +48,8 @@ json InjectedFaults(const Scenario& s) {
   // The sensor faults (docs/faults.md): the estimator detects these, not the manager.
   AddWindows(out, sensors.lidar.blackouts_s, "lidar_blackout", "LiDAR sweeps without any return");
   if (sensors.imu.spike_probability > 0)
-    AddWindows(out, sensors.imu.spike_windows_s, "imu_spikes", "IMU spikes with probability " + std::to_string(sensors.imu.spike_probability) + " per sample");
+    AddWindows(out, sensors.imu.spike_windows_s, "imu_spikes",
+               "IMU spikes with probability " + std::to_string(sensors.imu.spike_probability) + " per sample");
   AddWindows(out, sensors.imu.saturation_windows_s, "imu_saturation", "IMU driven past its range");
   if (sensors.wheel_encoders.stuck_wheel >= 0)
     out.push_back({{"kind", "encoder_stuck"}, {"t_s", sensors.wheel_encoders.stuck_from_s},

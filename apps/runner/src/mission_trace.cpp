@@ -135,10 +135,6 @@ json SiteOutline(const common::BuildingModel& model) {
   return {{"walls", walls}};
 }
 
-bool Ended(manager::TaskStatus s) {
-  return s == manager::TaskStatus::kDone || s == manager::TaskStatus::kFailed || s == manager::TaskStatus::kSkipped;
-}
-
 }  // namespace
 
 MissionTrace::MissionTrace(const Scenario& s, const RunOptions& opt, const TruthView& sim,
@@ -167,7 +163,7 @@ void MissionTrace::Tick() {
       truth.hal_estimate = t.hal_result->T_building_base.p;
       truth.hal_truth = sim_.Truth().T_building_base.translation();
     }
-    if (!Ended(t.status) || truth.ended) continue;
+    if (!task_interface::IsFinal(t.status) || truth.ended) continue;
     truth.ended = true;
     TaskEnded(t, truth);
   }

@@ -26,11 +26,6 @@ namespace {
 constexpr const char* kJournalTag = "waco-task-journal";
 constexpr int kJournalVersion = 1;
 
-bool Ended(task_interface::TaskState s) {
-  return s == task_interface::TaskState::kDone || s == task_interface::TaskState::kFailed ||
-         s == task_interface::TaskState::kSkipped;
-}
-
 json PoseJson(double x_m, double y_m, double yaw_rad) { return {{"x_m", x_m}, {"y_m", y_m}, {"yaw_rad", yaw_rad}}; }
 
 // One line's object; `where` is "file:line".
@@ -192,7 +187,7 @@ void TaskJournal::WritePose(double t_s) {
 void TaskJournal::Tick(double t_s) {
   bool ended = false;
   for (const manager::ManagedTask& t : manager_.tasks()) {
-    if (!Ended(t.status) || journaled_.count(t.id)) continue;
+    if (!task_interface::IsFinal(t.status) || journaled_.count(t.id)) continue;
     Append(json{{"t_s", t_s}, {"task", t.id}, {"status", task_interface::ToString(t.status)}, {"reason", t.reason}}
                .dump());
     journaled_.insert(t.id);

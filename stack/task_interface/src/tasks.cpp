@@ -207,11 +207,12 @@ const char* ToString(TaskState s) {
   return "?";
 }
 
+bool IsFinal(TaskState s) { return s == TaskState::kDone || s == TaskState::kFailed || s == TaskState::kSkipped; }
+
 bool CanTransition(TaskState from, TaskState to) {
   switch (from) {
     case TaskState::kPending: return to == TaskState::kActive || to == TaskState::kSkipped;
-    case TaskState::kActive:
-      return to == TaskState::kDone || to == TaskState::kFailed || to == TaskState::kSkipped;
+    case TaskState::kActive: return IsFinal(to);
     default: return false;
   }
 }

@@ -175,5 +175,7 @@ class TaskInterface {
 enum class TaskState { kPending, kActive, kDone, kFailed, kSkipped };
 const char* ToString(TaskState s);
 bool CanTransition(TaskState from, TaskState to);
+// Done, failed or skipped: the task has ended and leaves that state no more.
+bool IsFinal(TaskState s);
 
 }  // namespace waco::task_interface
