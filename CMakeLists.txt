@@ -48,6 +48,7 @@ add_subdirectory(stack)
 add_subdirectory(sim)
 add_subdirectory(drivers)
 add_subdirectory(render)
+add_subdirectory(logging)
 # Simulated data for the tests and the benchmarks (sim_sweeps): above sim and the
 # stack, below apps.
 add_subdirectory(tests/support)

@@ -5,6 +5,7 @@
 #   drivers                on common, hal_iface (never on sim: the drivers are what runs on the robot)
 #   stack/*                on common, hal_iface and other stack modules
 #   render                 on common, hal_iface, sim; never on the stack
+#   logging                on common, hal_iface, stack (logs, replay, the live view); never sim
 #   tests/support          on everything but apps
 #   apps                   on everything
 #   a test                 on the layer of the module it tests and what that layer
@@ -21,6 +22,7 @@
 
 set(WACO_STACK_MODULES arm_motion concurrency control estimation fine_localization localization manager mpc
     planning rosbridge task_interface)
+set(WACO_LOGGING_MODULES mcap foxglove live replay)
 
 # The layer of a target: from the folder that defines it, or for a test from its name.
 function(_waco_layer_of target out)
@@ -31,7 +33,7 @@ function(_waco_layer_of target out)
     set(layer test_support)
   elseif(rel MATCHES "^tests")
     set(layer "test")
-  elseif(rel MATCHES "^(common|hal_iface|sim|render|apps|drivers)(/|$)")
+  elseif(rel MATCHES "^(common|hal_iface|sim|render|apps|drivers|logging)(/|$)")
     set(layer ${CMAKE_MATCH_1})
   elseif(rel MATCHES "^stack")
     set(layer stack)
@@ -48,6 +50,10 @@ function(_waco_tested_layer target out)
     set(m drivers)
   elseif(m MATCHES "^emulator")
     set(m sim)
+  elseif(m IN_LIST WACO_LOGGING_MODULES)
+    set(m logging)
+  elseif(m MATCHES "^tune")   # test_tune, test_tune_slurm
+    set(m apps)
   endif()
   if(m IN_LIST WACO_STACK_MODULES)
     set(${out} stack PARENT_SCOPE)
@@ -66,10 +72,12 @@ function(_waco_allowed layer out)
     set(allowed common hal_iface stack)
   elseif(layer STREQUAL "render")
     set(allowed common hal_iface sim)
+  elseif(layer STREQUAL "logging")
+    set(allowed common hal_iface stack logging)
   elseif(layer STREQUAL "test_support")
     set(allowed common hal_iface sim stack render test_support)
   elseif(layer STREQUAL "apps")
-    set(allowed common hal_iface sim stack render test_support apps drivers)
+    set(allowed common hal_iface sim stack render test_support apps drivers logging)
   endif()
   set(${out} ${allowed} PARENT_SCOPE)
 endfunction()
@@ -196,7 +204,7 @@ function(waco_check_layering)
     endif()
   endforeach()
   string(JOIN "|" stack_headers ${WACO_STACK_MODULES})
-  foreach(folder stack common hal_iface drivers)
+  foreach(folder stack common hal_iface drivers logging)
     _waco_scan_includes(${folder} "mujoco" "no MuJoCo header outside sim/ and render/" errors)
   endforeach()
   foreach(folder sim render)
@@ -207,6 +215,7 @@ function(waco_check_layering)
   _waco_scan_includes(stack "waco/(sim|render|runner|drivers|emulator)/" "the stack never includes sim/, render/, drivers/ or apps/" errors)
   # The drivers decode what the emulator encodes: neither sees the other's code.
   _waco_scan_includes(drivers "waco/(sim|render|runner|emulator|${stack_headers})/" "drivers/ include only common/, hal_iface/ and drivers/" errors)
+  _waco_scan_includes(logging "waco/(sim|render|runner|drivers|emulator)/" "logging/ never includes sim/, render/, drivers/ or apps/" errors)
   _waco_scan_includes(sim "waco/drivers/" "the emulator shares no code with the drivers" errors)
   if(errors)
     string(JOIN "\n  " msg ${errors})

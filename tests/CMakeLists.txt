@@ -40,7 +40,8 @@ waco_test(test_estimation
   DEPS waco_estimation waco_sim waco_test_support)
 
 # Per-module test lists (tests/<module>/CMakeLists.txt) are included when present.
-foreach(module planning mpc control arm_motion fine_localization task_interface manager rosbridge)
+foreach(module planning mpc control arm_motion fine_localization task_interface manager rosbridge
+               mcap foxglove live replay tune)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
   endif()
@@ -56,7 +57,7 @@ endforeach()
 
 waco_test(test_apps
   SOURCES apps/scenario_test.cpp apps/determinism_test.cpp apps/report_test.cpp apps/operator_link_test.cpp
-          apps/bench_mpc_test.cpp apps/realtime_test.cpp apps/site_info_test.cpp
+          apps/bench_mpc_test.cpp apps/realtime_test.cpp apps/site_info_test.cpp apps/hal_recording_test.cpp
   DEPS waco_runner waco_test_support waco_rosbridge_websocketpp)
 
 # The command line: errors name file, field and value, with a non-zero exit.

@@ -1,6 +1,7 @@
 // waco: the command-line front end of waco-twin.
 //   waco run <scenario.yaml> --out DIR [--robot sim|hil]   run a scenario headless (lockstep, or
-//                                          in real time over the wire against the device emulator)
+//                                          in real time over the wire against the device emulator);
+//                                          --live [--live-port N]: a Foxglove WebSocket view of it
 //   waco emulate <scenario.yaml>           serve the scenario's simulated devices over their wire
 //                                          protocols (docs/hil_wire.md); prints a JSON ready line
 //   waco validate <scenario.yaml>          load and check a scenario, print what it would run
@@ -9,6 +10,8 @@
 //   waco export-mjcf <scenario.yaml> -o F  write the generated MuJoCo model (for MuJoCo's viewer)
 //   waco check <results.json> -r REF       compare a run with a committed reference
 //   waco report DIR                        write DIR/report.html from DIR/results.json
+//   waco tune <tuning.yaml> --out DIR      tune scenario values over batches of runs (docs/tuning.md)
+//   waco replay <run.mcap> --out DIR       re-run the estimator on a run's recorded hal streams (docs/logs.md)
 // Exit codes: 0 ok, 1 runtime error, 2 usage or configuration error (the message
 // names file, field and value), 3 the run ended in a simulation fault, 4 a
 // regression check failed.
@@ -27,11 +30,14 @@
 #include "waco/common/config.hpp"
 #include "waco/sim/drives.hpp"
 #include "waco/common/io.hpp"
+#include "waco/live/server.hpp"
 #include "waco/runner/bench.hpp"
 #include "waco/common/data_path.hpp"
 #include "waco/runner/check.hpp"
+#include "waco/runner/child_process.hpp"
 #include "waco/runner/hil.hpp"
 #include "waco/runner/input_file.hpp"
+#include "waco/runner/replay.hpp"
 #include "waco/runner/report.hpp"
 #include "waco/runner/run.hpp"
 #include "waco/runner/scenario.hpp"
@@ -40,12 +46,15 @@
 #include "waco/sim/physics.hpp"
 #include "waco/runner/world.hpp"
 #include "waco/sim/mjcf_builder.hpp"
+#include "waco/tune/override_file.hpp"
+#include "waco/tune/tune.hpp"
 
 namespace {
 
 int CmdRun(const std::string& scenario_path, const std::string& out, bool no_render, bool quiet,
            const std::optional<std::uint64_t>& seed, const std::vector<std::string>& overrides,
-           waco::runner::RobotKind robot, const std::vector<std::string>& cuts, double crash_at_s, bool resume) {
+           waco::runner::RobotKind robot, const std::vector<std::string>& cuts, double crash_at_s, bool resume,
+           const std::optional<int>& live_port) {
   waco::runner::Scenario s = waco::runner::LoadScenario(scenario_path, overrides);
   if (seed) s.seed = *seed;   // the scenario's own seed otherwise
   waco::runner::RunOptions opt;
@@ -66,6 +75,10 @@ int CmdRun(const std::string& scenario_path, const std::string& out, bool no_ren
   opt.robot = robot;
   for (const auto& c : cuts) opt.hil_cuts.push_back(waco::runner::ParseStreamCut(c));
   opt.hil_crash_at_s = crash_at_s;
+  if (live_port) {
+    opt.live.emplace();
+    opt.live->port = *live_port;
+  }
   const auto r = waco::runner::RunScenario(s, opt);
   // The report is a view of results.json: a failure to write it is reported,
   // never allowed to change the run's result.
@@ -207,8 +220,13 @@ int CmdExportMjcf(const std::string& scenario_path, const std::string& out) {
   return 0;
 }
 
-int CmdBench(const std::string& what, const waco::runner::BenchOptions& opt, bool json) {
+int CmdBench(const std::string& what, const waco::runner::BenchOptions& opt, bool json, int tune_runs) {
   if (json) spdlog::set_level(spdlog::level::warn);
+  if (what == "tune") {   // whole `waco run` processes through the local backend
+    const auto r = waco::tune::BenchTune(waco::runner::SelfExecutable(), tune_runs);
+    std::cout << (json ? r.dump() : r.dump(2)) << std::endl;
+    return 0;
+  }
   const auto r = what == "sim"            ? waco::runner::BenchSim(opt)
                  : what == "localization" ? waco::runner::BenchLocalization(opt)
                  : what == "planning"     ? waco::runner::BenchPlanning(opt)
@@ -220,10 +238,28 @@ int CmdBench(const std::string& what, const waco::runner::BenchOptions& opt, boo
   return 0;
 }
 
+// `waco tune`: runs the tuning; with --json one JSON object on stdout at the end.
+int CmdTune(const waco::tune::TuneOptions& o, bool json) {
+  if (json) spdlog::set_level(spdlog::level::warn);
+  const waco::tune::TuneResult r = waco::tune::RunTuning(o);
+  const nlohmann::json j = r.ToJson(waco::tune::LoadTuning(o.tuning_path, false));
+  if (json) {
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::printf("best objective %s at evaluation %d of %d (initial %s); %zu runs, %zu started now, %zu with failures\n"
+                "%s/best.override.yaml, %s/report.html\n",
+                waco::common::NumberText(r.best_objective).c_str(), r.best_evaluation, r.evaluations,
+                waco::common::NumberText(r.initial_objective).c_str(), r.runs, r.runs_executed, r.runs_failed,
+                o.out_dir.c_str(), o.out_dir.c_str());
+  }
+  return 0;
+}
+
 // Every value the command line sets, and the subcommands.
 struct Args {
   std::string scenario, out, what, reference, report_dir;
-  bool no_render = false, quiet = false, json = false, resume = false;
+  bool no_render = false, quiet = false, json = false, resume = false, live = false;
+  int live_port = waco::live::ServerParams{}.port;
   double sim_seconds = 20.0;
   int queries = 20, ipopt_samples = 5;
   std::optional<std::uint64_t> seed;
@@ -234,6 +270,12 @@ struct Args {
   CLI::App *run = nullptr, *emu = nullptr, *validate = nullptr, *bench = nullptr, *check = nullptr,
            *report = nullptr, *mjcf = nullptr, *site = nullptr, *site_info = nullptr;
   std::string site_file;
+  std::vector<std::string> set_files;
+  CLI::App* tune = nullptr;
+  waco::tune::TuneOptions tune_options;
+  CLI::App* replay = nullptr;
+  waco::runner::ReplayOptions replay_options;
+  int tune_workers = 0, tune_runs = 6;
 };
 
 // A duration on the command line: a finite number of seconds in (0, max_s]
@@ -304,6 +346,10 @@ void AddRun(CLI::App& app, Args& a) {
   run->add_option("--seed", a.seed, "replace the scenario's seed (every random stream derives from it)")
       ->check(kSeedText);
   run->add_option("--set", a.overrides, "override a scenario key before loading: dotted.key=value (YAML value), repeatable");
+  run->add_option("--set-file", a.set_files,
+                  "overrides from a YAML file of dotted.key: value (waco tune's best.override.yaml), "
+                  "applied before --set; repeatable")
+      ->check(CLI::ExistingFile);
   const std::map<std::string, waco::runner::RobotKind> robots = {{"sim", waco::runner::RobotKind::kSim},
                                                                   {"hil", waco::runner::RobotKind::kHil},
                                                                   {"hardware", waco::runner::RobotKind::kHardware}};
@@ -314,6 +360,11 @@ void AddRun(CLI::App& app, Args& a) {
       ->check(kSimulatedTime);
   run->add_flag("--resume", a.resume,
                 "resume the mission of a run in --out that was killed or interrupted: its ended tasks are not run again");
+  CLI::Option* live = run->add_flag("--live", a.live,
+                                    "serve the run to Foxglove (WebSocket, foxglove.websocket.v1) on 127.0.0.1 while it runs");
+  run->add_option("--live-port", a.live_port, "--live: the port (0: any free one; the bound port is printed on stderr)")
+      ->check(CLI::Range(0, 65535))
+      ->needs(live);
 }
 
 void AddEmulate(CLI::App& app, Args& a) {
@@ -345,13 +396,51 @@ void AddEmulate(CLI::App& app, Args& a) {
   e->add_flag("--quiet,-q", a.quiet, "no log output");
 }
 
+void AddTune(CLI::App& app, Args& a) {
+  a.tune = app.add_subcommand("tune", "tune scenario values over batches of runs (NLopt; docs/tuning.md)");
+  waco::tune::TuneOptions& o = a.tune_options;
+  a.tune->add_option("tuning", o.tuning_path, "tuning YAML")->required()->check(CLI::ExistingFile);
+  a.tune->add_option("--out,-o", o.out_dir, "output directory (tuning.sqlite, runs/, best.override.yaml, report.html)")
+      ->required()
+      ->check(OutputPath(false));
+  const std::map<std::string, waco::tune::BackendKind> backends = {{"local", waco::tune::BackendKind::kLocal},
+                                                                   {"slurm", waco::tune::BackendKind::kSlurm}};
+  a.tune->add_option("--backend", o.backend, "local: worker processes here; slurm: sbatch --array jobs")
+      ->transform(CLI::CheckedTransformer(backends, CLI::ignore_case));
+  a.tune->add_option("--workers", a.tune_workers, "parallel runs (local; slurm: array throttle); default: the file's")
+      ->check(CLI::Range(1, 1024));
+  a.tune->add_option("--partition", o.slurm_partition, "slurm: sbatch --partition (replaces the file's)");
+  a.tune->add_option("--time-limit", o.slurm_time_limit, "slurm: sbatch --time per run (replaces the file's)");
+  a.tune->add_option("--sbatch-option", o.slurm_sbatch_options,
+                     "slurm: one more sbatch argument (e.g. --account=abc), repeatable, after the file's");
+  a.tune->add_flag("--resume", o.resume, "continue the tuning in --out: stored runs are not run again");
+  a.tune->add_flag("--json", a.json, "one JSON object on stdout at the end (best_objective, evaluations, runs)");
+}
+
+void AddReplay(CLI::App& app, Args& a) {
+  a.replay = app.add_subcommand("replay", "re-run the stack on a run's recorded hal streams (docs/logs.md)");
+  waco::runner::ReplayOptions& o = a.replay_options;
+  a.replay->add_option("log", o.mcap_path, "run.mcap of a run")->required()->check(CLI::ExistingFile);
+  a.replay->add_option("--out,-o", o.out_dir, "output directory (results.json)")->required()->check(OutputPath(false));
+  const std::map<std::string, waco::runner::ReplayStack> stacks = {{"estimator", waco::runner::ReplayStack::kEstimator},
+                                                                    {"full", waco::runner::ReplayStack::kFull}};
+  a.replay->add_option("--stack", o.stack, "what runs on the log: estimator, or full (a mission's whole stack)")
+      ->transform(CLI::CheckedTransformer(stacks, CLI::ignore_case));
+  a.replay->add_option("--scenario", o.scenario_file, "the stack's scenario (default: the one the log names)")
+      ->check(CLI::ExistingFile);
+  a.replay->add_option("--rate", o.rate, "paced: simulated seconds per wall-clock second (default: lockstep)")
+      ->check(CLI::PositiveNumber);
+  a.replay->add_flag("--quiet,-q", a.quiet, "no progress output");
+}
+
 void AddOthers(CLI::App& app, Args& a) {
   a.validate = app.add_subcommand("validate", "check a scenario file without running it");
   a.validate->add_option("scenario", a.scenario, "scenario YAML")->required()->check(CLI::ExistingFile);
   a.bench = app.add_subcommand("bench", "print speed figures measured on this machine");
-  a.bench->add_option("what", a.what, "sim | localization | hal | planning | mpc | hil")
+  a.bench->add_option("what", a.what, "sim | localization | hal | planning | mpc | hil | tune")
       ->required()
-      ->check(CLI::IsMember({"sim", "localization", "hal", "planning", "mpc", "hil"}));
+      ->check(CLI::IsMember({"sim", "localization", "hal", "planning", "mpc", "hil", "tune"}));
+  a.bench->add_option("--runs", a.tune_runs, "tune: runs per worker count")->check(CLI::Range(1, 100));
   a.bench->add_flag("--json", a.json, "one JSON object on stdout");
   a.bench->add_option("--sim-seconds", a.sim_seconds,
                       "simulated time of the real-time-factor run (mpc: closed-loop time; hil: live seconds)")
@@ -382,8 +471,36 @@ int Dispatch(const Args& a) {
   // A run or the emulator ends on SIGINT/SIGTERM through its loop (robot
   // deactivated, results written); other commands keep the default.
   if (*a.run || *a.emu) waco::runner::InstallStopSignals();
-  if (*a.run) return CmdRun(a.scenario, a.out, a.no_render, a.quiet, a.seed, a.overrides, a.robot, a.cuts, a.hil_crash_at_s,
-                           a.resume);
+  if (*a.run) {
+    std::vector<std::string> overrides;
+    for (const auto& f : a.set_files)
+      for (auto& o : waco::tune::ReadOverrideFile(f)) overrides.push_back(std::move(o));
+    overrides.insert(overrides.end(), a.overrides.begin(), a.overrides.end());
+    return CmdRun(a.scenario, a.out, a.no_render, a.quiet, a.seed, overrides, a.robot, a.cuts, a.hil_crash_at_s,
+                  a.resume, a.live ? std::optional<int>(a.live_port) : std::nullopt);
+  }
+  if (*a.replay) {
+    waco::runner::ReplayOptions o = a.replay_options;
+    if (a.replay->count("--rate") > 0) o.pace = waco::runner::ReplayPace::kWallClock;
+    o.progress = !a.quiet;
+    const nlohmann::json r = waco::runner::RunReplay(o);
+    const auto line = [](const char* what, const nlohmann::json& c) {
+      std::printf("  %s: %llu compared, %llu identical%s\n", what,
+                  static_cast<unsigned long long>(c["compared"].get<std::uint64_t>()),
+                  static_cast<unsigned long long>(c["identical"].get<std::uint64_t>()),
+                  c["bit_identical"].get<bool>() ? " (bit for bit)" : "");
+    };
+    std::printf("replayed %.1f s of %s at %.1fx real time\n", r["replay"]["sim_time_s"].get<double>(),
+                o.mcap_path.c_str(), r["replay"]["speed_sim_s_per_wall_s"].get<double>());
+    line("estimates", r["replay"]["estimate"]);
+    if (r["replay"].contains("commands")) line("commands", r["replay"]["commands"]);
+    return 0;
+  }
+  if (*a.tune) {
+    waco::tune::TuneOptions o = a.tune_options;
+    if (a.tune_workers > 0) o.workers = a.tune_workers;
+    return CmdTune(o, a.json);
+  }
   if (*a.emu) {
     if (a.quiet) spdlog::set_level(spdlog::level::warn);
     return CmdEmulate(a.scenario, a.seed, a.overrides, a.emulate);
@@ -401,7 +518,7 @@ int Dispatch(const Args& a) {
   opt.sim_seconds = a.sim_seconds;
   opt.planning_queries = a.queries;
   opt.mpc_ipopt_samples = a.ipopt_samples;
-  return CmdBench(a.what, opt, a.json);
+  return CmdBench(a.what, opt, a.json, a.tune_runs);
 }
 
 }  // namespace
@@ -413,6 +530,8 @@ int main(int argc, char** argv) {
   AddRun(app, a);
   AddEmulate(app, a);
   AddOthers(app, a);
+  AddTune(app, a);
+  AddReplay(app, a);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

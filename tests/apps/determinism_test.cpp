@@ -23,6 +23,11 @@ nlohmann::json WithoutWallClock(nlohmann::json r) {
   r.erase("wall_time_s");
   r.erase("real_time_factor");
   r.erase("render_wall_time_s");
+  // The recording's own wall times (recording.mcap, recording.hal, ...).
+  if (r.contains("recording"))
+    for (auto& [part, fields] : r["recording"].items())
+      for (const char* k : {"wall_time_s", "writer_wall_time_s", "close_wall_time_s", "mcap_wall_time_s", "csv_wall_time_s"})
+        fields.erase(k);
   return r;
 }
 
@@ -31,6 +36,7 @@ Scenario Short(std::uint64_t seed) {
   s.seed = seed;
   s.duration_s = 3.0;
   s.render.enabled = false;
+  s.record.csv = true;   // the CSV logs too (off by default)
   return s;
 }
 
@@ -49,6 +55,8 @@ TEST(Determinism, SameSeedSameResultsAndLogs) {
   for (const char* f : {"imu.csv", "wheel_encoders.csv", "arm_state.csv", "ground_truth.csv", "lidar_scans.csv",
                         "lidar/scan_000000.ply"})
     EXPECT_EQ(Slurp(a + "/log/" + f), Slurp(b + "/log/" + f)) << f;
+  EXPECT_EQ(Slurp(a + "/run.mcap"), Slurp(b + "/run.mcap")) << "run.mcap";
+  EXPECT_NE(Slurp(a + "/run.mcap"), Slurp(c + "/run.mcap"));
   EXPECT_NE(Slurp(a + "/log/imu.csv"), Slurp(c + "/log/imu.csv")) << "the seed does not reach the IMU noise";
   // results.json on disk is what RunScenario returned.
   EXPECT_EQ(nlohmann::json::parse(Slurp(a + "/results.json")), ra);
@@ -64,6 +72,7 @@ TEST(Determinism, AMissionWithPipelinedMapUpdatesIsBitIdentical) {
     Scenario s = LoadScenario(test::SourcePath("scenarios/navigation_dynamic_obstacle.yaml"));
     s.duration_s = 15.0;
     s.render.enabled = false;
+    s.record.csv = true;   // commands.csv is compared below
     return s;
   };
   ASSERT_TRUE(mission().stack.manager.navigation.pipeline_map_updates);
@@ -79,6 +88,8 @@ TEST(Determinism, AMissionWithPipelinedMapUpdatesIsBitIdentical) {
   EXPECT_EQ(ra["navigation"]["replans"], rb["navigation"]["replans"]);
   for (const char* f : {"ground_truth.csv", "estimate.csv", "commands.csv"})
     EXPECT_EQ(Slurp(a + "/log/" + f), Slurp(b + "/log/" + f)) << f;
+  // The log with the stack's outputs too (ICP results, map snapshots, MPC plans: docs/logs.md).
+  EXPECT_EQ(Slurp(a + "/run.mcap"), Slurp(b + "/run.mcap")) << "run.mcap";
 }
 
 // ICP on the estimator's worker thread, joined when its modelled latency ends,
@@ -88,6 +99,7 @@ TEST(Determinism, PipelinedIcpIsBitIdenticalToInlineIcp) {
     Scenario s = LoadScenario(test::SourcePath("scenarios/navigation_dynamic_obstacle.yaml"));
     s.duration_s = 8.0;
     s.render.enabled = false;
+    s.record.csv = true;   // commands.csv is compared below
     EXPECT_TRUE(s.stack.estimator);
     s.stack.estimator_params.pipeline_icp = pipelined;
     return s;

@@ -1,6 +1,7 @@
 #pragma once
-// A raw websocketpp client for the rosbridge tests: connects, sends text frames,
-// and collects every frame received (parsed as JSON) for the test to wait on.
+// A raw websocketpp client for the rosbridge tests (and tests/live): connects,
+// sends text frames, and collects every frame received (text parsed as JSON,
+// binary frames as bytes) for the test to wait on.
 
 #include <atomic>
 #include <chrono>
@@ -38,7 +39,8 @@ class WsClient {
     client_.set_close_handler([this](websocketpp::connection_hdl h) { Ended(h, false); });
     client_.set_message_handler([this](websocketpp::connection_hdl, Client::message_ptr m) {
       std::lock_guard<std::mutex> lock(mu_);
-      received_.push_back(Json::parse(m->get_payload(), nullptr, false));
+      if (m->get_opcode() == websocketpp::frame::opcode::binary) binary_.push_back(m->get_payload());
+      else received_.push_back(Json::parse(m->get_payload(), nullptr, false));
       cv_.notify_all();
     });
     std::error_code ec;
@@ -116,6 +118,26 @@ class WsClient {
     });
     return found;
   }
+  // The first binary frame received (removed) whose bytes match `pred` (tests/live).
+  std::optional<std::string> WaitForBinary(const std::function<bool(const std::string&)>& pred,
+                                           std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+    std::unique_lock<std::mutex> lock(mu_);
+    std::optional<std::string> found;
+    cv_.wait_for(lock, timeout, [&] {
+      for (auto it = binary_.begin(); it != binary_.end(); ++it)
+        if (pred(*it)) {
+          found = std::move(*it);
+          binary_.erase(it);
+          return true;
+        }
+      return false;
+    });
+    return found;
+  }
+  std::size_t CountBinary() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return binary_.size();
+  }
   std::optional<Json> WaitForOp(const std::string& op, std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
     return WaitFor([&](const Json& j) { return j.is_object() && j.value("op", "") == op; }, timeout);
   }
@@ -166,6 +188,7 @@ class WsClient {
   int http_status_ = 0;
   std::string http_reason_, http_body_;
   std::deque<Json> received_;
+  std::deque<std::string> binary_;   // binary frames, as received
 };
 
 }  // namespace waco::rosbridge::testing

@@ -153,7 +153,8 @@ int Emulate(const Scenario& s, const emulator::EmulatorParams& params) {
   return 0;
 }
 
-HilRig::HilRig(const Scenario& s, const World& world, const HilOptions& o, const std::string& log_dir) {
+HilRig::HilRig(const Scenario& s, const World& world, const HilOptions& o, const std::string& log_dir,
+               mcap::Bus* bus) {
   const int lidar_port = FreeUdpPort(), arm_state_port = FreeUdpPort();
   emulator = std::make_unique<ChildProcess>(EmulatorArgs(s, o, lidar_port, arm_state_port));
   const std::string line = emulator->ReadLine(o.ready_timeout_s);
@@ -164,10 +165,10 @@ HilRig::HilRig(const Scenario& s, const World& world, const HilOptions& o, const
   }
   spdlog::info("{}: device emulator (pid {}) ready: {}", s.name, emulator->pid(), ready.dump());
   BringUp(s, world, HilRobotParams(s, world, ready, lidar_port, arm_state_port),
-          common::Endpoint::Parse(Text(ready, "truth_tcp"), "emulator truth_tcp"), log_dir);
+          common::Endpoint::Parse(Text(ready, "truth_tcp"), "emulator truth_tcp"), log_dir, bus);
 }
 
-HilRig::HilRig(const Scenario& s, const World& world, const std::string& log_dir) {
+HilRig::HilRig(const Scenario& s, const World& world, const std::string& log_dir, mcap::Bus* bus) {
   const HardwareEndpoints& h = s.hardware;
   if (h.truth_tcp.empty())
     throw common::ConfigError(s.file + ": --robot hardware without hardware.truth_tcp: a run not scored against "
@@ -191,13 +192,13 @@ HilRig::HilRig(const Scenario& s, const World& world, const std::string& log_dir
   p.info = sim::WacoHardwareInfo(world.robot, world.drives, s.sim);
   p.info.command_latency_s = kHilCommandLatency_s;
   SetStaleLimits(p);
-  BringUp(s, world, p, common::Endpoint::Parse(h.truth_tcp, "hardware.truth_tcp"), log_dir);
+  BringUp(s, world, p, common::Endpoint::Parse(h.truth_tcp, "hardware.truth_tcp"), log_dir, bus);
 }
 
 void HilRig::BringUp(const Scenario& s, const World& world, const drivers::HardwareRobotParams& p,
-                     const common::Endpoint& truth_endpoint, const std::string& log_dir) {
+                     const common::Endpoint& truth_endpoint, const std::string& log_dir, mcap::Bus* bus) {
   robot = std::make_unique<drivers::HardwareRobot>(p);
-  rec = std::make_unique<RecordingRobot>(*robot, s.record, log_dir);
+  rec = std::make_unique<RecordingRobot>(*robot, s.record, log_dir, bus);
   truth = std::make_unique<HilTruth>(truth_endpoint, world.as_built, *rec, s.sim.physics.timestep_s);
   if (rec->Configure() != hal::Status::kOk) throw std::runtime_error(p.implementation + " robot: " + rec->LastError());
   if (rec->Activate() != hal::Status::kOk) throw std::runtime_error(p.implementation + " robot: " + rec->LastError());

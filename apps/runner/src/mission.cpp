@@ -10,13 +10,13 @@
 #include <memory>
 
 #include "mission_faults.hpp"
+#include "mission_stack.hpp"
 #include "mission_results.hpp"
 #include "mission_tasks.hpp"
 #include "mission_trace.hpp"
 #include "motion_metrics.hpp"
-#include "support/truth_estimate.hpp"
+#include "stack_recorder.hpp"
 #include "waco/common/stats.hpp"
-#include "waco/fine_localization/calibration.hpp"
 #include "waco/runner/hil.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/realtime.hpp"
@@ -30,54 +30,6 @@ namespace waco::runner {
 using nlohmann::json;
 
 namespace {
-
-// The manager, with the scenario's scripted operator commands applied at the
-// first tick at or after their time.
-class ManagerComponent final : public Component {
- public:
-  ManagerComponent(manager::Manager& m, std::vector<OperatorCommand> commands) : m_(m), commands_(std::move(commands)) {
-    std::sort(commands_.begin(), commands_.end(),
-              [](const OperatorCommand& a, const OperatorCommand& b) { return a.t_s < b.t_s; });
-  }
-  void Tick(double t) override {
-    while (next_ < commands_.size() && commands_[next_].t_s <= t + 1e-9) {
-      switch (*commands_[next_++].command) {   // validated: always set
-        case OperatorCommandType::kPause: m_.Pause(t); break;
-        case OperatorCommandType::kResume: m_.Resume(t); break;
-        case OperatorCommandType::kSkip: m_.Skip(t); break;
-        case OperatorCommandType::kAbort: m_.Abort(t); break;
-        case OperatorCommandType::kEstop: m_.EmergencyStop(t); break;
-      }
-    }
-    m_.Tick(t);
-  }
-
- private:
-  manager::Manager& m_;
-  std::vector<OperatorCommand> commands_;
-  std::size_t next_ = 0;
-};
-
-// The manager's base estimate: the estimator on the hal readings, or ground truth.
-struct Localization {
-  std::unique_ptr<EstimatorComponent> estimator;   // null with stack.localization: truth
-  manager::EstimateSource source;
-};
-
-Localization MakeLocalization(const Scenario& s, const World& world, hal::Multiplexer& mux,
-                              const hal::HardwareInfo& info, const sim::SimRobot* sim) {
-  Localization loc;
-  if (s.stack.localization == LocalizationSource::kEstimator) {
-    loc.estimator = std::make_unique<EstimatorComponent>(
-        mux.NewClient("estimator"), MakeEstimatorNode(s, world.robot, info.wheel_encoder_ticks_per_rev));
-    const estimation::EstimatorNode* n = &loc.estimator->node();
-    loc.source = [n](double t) { return n->Estimate(t); };
-  } else {
-    if (!sim) throw common::ConfigError(s.file + ": stack.localization: truth needs the in-process simulator (--robot sim)");
-    loc.source = test::GroundTruthEstimate(*sim);
-  }
-  return loc;
-}
 
 // The live operator endpoint, when the scenario has one.
 std::unique_ptr<OperatorLink> MakeOperatorLink(const Scenario& s, manager::Manager& mgr,
@@ -127,42 +79,47 @@ json ResumedJson(const Resume& resume, const sim::StartPose& start) {
 
 std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& world, MissionRig& rig, json& r) {
   const std::string log_dir = opt.out_dir + "/log";
-  const Localization loc = MakeLocalization(s, world, rig.mux, rig.robot.Info(), rig.sim);
-  manager::Manager mgr(rig.mux.NewClient("manager"), rig.mux.NewClient("station"), world.robot, &s.stack_model,
-                       s.stack.mpc, s.stack.control, s.stack.manager, loc.source);
-  if (!s.stack.calibration_file.empty())
-    mgr.SetHeadCalibration(fine_localization::LoadHeadCalibration(s.stack.calibration_file));
-  const task_interface::TaskInterface ti = MakeTaskInterface(s.stack_model);
-  const json rejected = AssembleMission(s, *world.as_built, ti, mgr, opt.resume.get());
+  MissionStack stack(s, world, rig.mux, rig.robot.Info(), rig.sim, opt.resume.get());
+  manager::Manager& mgr = *stack.manager;
+  const task_interface::TaskInterface& ti = stack.tasks;
+  const json& rejected = stack.rejected;
   // The mission's progress on disk, after the manager's step in each cycle.
   TaskJournal journal(opt.out_dir + "/" + kTaskJournalFile, s, opt.resume.get(), mgr,
-                      opt.robot == RobotKind::kHardware ? nullptr : &rig.truth, loc.source, s.record.flush_every_s);
+                      opt.robot == RobotKind::kHardware ? nullptr : &rig.truth, stack.source, s.record.flush_every_s);
 
   // The components; the live operator endpoint after the manager's step in
   // each cycle, so a command acts at the next one.
-  GroundTruthRecorder gt(rig.truth, log_dir, s.record.flush_every_s);
+  // The run's log besides the hal streams (docs/logs.md): the building and the
+  // robot's fixed frames at t = 0, ground truth at its rate, the stack's outputs.
+  LogChannels log(opt.bus);
+  RecordFixedContent(log, s, world, opt.robot != RobotKind::kHardware);
+  TruthTopics truth_topics(log);
+  GroundTruthRecorder gt(rig.truth, log_dir, s.record.flush_every_s, &truth_topics);
   const double joint_velocity_max_radps = common::Max(world.robot.Chain("arm_base", "ee").velocity_limit());
   MotionMetrics motion(rig.truth, world.robot, s.stack.mpc.limits.base_speed_max_mps,
                        LimitTolerance::FromIntegrator(rig.truth.timestep_s(), s.stack.control.arm.max_accel_radps2,
                                                       s.stack.manager.navigation.planner.limits.a_max_mps2,
                                                       joint_velocity_max_radps));
-  ManagerComponent mc(mgr, s.mission.operator_commands);
-  const std::unique_ptr<OperatorLink> link = MakeOperatorLink(s, mgr, ti, loc.source);
+  ManagerComponent& mc = *stack.component;
+  const std::unique_ptr<OperatorLink> link = MakeOperatorLink(s, mgr, ti, stack.source);
   std::unique_ptr<EstimatorMetrics> est_metrics;
-  if (loc.estimator) {
-    rig.exec.Add("estimator", loc.estimator.get(), 0.01);
-    est_metrics = std::make_unique<EstimatorMetrics>(rig.truth, loc.estimator->node(), s.metrics, log_dir,
+  if (stack.estimator) {
+    rig.exec.Add("estimator", stack.estimator.get(), kEstimatorPeriodS);
+    est_metrics = std::make_unique<EstimatorMetrics>(rig.truth, stack.estimator->node(), s.metrics, log_dir,
                                                      s.record.flush_every_s);
     rig.exec.Add("estimator_metrics", est_metrics.get(), 0.02);
   }
   rig.exec.Add("manager", &mc, s.stack.manager.cycle_s);
+  StackRecorder stack_recorder(log, &mgr, stack.source, stack.estimator ? &stack.estimator->mutable_node() : nullptr,
+                               world.robot);
+  rig.exec.Add("stack_recorder", &stack_recorder, s.stack.manager.cycle_s);
   rig.exec.Add("task_journal", &journal, s.stack.manager.cycle_s);
   if (link) rig.exec.Add("operator_link", link.get(), s.stack.manager.cycle_s);
   rig.attach_motion(motion);
   rig.exec.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
 
-  MissionTrace trace(s, opt, rig.truth, mgr, loc.source);
-  FaultWatch faults(s, rig.truth, mgr, loc.source, motion);
+  MissionTrace trace(s, opt, rig.truth, mgr, stack.source);
+  FaultWatch faults(s, rig.truth, mgr, stack.source, motion);
   std::string status = "ok";
   rig.exec.RunUntil(s.duration_s, [&]() {
     trace.Tick();
@@ -202,6 +159,7 @@ std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& w
   WriteMotionResults(mgr, rig.truth, trace, gt, motion, tally, r);
   if (est_metrics) r["estimator"] = est_metrics->Summary();
   if (link) r["operator_link"] = link->Stats();
+  r["recording"]["stack"] = log.Summary();
   r["task_journal"] = {{"file", kTaskJournalFile}, {"lines", journal.lines_written()}};
   if (!journal.error().empty()) r["task_journal"]["error"] = journal.error();
   if (opt.resume) r["resumed"] = ResumedJson(*opt.resume, s.start);
@@ -216,7 +174,7 @@ std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& w
 
 std::string RunMissionSim(const Scenario& s, const RunOptions& opt, json& r) {
   const World world = LoadWorld(s);
-  SimRig rig(world, s.sim, s.start, s.seed, s.record, opt.out_dir + "/log");
+  SimRig rig(world, s.sim, s.start, s.seed, s.record, opt.out_dir + "/log", opt.bus);
   SimTruth truth(rig.sim);
   LockstepExecutor exec(rig.sim);
   MissionRig m{rig.rec, rig.mux, truth, exec, &rig.sim, {}, {}};
@@ -225,6 +183,7 @@ std::string RunMissionSim(const Scenario& s, const RunOptions& opt, json& r) {
   m.link_lost = [] { return std::string(); };
   const std::string status = MissionBody(s, opt, world, m, r);
   rig.rec.Flush();
+  r["recording"]["hal"] = CostJson(rig.rec.cost());
   r["robot"] = "sim";
   return status;
 }
@@ -247,8 +206,8 @@ std::string RunMissionWire(const Scenario& s, const RunOptions& opt, json& r) {
   ho.cuts = opt.hil_cuts;
   ho.crash_at_s = opt.hil_crash_at_s;
   std::unique_ptr<HilRig> rig_ptr = opt.robot == RobotKind::kHil
-                                        ? std::make_unique<HilRig>(s, world, ho, opt.out_dir + "/log")
-                                        : std::make_unique<HilRig>(s, world, opt.out_dir + "/log");
+                                        ? std::make_unique<HilRig>(s, world, ho, opt.out_dir + "/log", opt.bus)
+                                        : std::make_unique<HilRig>(s, world, opt.out_dir + "/log", opt.bus);
   HilRig& rig = *rig_ptr;
   RealtimeExecutor exec(*rig.rec);
   TruthPump pump(*rig.truth);
@@ -264,6 +223,7 @@ std::string RunMissionWire(const Scenario& s, const RunOptions& opt, json& r) {
   const std::string status = MissionBody(s, o, world, m, r);
   r["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   rig.rec->Flush();
+  r["recording"]["hal"] = CostJson(rig.rec->cost());
   r["robot"] = ToString(opt.robot);
   r["realtime"] = exec.Stats();
   r["realtime"]["deadline_miss_ratio"] = exec.MissRatio("manager");

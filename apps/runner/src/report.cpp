@@ -77,6 +77,8 @@ footer{margin-top:36px;color:var(--mut);font-size:12px}
 
 }  // namespace
 
+const char* ReportCss() { return kCss; }
+
 std::string RenderReportHtml(const json& r, const std::string& dir, const std::string& source) {
   if (!r.is_object())
     throw std::runtime_error(source + ": expected a JSON object at the top level, got " + std::string(r.type_name()));

@@ -146,8 +146,41 @@ void Station::Validate() const {
 
 namespace {
 
-// Applies one "a.b.c=value" (value in YAML syntax) to the scenario's tree,
-// creating missing mappings; throws ConfigError naming the override.
+// One step of an override's key: a mapping key, then list indices
+// ("weights[2]" is key "weights", indices {2}).
+struct KeyStep {
+  std::string key;
+  std::vector<std::size_t> indices;
+};
+
+// Splits "a.b[2].c" into steps; `fail` throws naming the override.
+template <class Fail>
+std::vector<KeyStep> ParseOverrideKey(const std::string& dotted, const Fail& fail) {
+  std::vector<KeyStep> steps;
+  std::stringstream ss(dotted);
+  for (std::string k; std::getline(ss, k, '.');) {
+    KeyStep step;
+    const std::size_t open = k.find('[');
+    step.key = k.substr(0, open);
+    if (step.key.empty()) fail("an empty key");
+    for (std::size_t at = open; at != std::string::npos; at = k.find('[', at)) {
+      const std::size_t close = k.find(']', at);
+      const std::string digits = close == std::string::npos ? "" : k.substr(at + 1, close - at - 1);
+      if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos ||
+          (close + 1 < k.size() && k[close + 1] != '['))
+        fail("'" + k + "': a list index is written key[N] with N a decimal number");
+      step.indices.push_back(static_cast<std::size_t>(std::stoull(digits)));
+      at = close + 1;
+    }
+    steps.push_back(std::move(step));
+  }
+  if (dotted.empty() || dotted.back() == '.') fail("an empty key");
+  return steps;
+}
+
+// Applies one "a.b.c=value" or "a.b[2]=value" (value in YAML syntax) to the
+// scenario's tree, creating missing mappings (a list index needs the list in
+// the file); throws ConfigError naming the override.
 void ApplyOverride(YAML::Node root, const std::string& path, const std::string& assignment) {
   const auto fail = [&](const std::string& why) {
     throw common::ConfigError(path + ": override '" + assignment + "': " + why);
@@ -160,18 +193,30 @@ void ApplyOverride(YAML::Node root, const std::string& path, const std::string& 
   } catch (const YAML::Exception& e) {
     fail(std::string("the value is not YAML: ") + e.what());
   }
-  std::vector<std::string> keys;
-  std::stringstream ss(assignment.substr(0, eq));
-  for (std::string k; std::getline(ss, k, '.');) {
-    if (k.empty()) fail("an empty key");
-    keys.push_back(k);
-  }
+  const std::vector<KeyStep> steps = ParseOverrideKey(assignment.substr(0, eq), fail);
   YAML::Node node = root;
-  for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
-    if (node[keys[i]] && !node[keys[i]].IsMap()) fail("'" + keys[i] + "' is not a mapping");
-    node.reset(node[keys[i]]);
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const KeyStep& step = steps[i];
+    const bool last = i + 1 == steps.size();
+    if (last && step.indices.empty()) {
+      node[step.key] = value;
+      return;
+    }
+    if (node[step.key] && !node[step.key].IsMap() && step.indices.empty()) fail("'" + step.key + "' is not a mapping");
+    node.reset(node[step.key]);
+    for (std::size_t j = 0; j < step.indices.size(); ++j) {
+      const std::size_t index = step.indices[j];
+      if (!node.IsSequence() || index >= node.size())
+        fail("'" + step.key + "' is not a list with an item " + std::to_string(index) + " in the file (" +
+             std::to_string(node.IsSequence() ? node.size() : 0) + " items); give the whole list in the scenario");
+      if (last && j + 1 == step.indices.size()) {
+        node[index] = value;
+        return;
+      }
+      node.reset(node[index]);
+    }
+    if (!last && !node.IsMap() && node.IsDefined() && !node.IsNull()) fail("'" + step.key + "[...]' is not a mapping");
   }
-  node[keys.back()] = value;
 }
 
 }  // namespace

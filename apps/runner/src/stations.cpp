@@ -9,6 +9,7 @@
 
 #include "waco/common/io.hpp"
 #include "waco/render/offscreen.hpp"
+#include "stack_recorder.hpp"
 #include "waco/runner/lockstep.hpp"
 #include "waco/runner/recorder.hpp"
 #include "waco/runner/task_results.hpp"
@@ -159,11 +160,12 @@ json StationJson(const Scenario& s, const Station& st, const fine_localization::
 
 // One station: a fresh simulation with the base parked at its point, its jobs
 // run until done, failed or its duration is up.
-void RunStation(const Scenario& s, const RunOptions& opt, const World& world, const Station& st, StationsSoFar& acc) {
+void RunStation(const Scenario& s, const RunOptions& opt, const World& world, const Station& st, StationsSoFar& acc,
+                StationTopics& topics) {
   const fine_localization::TaskGeometry g = ReferenceGeometry(s.site, st.location);
   const sim::StartPose start = StationStart(st, g);
   const std::string log_dir = opt.out_dir + "/log/" + st.name;
-  SimRig rig(world, s.sim, start, common::DeriveSeed(s.seed, "station:" + st.name), s.record, log_dir);
+  SimRig rig(world, s.sim, start, common::DeriveSeed(s.seed, "station:" + st.name), s.record, log_dir, opt.bus);
   manager::StationParams sp = s.stack.station;
   if (sp.stow_rad.empty()) sp.stow_rad.assign(start.arm_q_rad.begin(), start.arm_q_rad.end());
   manager::StationExecutor exec(rig.rec, world.robot, s.stack_model, sp,
@@ -177,7 +179,7 @@ void RunStation(const Scenario& s, const RunOptions& opt, const World& world, co
   QueueJobs(s, st, g, exec);
   ExecutorComponent comp(exec);
   const SimTruth truth(rig.sim);
-  GroundTruthRecorder gt(truth, log_dir, s.record.flush_every_s);
+  GroundTruthRecorder gt(truth, log_dir, s.record.flush_every_s, &topics.truth());
   LockstepExecutor lock(rig.sim);
   lock.Add("station", &comp, 0.01);
   lock.Add("ground_truth", &gt, 1.0 / s.record.ground_truth_rate_hz);
@@ -187,6 +189,7 @@ void RunStation(const Scenario& s, const RunOptions& opt, const World& world, co
   });
   if (StopRequested()) acc.overall = "interrupted";
   acc.sim_time_s += rig.sim.Now();
+  topics.HalResults(rig.sim.Now(), st.name, exec.hal_results());
   rig.rec.Deactivate();
   rig.rec.Flush();
   const bool done = exec.state() == manager::StationState::kDone;
@@ -209,7 +212,10 @@ std::string RunStations(const Scenario& s, const RunOptions& opt, json& results)
   const World world = LoadWorld(s);
   StationsSoFar acc;
   if (!s.stack.calibration_file.empty()) acc.calibration = fine_localization::LoadHeadCalibration(s.stack.calibration_file);
-  for (const Station& st : s.stations) RunStation(s, opt, world, st, acc);
+  LogChannels log(opt.bus);   // the run's log besides the hal streams (docs/logs.md)
+  StationTopics topics(log, s, world);
+  for (const Station& st : s.stations) RunStation(s, opt, world, st, acc, topics);
+  results["recording"]["stack"] = log.Summary();
   if (SummarizeTasks(acc.tasks, s.site, results) > 0 && acc.overall == "ok") acc.overall = "dots_missing";
   results["stations"] = acc.stations;
   results["tasks"] = acc.tasks;

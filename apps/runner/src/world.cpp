@@ -14,8 +14,8 @@ World LoadWorld(const sim::Site& site, const sim::AsBuiltSpec& spec, std::uint64
 World LoadWorld(const Scenario& s) { return LoadWorld(s.site, s.as_built, common::DeriveSeed(s.seed, "surface")); }
 
 SimRig::SimRig(const World& world, const sim::SimParams& params, const sim::StartPose& start, std::uint64_t seed,
-               const RecordParams& record, const std::string& log_dir)
-    : sim(world.robot, world.drives, world.as_built, params, start, seed), rec(sim, record, log_dir), mux(rec) {
+               const RecordParams& record, const std::string& log_dir, mcap::Bus* bus)
+    : sim(world.robot, world.drives, world.as_built, params, start, seed), rec(sim, record, log_dir, bus), mux(rec) {
   if (rec.Configure() != hal::Status::kOk || rec.Activate() != hal::Status::kOk)
     throw std::runtime_error("simulated robot failed to activate: " + rec.LastError());
 }

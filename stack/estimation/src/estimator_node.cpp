@@ -149,7 +149,7 @@ void EstimatorNode::ProcessScan(hal::LidarScan scan, double now) {
     done.set_value(job());
     outcome = done.get_future();
   }
-  pending_.push_back({due, t_ref, std::move(outcome)});
+  pending_.push_back({due, t_ref, std::move(outcome), T_guess});
 }
 
 EstimatorNode::~EstimatorNode() {
@@ -178,19 +178,22 @@ void EstimatorNode::Tick(double t) {
     const IcpOutcome o = p.outcome.get();   // waits for the worker if it is behind
     stats_.icp_ms.push_back(o.wall_ms);
     ++stats_.icp_status[localization::ToString(o.result.status)];
+    bool applied = false;
     if (!localization::Usable(o.result.status)) {
       ++stats_.icp_failed;
-      continue;
-    }
-    ++stats_.icp_ok;
-    const PoseUpdate u = mhe_.AddLidarPose(p.t_scan, o.result.T_building_lidar, o.result.covariance);
-    if (u == PoseUpdate::kApplied) {
-      changed = true;
-      t_last_pose_s_ = t;
-      pose_applied_ = true;
     } else {
-      ++stats_.icp_rejected;
+      ++stats_.icp_ok;
+      const PoseUpdate u = mhe_.AddLidarPose(p.t_scan, o.result.T_building_lidar, o.result.covariance);
+      applied = u == PoseUpdate::kApplied;
+      if (applied) {
+        changed = true;
+        t_last_pose_s_ = t;
+        pose_applied_ = true;
+      } else {
+        ++stats_.icp_rejected;
+      }
     }
+    if (icp_observer_) icp_observer_({t, p.t_scan, o.result, p.T_guess, applied});
   }
   if (changed) {
     const auto t0 = Clock::now();

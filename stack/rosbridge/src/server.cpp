@@ -13,8 +13,6 @@
 namespace waco::rosbridge {
 
 namespace {
-constexpr long kCloseHandshakeTimeout_ms = 500;
-constexpr long kOpenHandshakeTimeout_ms = 5000;
 constexpr auto kShutdownWait = std::chrono::milliseconds(1500);   // for clients to acknowledge the close
 constexpr std::size_t kMaxQuotedChars = 200;   // of a client's Origin quoted in a refusal
 
@@ -27,44 +25,15 @@ const ServerParams& Validated(const ServerParams& params) {
 // params_ is declared before queue_: validated before the queue takes its capacity.
 Server::Impl::Impl(const ServerParams& params) : params_(Validated(params)), queue_(params_.max_pending_requests) {
   if (!params_.token_file.empty()) token_ = ReadTokenFile(params_.token_file);
-  ws_.clear_access_channels(websocketpp::log::alevel::all);
-  ws_.clear_error_channels(websocketpp::log::elevel::all);
-  ws_.set_max_message_size(static_cast<std::size_t>(params_.max_message_bytes));
-  ws_.set_max_http_body_size(static_cast<std::size_t>(params_.max_message_bytes));
-  ws_.set_close_handshake_timeout(kCloseHandshakeTimeout_ms);
-  ws_.set_open_handshake_timeout(kOpenHandshakeTimeout_ms);
-  ws_.set_reuse_addr(true);
   ws_.set_validate_handler([this](Hdl h) { return OnValidate(h); });
   ws_.set_open_handler([this](Hdl h) { OnOpen(h); });
   ws_.set_close_handler([this](Hdl h) { OnClose(h); });
   ws_.set_fail_handler([this](Hdl h) { OnClose(h); });
   ws_.set_message_handler([this](Hdl h, WsServer::message_ptr m) { OnMessage(h, m); });
-
-  std::error_code ec;
-  ws_.init_asio(ec);
-  if (!ec) ws_.listen(params_.host, std::to_string(params_.port), ec);
-  if (!ec) ws_.start_accept(ec);
-  if (ec)
-    throw std::runtime_error("rosbridge: cannot listen on " + params_.host + ":" + std::to_string(params_.port) +
-                             ": " + ec.message());
-  port_ = ws_.get_local_endpoint(ec).port();
-  if (ec) throw std::runtime_error("rosbridge: cannot read the bound port: " + ec.message());
-
-  std::promise<void> done;
-  done_ = done.get_future();
-  thread_ = std::thread([this, done = std::move(done)]() mutable {
-    for (;;) {
-      try {
-        ws_.run();
-        break;
-      } catch (...) {
-        // A handler threw despite the guards (a websocketpp or asio bug):
-        // keep serving; asio allows run() again after a handler exception.
-        ++errors_;
-      }
-    }
-    done.set_value();
-  });
+  WsLimits limits;
+  limits.max_message_bytes = static_cast<std::size_t>(params_.max_message_bytes);
+  port_ = ListenQuietly(ws_, limits, params_.host, params_.port, "rosbridge");
+  thread_ = RunNetworkThread(ws_, errors_, done_);
 }
 
 void Server::Impl::Shutdown() {
@@ -97,17 +66,6 @@ ServerStats Server::Impl::Stats() const {
   return s;
 }
 
-bool Server::Impl::RefuseHandshake(Hdl hdl, websocketpp::http::status_code::value status, const std::string& reason) {
-  std::error_code ec;
-  auto con = ws_.get_con_from_hdl(hdl, ec);
-  if (ec) return false;
-  ++refused_handshakes_;
-  con->set_status(status, reason);
-  con->set_body(reason + "\n");
-  con->replace_header("Content-Type", "text/plain");
-  return false;
-}
-
 bool Server::Impl::OnValidate(Hdl hdl) {
   std::error_code ec;
   auto con = ws_.get_con_from_hdl(hdl, ec);
@@ -123,16 +81,12 @@ bool Server::Impl::OnValidate(Hdl hdl) {
                                     ? "none are allowed (allowed_origins is empty)"
                                     : "it is not in allowed_origins (" +
                                           std::to_string(params_.allowed_origins.size()) + " configured)";
-    return RefuseHandshake(hdl, websocketpp::http::status_code::forbidden,
-                           "Forbidden: Origin '" + origin.substr(0, kMaxQuotedChars) +
-                               "' is not allowed: " + allowed + "; clients outside a browser send no Origin");
+    return RefuseHandshake(ws_, hdl, websocketpp::http::status_code::forbidden,
+                           "Forbidden: Origin '" + origin.substr(0, kMaxQuotedChars) + "' is not allowed: " + allowed +
+                               "; clients outside a browser send no Origin",
+                           refused_handshakes_);
   }
-  if (static_cast<int>(admitted_.size()) >= params_.max_clients)
-    return RefuseHandshake(hdl, websocketpp::http::status_code::service_unavailable,
-                           "Service Unavailable: " + std::to_string(admitted_.size()) +
-                               " clients connected, max_clients = " + std::to_string(params_.max_clients));
-  admitted_.insert(hdl);
-  return true;
+  return AdmitWithinMaxClients(ws_, hdl, admitted_, params_.max_clients, refused_handshakes_);
 }
 
 void Server::Impl::OnOpen(Hdl hdl) {

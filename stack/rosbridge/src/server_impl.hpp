@@ -82,8 +82,6 @@ class Server::Impl {
     }
   }
   bool OnValidate(Hdl hdl);
-  // Refuses the handshake with `status` and `reason` (status text and body).
-  bool RefuseHandshake(Hdl hdl, websocketpp::http::status_code::value status, const std::string& reason);
   void OnOpen(Hdl hdl);
   void OnClose(Hdl hdl);
   void OnMessage(Hdl hdl, const WsServer::message_ptr& m) noexcept;

@@ -10,6 +10,7 @@
 
 #include "svg.hpp"
 #include "text.hpp"
+#include "waco/common/base64.hpp"
 #include "waco/common/stats.hpp"
 #include "waco/runner/input_file.hpp"
 #include "waco/runner/report.hpp"
@@ -52,33 +53,6 @@ const PaperLocation* Paper(const std::string& location) {
   return nullptr;
 }
 
-std::string Base64(const std::string& in) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const unsigned n = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8 | (unsigned char)in[i + 2];
-    out += t[n >> 18 & 63];
-    out += t[n >> 12 & 63];
-    out += t[n >> 6 & 63];
-    out += t[n & 63];
-  }
-  if (i + 1 == in.size()) {
-    const unsigned n = (unsigned char)in[i] << 16;
-    out += t[n >> 18 & 63];
-    out += t[n >> 12 & 63];
-    out += "==";
-  } else if (i + 2 == in.size()) {
-    const unsigned n = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8;
-    out += t[n >> 18 & 63];
-    out += t[n >> 12 & 63];
-    out += t[n >> 6 & 63];
-    out += '=';
-  }
-  return out;
-}
-
 // A picture results.json names, read from the run directory, or why it is left
 // out of the page (`refused`).
 struct PictureFile {
@@ -116,7 +90,7 @@ PictureFile ReadPicture(const std::string& dir, const std::string& file) {
   return p;
 }
 
-std::string PngDataUri(const std::string& png) { return "data:image/png;base64," + Base64(png); }
+std::string PngDataUri(const std::string& png) { return "data:image/png;base64," + common::Base64(png); }
 
 // A picture left out of the page, the entry named with the reason.
 std::string LeftOut(const std::string& file, const std::string& why) {

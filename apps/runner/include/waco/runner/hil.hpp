@@ -51,13 +51,15 @@ struct HilOptions {
 };
 
 struct HilRig {
-  // --robot hil: starts the emulator as a child and talks to it.
-  HilRig(const Scenario& s, const World& world, const HilOptions& options, const std::string& log_dir);
+  // --robot hil: starts the emulator as a child and talks to it. The hal
+  // traffic is recorded into `log_dir` and onto `bus` (may be null; RecordingRobot).
+  HilRig(const Scenario& s, const World& world, const HilOptions& options, const std::string& log_dir,
+         mcap::Bus* bus = nullptr);
   // --robot hardware: the drivers against the devices of `s.hardware` (no
   // child); scored against ground truth only when `hardware.truth_tcp` names
   // a twin's emulator (throws common::ConfigError otherwise: an unscored run
   // is not supported yet).
-  HilRig(const Scenario& s, const World& world, const std::string& log_dir);
+  HilRig(const Scenario& s, const World& world, const std::string& log_dir, mcap::Bus* bus = nullptr);
   ~HilRig();
   std::unique_ptr<ChildProcess> emulator;   // null in hardware mode
   nlohmann::json ready;                      // the emulator's ready line
@@ -70,7 +72,7 @@ struct HilRig {
 
  private:
   void BringUp(const Scenario& s, const World& world, const drivers::HardwareRobotParams& p,
-               const common::Endpoint& truth_endpoint, const std::string& log_dir);
+               const common::Endpoint& truth_endpoint, const std::string& log_dir, mcap::Bus* bus);
 };
 
 // Parses "device@t_s" (device: imu, base, lidar, arm, laser_head); throws

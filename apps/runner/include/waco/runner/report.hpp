@@ -35,6 +35,10 @@ void WriteReport(const std::string& dir);
 std::string RenderReportHtml(const nlohmann::json& results, const std::string& dir,
                              const std::string& source = "results.json");
 
+// The report page's style sheet (its classes are the ones report/svg.hpp's
+// plots use); `waco tune`'s report page shares it.
+const char* ReportCss();
+
 // The paper's Table I (mean positioning errors of a 3x3 dot pattern) with the
 // lateral HAL reference distances of its Section IV-C discussion.
 struct PaperLocation {

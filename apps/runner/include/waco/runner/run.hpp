@@ -7,12 +7,18 @@
 #include <nlohmann/json.hpp>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "waco/emulator/emulator.hpp"
+#include "waco/live/server.hpp"
 
 #include "waco/runner/scenario.hpp"
+
+namespace waco::mcap {
+class Bus;   // waco/mcap/sink.hpp
+}
 
 namespace waco::runner {
 
@@ -34,6 +40,18 @@ struct RunOptions {
   // --resume: the journal of the run this one resumes (task_journal.hpp); its
   // ended tasks are not run again. The scenario's start is already ResumeStart's.
   std::shared_ptr<const Resume> resume;
+  // Set by RunScenario for the run itself (callers leave it null): the run's
+  // message bus (docs/logs.md), which DIR/run.mcap is attached to when
+  // record.mcap is on. Every recorder of the run writes its topics into it
+  // (hal streams: RecordingRobot; the stack, ground truth, the scene: the
+  // mission's recorders); a live view attaches as one more sink. Null when
+  // nothing listens (record.mcap off, no live view): recorders then encode
+  // nothing. Not owned; it outlives the run function; one thread (the run's)
+  // writes into it.
+  mcap::Bus* bus = nullptr;
+  // --live [--live-port N]: a Foxglove WebSocket view of the run (logging/live),
+  // attached to the run's bus by RunScenario; results.json gets `live`.
+  std::optional<live::ServerParams> live;
 };
 
 // A run's folder (docs/logs.md): the run writes into StagingFolder(out_dir)
@@ -42,6 +60,8 @@ struct RunOptions {
 // logs. out_dir must be absent, empty or a run folder (ConfigError otherwise).
 inline constexpr const char* kStagingSuffix = ".partial";
 inline constexpr const char* kRunMarker = ".waco-run";
+// The run's MCAP log in its folder (record.mcap; docs/logs.md).
+inline constexpr const char* kMcapFile = "run.mcap";
 std::string StagingFolder(const std::string& out_dir);
 
 // Returns the results JSON it wrote. Throws std::runtime_error on I/O failures;

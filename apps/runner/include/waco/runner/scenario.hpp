@@ -43,8 +43,11 @@
 
 namespace waco::runner {
 
-// Which streams go into DIR/log/ (docs/logs.md).
+// What a run records (docs/logs.md): DIR/run.mcap, and which streams go into
+// DIR/log/ as CSV and PLY.
 struct RecordParams {
+  bool mcap = true;                     // DIR/run.mcap: every hal stream, the stack's outputs, ground truth
+  bool csv = false;                     // the hal streams as DIR/log/*.csv, lidar/*.ply (the fields below pick)
   bool imu = true;                      // imu.csv
   bool wheel_encoders = true;           // wheel_encoders.csv
   bool arm_state = true;                // arm_state.csv
@@ -52,8 +55,13 @@ struct RecordParams {
   int lidar_every_n_scans = 10;         // every Nth LiDAR sweep as lidar/*.ply; 0: none
   double ground_truth_rate_hz = 50.0;   // Hz; ground_truth.csv sampling rate
   double flush_every_s = 1.0;           // s, robot clock; logs reach the disk at least this often (0.01..60)
+  // Encode and write the run's bus (run.mcap, live view) on its own thread,
+  // off the run's; false: inline (the same bytes, slower).
+  bool bus_thread = true;
   template <class V>
   void VisitFields(V& v) {
+    v("mcap", mcap);
+    v("csv", csv);
     v("imu", imu);
     v("wheel_encoders", wheel_encoders);
     v("arm_state", arm_state);
@@ -61,6 +69,7 @@ struct RecordParams {
     v("lidar_every_n_scans", lidar_every_n_scans);
     v("ground_truth_rate_hz", ground_truth_rate_hz);
     v("flush_every_s", flush_every_s);
+    v("bus_thread", bus_thread);
   }
   void Validate() const;
 };
@@ -373,7 +382,8 @@ struct Scenario {
 // Throws common::ConfigError (file:line: field: message) or std::runtime_error
 // naming a broken mesh.
 // `overrides`: "dotted.key=value" assignments (value in YAML syntax) applied to
-// the file's tree before it is read, e.g. "experiment.runs=6" (`waco run --set`).
+// the file's tree before it is read, e.g. "experiment.runs=6" (`waco run --set`);
+// "stack.mpc.terms.input.weights[2]=0.5" sets one item of a list the file gives.
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
 
 // A task at a site location (`location` names one of the site's reference

@@ -17,6 +17,10 @@
 
 namespace waco::runner {
 
+// The estimator node's tick period in every run (s): it reads the robot and
+// runs what is due (its MHE runs at its own rate within; estimation.md).
+inline constexpr double kEstimatorPeriodS = 0.01;
+
 // Reads the robot and runs the estimator node.
 // The scenario's estimator, initialized at the rough start pose the stack is
 // given (the true start plus stack.initial_pose_error).
@@ -29,6 +33,7 @@ class EstimatorComponent final : public Component {
       : robot_(robot), node_(std::move(node)) {}
   void Tick(double t_s) override;
   const estimation::EstimatorNode& node() const { return *node_; }
+  estimation::EstimatorNode& mutable_node() { return *node_; }   // e.g. to observe its ICP results
 
  private:
   hal::RobotInterface& robot_;

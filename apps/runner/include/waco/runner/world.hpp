@@ -34,12 +34,13 @@ World LoadWorld(const sim::Site& site, const sim::AsBuiltSpec& spec, std::uint64
 World LoadWorld(const Scenario& scenario);
 
 // One simulated robot in `world`, configured and active, its hal traffic
-// recorded into `log_dir`. Consumers take clients of `mux` (or `rec` directly
-// when there is only one). The rig keeps no reference to `world`.
+// recorded into `log_dir` and onto `bus` (may be null; RecordingRobot).
+// Consumers take clients of `mux` (or `rec` directly when there is only one).
+// The rig keeps no reference to `world`.
 struct SimRig {
   // Throws std::runtime_error when the robot fails to configure or activate.
   SimRig(const World& world, const sim::SimParams& params, const sim::StartPose& start, std::uint64_t seed,
-         const RecordParams& record, const std::string& log_dir);
+         const RecordParams& record, const std::string& log_dir, mcap::Bus* bus = nullptr);
   sim::SimRobot sim;
   RecordingRobot rec;
   hal::Multiplexer mux;

@@ -14,6 +14,7 @@
 // reason) comes with every estimate, and every detection is a FaultEvent.
 
 #include <deque>
+#include <functional>
 #include <future>
 #include <map>
 #include <string>
@@ -101,6 +102,16 @@ struct BaseEstimate {
   std::string health_reason;            // empty when ok
 };
 
+// One ICP result as the estimator handled it, when its modelled latency ended
+// (the run's log records these: SetIcpObserver).
+struct IcpReport {
+  double t_s = 0.0;                      // robot time it was handled at
+  double t_scan_s = 0.0;                 // the sweep's reference time (its first firing)
+  localization::IcpResult result;
+  common::Rigidd T_building_lidar_guess; // the prediction the alignment started from
+  bool applied = false;                  // fused by the estimator (usable, not rejected)
+};
+
 struct EstimatorNodeStats {
   std::vector<double> icp_ms;          // wall time per ICP (de-skew + filter + align)
   std::vector<double> update_ms;       // wall time per estimator update (solve + covariance)
@@ -136,6 +147,9 @@ class EstimatorNode {
   EstimatorHealth health() const { return health_; }
   const std::string& health_reason() const { return health_reason_; }
   const std::vector<FaultEvent>& faults() const { return faults_; }
+  // Called in Tick for every ICP result handled, on the caller's thread; it must
+  // not call back into the node. Observing changes nothing the node computes.
+  void SetIcpObserver(std::function<void(const IcpReport&)> observer) { icp_observer_ = std::move(observer); }
 
  private:
   // Starts the ICP of a sweep (on the worker when pipelined); its result joins
@@ -154,7 +168,9 @@ class EstimatorNode {
     double due_s;
     double t_scan;
     std::future<IcpOutcome> outcome;   // pipelined: the worker's; inline: ready
+    common::Rigidd T_guess;            // for the observer
   };
+  std::function<void(const IcpReport&)> icp_observer_;
   std::deque<PendingPose> pending_;
   // Health: evaluated at the end of every Tick; events on every change.
   void UpdateHealth(double t);

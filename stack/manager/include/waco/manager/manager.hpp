@@ -232,6 +232,8 @@ class Manager {
   const ManagerStats& stats() const { return stats_; }
   const WholeBodyMotion& motion() const { return *motion_; }
   const planning::Navigator& navigator() const { return *navigator_; }
+  // The newest arm joint state the manager read (its view of the arm; none before the first).
+  const std::optional<hal::ArmJointState>& arm_state() const { return arm_; }
   // Why the mission ended early because a device failed ("lidar stale: ..."),
   // empty otherwise (docs/hal_iface.md, device-health policy).
   const std::string& device_stop() const { return device_stop_; }
