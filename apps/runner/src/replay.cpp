@@ -192,8 +192,7 @@ void Replay::Build() {
   robot_->Activate();
   mux_ = std::make_unique<hal::Multiplexer>(*robot_);
   if (opt_.stack == ReplayStack::kFull) {
-    const bool mission = scenario_->stations.empty() && (!scenario_->mission.empty() || scenario_->operator_link);
-    if (!mission) throw std::runtime_error(opt_.mcap_path + ": --stack full replays missions; " + file + " is not one");
+    if (!IsMission(*scenario_)) throw std::runtime_error(opt_.mcap_path + ": --stack full replays missions; " + file + " is not one");
     world_ = LoadWorld(*scenario_);
     mission_ = std::make_unique<MissionStack>(*scenario_, *world_, *mux_, *hw_, nullptr, nullptr);
     est_ = mission_->estimator.get();

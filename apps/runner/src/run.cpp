@@ -272,9 +272,6 @@ void RunThreadCost(json& r) {
   wall["run_thread_share"] = run_wall_s > 0.0 ? run_thread_s / run_wall_s : 0.0;
 }
 
-// A mission runs the stack's manager; other runs a scripted driver or stations.
-bool IsMission(const Scenario& s) { return s.stations.empty() && (!s.mission.empty() || s.operator_link); }
-
 // What `waco replay` needs of the run, first on the bus (docs/logs.md "Replay").
 void WriteRunInfo(mcap::Bus& bus, const Scenario& s, const RunOptions& opt) {
   replay::RunInfo info;
@@ -330,6 +327,8 @@ json RunAndWrite(const Scenario& s, const RunOptions& options,
 }
 
 }  // namespace
+
+bool IsMission(const Scenario& s) { return s.stations.empty() && (!s.mission.empty() || s.operator_link); }
 
 std::string StagingFolder(const std::string& out_dir) {
   std::string out = out_dir;

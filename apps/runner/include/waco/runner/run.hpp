@@ -64,6 +64,10 @@ inline constexpr const char* kRunMarker = ".waco-run";
 inline constexpr const char* kMcapFile = "run.mcap";
 std::string StagingFolder(const std::string& out_dir);
 
+// A mission runs the stack's manager (tasks, goals, experiment, operator);
+// other runs are a scripted driver's or stations'.
+bool IsMission(const Scenario& scenario);
+
 // Returns the results JSON it wrote. Throws std::runtime_error on I/O failures;
 // a simulation fault (MuJoCo divergence) ends the run early and is reported in
 // the results ("status": "sim_error").
