@@ -3,6 +3,10 @@
 # (tests/support: waco_test_support, waco_sim_fixtures); never apps/, unless it
 # tests apps/ (cmake/WacoLayering.cmake checks this).
 include(GoogleTest)
+# A run's run.mcap holds every LiDAR sweep (about 280 MB per simulated minute,
+# docs/logs.md), so the regression runs record none (WACO_TEST_NO_LOG) unless
+# a test reads the log (KEEP_LOG of waco_scenario_test): the suite's output stays near 2 GB, not 26.
+set(WACO_TEST_NO_LOG --set record.mcap=false)
 
 waco_test(test_sim
   SOURCES sim/site_test.cpp sim/as_built_test.cpp sim/collision_pieces_test.cpp sim/sim_robot_test.cpp sim/vlp16_test.cpp sim/laser_distance_test.cpp sim/sensor_models_test.cpp
@@ -90,7 +94,7 @@ add_test(NAME cli.killed_mission_resumes_its_remaining_tasks
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_and_resume.sh ${WACO_CLI} ${CMAKE_BINARY_DIR}/test_out/kill_and_resume
           ${WACO_SOURCE_DIR}/scenarios/reference/resume_after_kill.json
           ${WACO_SOURCE_DIR}/scenarios/navigation_random_goals.yaml --no-render
-          --set random_goals.count=3 --set stack.localization=truth)
+          --set random_goals.count=3 --set stack.localization=truth ${WACO_TEST_NO_LOG})
 set_tests_properties(cli.killed_mission_resumes_its_remaining_tasks PROPERTIES TIMEOUT 600)
 # --out must be a folder `waco run` may replace: never a file, never a folder
 # of something else.
@@ -171,10 +175,13 @@ set_tests_properties(cli.report_browser_screenshot PROPERTIES TIMEOUT 180)
 # Scenario regression: run the scenario headless, then compare its metrics with
 # the committed reference (scenarios/reference/, see docs/testing.md).
 # waco_scenario_test(<test name> [SCENARIO file stem] [ARGS waco run args...]
-#                    [LABELS ...] [TIMEOUT s]): the reference is
+#                    [LABELS ...] [TIMEOUT s] [KEEP_LOG]): the reference is
 # scenarios/reference/<test name>.json; SCENARIO defaults to the test name.
 function(waco_scenario_test name)
-  cmake_parse_arguments(ARG "" "SCENARIO;TIMEOUT" "ARGS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "KEEP_LOG" "SCENARIO;TIMEOUT" "ARGS;LABELS" ${ARGN})
+  if(NOT ARG_KEEP_LOG)
+    list(APPEND ARG_ARGS ${WACO_TEST_NO_LOG})
+  endif()
   if(NOT ARG_SCENARIO)
     set(ARG_SCENARIO ${name})
   endif()
@@ -195,7 +202,7 @@ waco_scenario_test(estimation_drive)
 waco_scenario_test(hal_pattern)
 waco_scenario_test(hal_calibration_distances)
 waco_scenario_test(mpc_reach_wall)
-waco_scenario_test(e2e_short)
+waco_scenario_test(e2e_short KEEP_LOG)   # its run.mcap: scenario.e2e_short.mcap
 waco_scenario_test(navigation_dynamic_obstacle)
 waco_scenario_test(navigation_no_model)
 waco_scenario_test(navigation_random_goals)
@@ -209,7 +216,7 @@ waco_scenario_test(house_door_open TIMEOUT 300)
 waco_scenario_test(house_upper_floor TIMEOUT 300)
 add_test(NAME scenario.house_door_closed.run   # a failed task: exit code 3, by design
   COMMAND ${EXPECT} 3 ", tasks_failed; results in" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/house_door_closed.yaml
-          --out ${CMAKE_BINARY_DIR}/test_out/house_door_closed)
+          --out ${CMAKE_BINARY_DIR}/test_out/house_door_closed ${WACO_TEST_NO_LOG})
 add_test(NAME scenario.house_door_closed.check
   COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/house_door_closed/results.json
           -r ${WACO_SOURCE_DIR}/scenarios/reference/house_door_closed.json)
@@ -224,7 +231,7 @@ foreach(fault "estop;estop" "arm_torque;arm_fault" "laser_no_return;tasks_failed
   list(GET fault 1 status)
   add_test(NAME scenario.fault_${name}.run
     COMMAND ${EXPECT} 3 ", ${status}; results in" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/fault_${name}.yaml
-            --out ${CMAKE_BINARY_DIR}/test_out/fault_${name})
+            --out ${CMAKE_BINARY_DIR}/test_out/fault_${name} ${WACO_TEST_NO_LOG})
   add_test(NAME scenario.fault_${name}.check
     COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/fault_${name}/results.json
             -r ${WACO_SOURCE_DIR}/scenarios/reference/fault_${name}.json)
@@ -235,7 +242,7 @@ endforeach()
 # then the partial results against their reference.
 add_test(NAME scenario.fault_killed.run
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.sh ${WACO_CLI} ${CMAKE_BINARY_DIR}/test_out/fault_killed
-          ${WACO_SOURCE_DIR}/scenarios/fault_killed.yaml --no-render)
+          ${WACO_SOURCE_DIR}/scenarios/fault_killed.yaml --no-render ${WACO_TEST_NO_LOG})
 add_test(NAME scenario.fault_killed.check
   COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/fault_killed/results.json
           -r ${WACO_SOURCE_DIR}/scenarios/reference/fault_killed.json)
@@ -256,7 +263,7 @@ foreach(loss "lidar_cut;--hil-cut;lidar@20;device_lost" "emulator_crash;--hil-cr
   list(GET loss 3 status)
   add_test(NAME scenario.hil_${name}.run
     COMMAND ${EXPECT} 3 ", ${status}; results in" ${WACO_CLI} run ${WACO_SOURCE_DIR}/scenarios/e2e_short.yaml
-            --robot hil --no-render ${flag} ${value} --out ${CMAKE_BINARY_DIR}/test_out/hil_${name})
+            --robot hil --no-render ${flag} ${value} --out ${CMAKE_BINARY_DIR}/test_out/hil_${name} ${WACO_TEST_NO_LOG})
   add_test(NAME scenario.hil_${name}.check
     COMMAND ${WACO_CLI} check ${CMAKE_BINARY_DIR}/test_out/hil_${name}/results.json
             -r ${WACO_SOURCE_DIR}/scenarios/reference/hil_${name}.json)

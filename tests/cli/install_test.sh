@@ -12,7 +12,8 @@ prefix="$work/moved"
 out=$("$prefix/bin/waco" validate "$prefix/share/waco-twin/scenarios/smoke.yaml")
 echo "$out"
 case "$out" in *"data from $prefix/share/waco-twin"*) ;; *) echo "FAIL: data not read from the prefix"; exit 1 ;; esac
-"$prefix/bin/waco" run "$prefix/share/waco-twin/scenarios/smoke.yaml" --out "$work/run" --no-render -q
+"$prefix/bin/waco" run "$prefix/share/waco-twin/scenarios/smoke.yaml" --out "$work/run" --no-render -q \
+  --set record.mcap=false
 grep -q '"status": *"ok"' "$work/run/results.json" || { echo "FAIL: smoke from the prefix did not end ok"; exit 1; }
 # An explicit WACO_DATA_DIR that holds no data is refused, naming it.
 if WACO_DATA_DIR="$work/nowhere" "$prefix/bin/waco" validate "$prefix/share/waco-twin/scenarios/smoke.yaml" 2> "$work/err.txt"; then

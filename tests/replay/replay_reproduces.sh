@@ -8,6 +8,7 @@
 # than a hundred compared). Then a
 # truncated copy of the log (a killed run) must still replay its complete
 # chunks, and a corrupted copy must be refused with the file and byte named.
+# On success the logs are removed (about 1.3 GB); a failure keeps them.
 set -u
 waco="$1"; work="$2"; scenario="$3"; shift 3
 fail() { echo "replay_reproduces.sh: $*"; exit 1; }
@@ -41,9 +42,12 @@ size=$(stat -c %s "$log")
 head -c $((size * 2 / 3)) "$log" > "$work/truncated.mcap"
 "$waco" replay "$work/truncated.mcap" --out "$work/replay_truncated" -q || fail "the truncated log did not replay"
 grep -q '"log_truncated": true' "$work/replay_truncated/results.json" || fail "the truncated log was not reported as such"
+rm -f "$work/truncated.mcap"
 # A flipped byte inside the data: refused, naming the file and the byte offset.
 cp "$log" "$work/corrupt.mcap"
 printf '\xff\xfe\xfd\xfc' | dd of="$work/corrupt.mcap" bs=1 seek=$((size / 2)) conv=notrunc status=none
 out=$("$waco" replay "$work/corrupt.mcap" --out "$work/replay_corrupt" -q 2>&1) && fail "a corrupted log replayed: $out"
 echo "$out" | grep -q "corrupt.mcap: byte [0-9]*" || fail "the corrupted log's error names no byte: $out"
+# Passed: the half-gigabyte logs go (a failure keeps them to look at).
+rm -f "$work/corrupt.mcap" "$log"
 echo "ok"
