@@ -5,7 +5,7 @@
 include(GoogleTest)
 # A run's run.mcap holds every LiDAR sweep (about 280 MB per simulated minute,
 # docs/logs.md), so the regression runs record none (WACO_TEST_NO_LOG) unless
-# a test reads the log (KEEP_LOG of waco_scenario_test): the suite's output stays near 2 GB, not 26.
+# a test reads the log (KEEP_LOG of waco_scenario_test): the suite leaves 0.75 GB, not 26.
 set(WACO_TEST_NO_LOG --set record.mcap=false)
 
 waco_test(test_sim
@@ -19,7 +19,7 @@ waco_test(test_robot_models
 waco_test(test_common
   SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp common/stats_test.cpp
           common/posix_io_test.cpp common/ifc_file_test.cpp common/geometry_test.cpp common/io_test.cpp
-          common/json_depth_test.cpp
+          common/json_depth_test.cpp common/profile_test.cpp
   DEPS waco_common waco_test_support)
 
 waco_test(test_concurrency

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "waco/common/config.hpp"
+#include "waco/common/profile.hpp"
 
 namespace waco::sim {
 
@@ -324,6 +325,17 @@ void SimRobot::ApplyArmFirmware() {
   }
 }
 
+namespace {
+namespace profile = common::profile;
+const profile::Section kPhysics("physics.mj_step");
+const profile::Section kContacts("sim.contacts");
+const profile::Section kImu("sensor.imu");
+const profile::Section kEncoders("sensor.wheel_encoders");
+const profile::Section kArm("sensor.arm_state");
+const profile::Section kLidar("sensor.lidar");
+const profile::Section kLaser("sensor.laser_distance");
+}  // namespace
+
 void SimRobot::Step() {
   const double t0 = Now();
   const Eigen::Isometry3d T_lidar0 = physics_->BodyPose(lidar_body_);
@@ -344,10 +356,16 @@ void SimRobot::Step() {
   }
   if (state_ == hal::LifecycleState::kActive) ApplyWatchdog(t0);
   ApplyArmFirmware();
-  physics_->Step();
+  {
+    profile::Scope scope(kPhysics);
+    physics_->Step();
+  }
   ++steps_;
-  CheckContacts();
-  CheckMarker();
+  {
+    profile::Scope scope(kContacts);
+    CheckContacts();
+    CheckMarker();
+  }
   if (state_ == hal::LifecycleState::kActive) SampleSensors(t0, T_lidar0);
 }
 
@@ -355,6 +373,7 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
   const double t = Now();
   const mjData* d = physics_->data();
   if (steps_ % imu_every_ == 0 && !InDropout(params_.sensors.imu.dropouts_s, t)) {
+    profile::Scope scope(kImu);
     ImuTruth truth;
     truth.angular_velocity_radps = Eigen::Vector3d(d->sensordata + gyro_adr_);
     truth.specific_force_mps2 = Eigen::Vector3d(d->sensordata + accel_adr_);
@@ -366,6 +385,7 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
     imu_->Sample(t, ImuTruth{}, rng_imu_);
   }
   if (steps_ % enc_every_ == 0 && !InDropout(params_.sensors.wheel_encoders.dropouts_s, t)) {
+    profile::Scope scope(kEncoders);
     std::array<double, hal::kNumWheels> angle{};
     for (int i = 0; i < hal::kNumWheels; ++i) angle[i] = physics_->JointPosition(wheel_joint_[i]);
     ready_.wheel_encoders.push_back(encoders_->Sample(t, angle));
@@ -373,6 +393,7 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
     last_arrival_s_[static_cast<int>(hal::Device::kBase)] = t;
   }
   if (steps_ % arm_every_ == 0 && !InDropout(params_.sensors.arm_state.dropouts_s, t)) {
+    profile::Scope scope(kArm);
     ArmTruth truth;
     for (int j = 0; j < hal::kNumArmJoints; ++j) {
       truth.q_rad[j] = physics_->JointPosition(arm_joint_[j]);
@@ -385,6 +406,7 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
     last_arrival_s_[static_cast<int>(hal::Device::kArm)] = t;
   }
   if (params_.sensors.lidar_enabled) {
+    profile::Scope scope(kLidar);
     const auto start = std::chrono::steady_clock::now();
     std::vector<hal::LidarScan> done;
     lidar_->Advance(t0, t, T_lidar0, physics_->BodyPose(lidar_body_), *world_, rng_lidar_, done);
@@ -407,6 +429,7 @@ void SimRobot::SampleSensors(double t0, const Eigen::Isometry3d& T_lidar0) {
       continue;
     }
     if (!InDropout(params_.sensors.laser_distance.dropouts_s, t)) {
+      profile::Scope scope(kLaser);
       hal::LaserDistanceReading r;
       r.t_s = t;
       r.t_arrival_s = t;

@@ -2,4 +2,5 @@
 # insertion) in submission order.
 waco_module(waco_concurrency
   SOURCES src/background_worker.cpp
-  DEPS Threads::Threads)
+  DEPS Threads::Threads
+  PRIVATE_DEPS waco_common)

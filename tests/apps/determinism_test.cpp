@@ -23,6 +23,7 @@ nlohmann::json WithoutWallClock(nlohmann::json r) {
   r.erase("wall_time_s");
   r.erase("real_time_factor");
   r.erase("render_wall_time_s");
+  r.erase("profile");   // wall and CPU times
   // The recording's own wall times (recording.mcap, recording.hal, ...).
   if (r.contains("recording"))
     for (auto& [part, fields] : r["recording"].items())

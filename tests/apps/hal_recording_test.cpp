@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <filesystem>
 #include <map>
 
@@ -172,6 +174,33 @@ TEST(HalRecording, RunMcapHoldsEveryHalStream) {
   for (const auto& [topic, n] : per_topic) EXPECT_EQ(rec["messages_per_topic"][topic].get<std::uint64_t>(), n) << topic;
   EXPECT_EQ(rec["bytes"].get<std::uint64_t>(), std::filesystem::file_size(opt.out_dir + "/run.mcap"));
   EXPECT_EQ(r["recording"]["hal"]["mcap_errors"], 0);
+}
+
+// record.mcap_compression and mcap_zstd_level reach the file: every chunk
+// names the compression asked for, and each file reads back whole.
+TEST(HalRecording, TheScenarioChoosesTheCompression) {
+  std::map<std::string, std::uint64_t> bytes;
+  for (const auto& [compression, name, level] :
+       {std::tuple{mcap::Compression::kLz4, "lz4", 1}, std::tuple{mcap::Compression::kNone, "", 1},
+        std::tuple{mcap::Compression::kZstd, "zstd", -3}, std::tuple{mcap::Compression::kZstd, "zstd", 1}}) {
+    Scenario s = LoadScenario(test::SourcePath("scenarios/smoke.yaml"));
+    s.duration_s = 0.5;
+    s.render.enabled = false;
+    s.record.mcap_compression = compression;
+    s.record.mcap_zstd_level = level;
+    RunOptions opt;
+    opt.progress = false;
+    opt.out_dir = testing::TempDir() + "/hal_rec_compression";
+    RunScenario(s, opt);
+    mcap::Reader reader(opt.out_dir + "/run.mcap");
+    ASSERT_FALSE(reader.chunk_indexes().empty());
+    for (const mcap::ChunkIndex& c : reader.chunk_indexes()) EXPECT_EQ(c.compression, name);
+    const mcap::ScanResult scan = reader.ForEachMessage([](const mcap::MessageView&) {});
+    EXPECT_TRUE(scan.data_crc_checked);
+    bytes[std::string(name) + std::to_string(level)] = reader.file_size();
+  }
+  EXPECT_GT(bytes[std::string("") + "1"], bytes["lz41"]);
+  EXPECT_GT(bytes["zstd-3"], bytes["zstd1"]);
 }
 
 TEST(HalRecording, McapOffWritesNoFile) {

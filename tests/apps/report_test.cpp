@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 namespace waco::runner {
@@ -265,6 +266,162 @@ TEST(Report, ListsTheSurfaceOffsetsHalFound) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("task_status[0].hal.surfaces[0].offset_mm"), std::string::npos) << e.what();
   }
+}
+
+// A profile (results.json `profile`, ms per simulated second): tick.manager holds
+// mpc.solve, so its own (self) time is 6 of its 26 ms; icp.align runs on the
+// worker while the lockstep loop waits for it (wait.icp). The keys are in an
+// order other than the wall times'.
+json Profile() {
+  auto component = [](const char* thread, double wall, double self, double cpu) {
+    return json{{"thread", thread}, {"calls", 1205}, {"wall_ms_per_sim_s", wall}, {"self_wall_ms_per_sim_s", self},
+                {"cpu_ms_per_sim_s", cpu}, {"mean_wall_us", 180.5}, {"cpu_samples", 75}};
+  };
+  auto part = [](const char* name, double self) { return json{{"component", name}, {"self_wall_ms_per_sim_s", self}}; };
+  return {{"enabled", true},
+          {"cpu_sample_every", 16},
+          {"sim_time_s", 120.5},
+          {"wall_time_s", 6.0},
+          {"components",
+           {{"icp.align", component("worker", 24.0, 24.0, 23.0)},
+            {"mpc.solve", component("lockstep", 20.0, 20.0, 19.5)},
+            {"physics.mj_step", component("lockstep", 12.0, 12.0, 11.0)},
+            {"tick.manager", component("lockstep", 26.0, 6.0, 25.0)},
+            {"wait.icp", component("lockstep", 3.0, 3.0, 0.1)}}},
+          {"threads",
+           {{"lockstep", {{"cpu_ms_per_sim_s", 45.31}, {"in_sections_ms_per_sim_s", 41.0}}},
+            {"worker", {{"cpu_ms_per_sim_s", 23.5}, {"in_sections_ms_per_sim_s", 24.0}}}}},
+          {"critical_path",
+           {{"thread", "lockstep"},
+            {"wall_ms_per_sim_s", 50.0},
+            {"in_sections_ms_per_sim_s", 41.0},
+            {"waiting_ms_per_sim_s", 3.0},
+            {"outside_sections_ms_per_sim_s", 9.0},
+            {"parts",
+             {part("mpc.solve", 20.0), part("physics.mj_step", 12.0), part("tick.manager", 6.0), part("wait.icp", 3.0)}}}},
+          {"overhead",
+           {{"scopes", 90000}, {"cpu_samples", 5600}, {"scope_ns", 60.0}, {"wall_clock_read_ns", 25.0},
+            {"cpu_clock_read_ns", 900.0}, {"estimated_ms", 25.2}, {"share_of_wall_time", 0.0042}}}};
+}
+
+// The text between `from` and the next `to` in `text` (empty when `from` is not there).
+std::string Between(const std::string& text, const std::string& from, const std::string& to) {
+  const std::size_t a = text.find(from);
+  if (a == std::string::npos) return "";
+  const std::size_t b = text.find(to, a);
+  return text.substr(a, b == std::string::npos ? std::string::npos : b - a);
+}
+
+// The widths of the solid bars of a bar chart, in row order.
+std::vector<double> SolidBarWidths(const std::string& svg) {
+  std::vector<double> widths;
+  const std::regex solid("width=\"([0-9.]+)\" height=\"12.0\" fill=\"#[0-9a-f]{6}\"/>");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), solid); it != std::sregex_iterator(); ++it)
+    widths.push_back(std::stod((*it)[1]));
+  return widths;
+}
+
+TEST(Report, ShowsTheProfileAsBarsOfSelfTimeByWallTime) {
+  const std::string dir = Dir("profile");
+  json r = Results();
+  r["profile"] = Profile();
+  Write(dir + "/results.json", r.dump());
+  WriteReport(dir);
+  const std::string html = Read(dir + "/report.html");
+  ASSERT_NE(html.find("<h2 id=\"profile\">Profile</h2>"), std::string::npos);
+  EXPECT_LT(html.find("id=\"figures\""), html.find("id=\"profile\""));
+  EXPECT_LT(html.find("id=\"profile\""), html.find("id=\"tasks\""));
+  EXPECT_EQ(Count(html, "<svg"), 11u) << "the ten plots of Results() and the profile's bar chart";
+  // One row per component, by inclusive wall time, largest first.
+  const std::string chart = Between(html, "aria-label=\"Time per simulated second", "</svg>");
+  ASSERT_FALSE(chart.empty());
+  const std::vector<std::string> order = {"tick.manager", "icp.align", "mpc.solve", "physics.mj_step", "wait.icp"};
+  for (std::size_t i = 0; i + 1 < order.size(); ++i) {
+    const std::size_t here = chart.find(">" + order[i] + "<"), next = chart.find(">" + order[i + 1] + "<");
+    ASSERT_NE(here, std::string::npos) << order[i];
+    ASSERT_NE(next, std::string::npos) << order[i + 1];
+    EXPECT_LT(here, next) << order[i] << " before " << order[i + 1];
+  }
+  // The solid bars are the self times (6, 24, 20, 12, 3 ms), so a thread's add up.
+  const std::vector<double> widths = SolidBarWidths(chart);
+  ASSERT_EQ(widths.size(), order.size());
+  EXPECT_NEAR(widths[1] / widths[0], 24.0 / 6.0, 0.05);
+  EXPECT_NEAR(widths[3] / widths[4], 12.0 / 3.0, 0.05);
+  // The value labels: self time, the inclusive wall time where sections nest, CPU time.
+  EXPECT_NE(chart.find(">6.00 (incl. 26.0) \xC2\xB7 CPU 25.0<"), std::string::npos);
+  EXPECT_NE(chart.find(">24.0 \xC2\xB7 CPU 23.0<"), std::string::npos);
+  EXPECT_NE(chart.find("<title>icp.align on worker: 1205 calls, mean 180.5 \xC2\xB5s</title>"), std::string::npos);
+  const std::string section = Between(html, "id=\"profile\"", "id=\"tasks\"");
+  EXPECT_NE(section.find("lockstep</td><td class=\"n\">45.3</td><td class=\"n\">41.0</td>"), std::string::npos);
+  EXPECT_NE(section.find("Critical path: the lockstep thread"), std::string::npos);
+  EXPECT_NE(section.find("waiting (wait.*) [ms/s]</th><td class=\"n\">3.00</td>"), std::string::npos);
+  EXPECT_NE(section.find("outside sections [ms/s]</th><td class=\"n\">9.00</td>"), std::string::npos);
+  EXPECT_NE(section.find("<td>mpc.solve</td><td class=\"n\">20.0</td><td class=\"n\">40.0%</td>"), std::string::npos);
+  EXPECT_NE(section.find("real-time factor</th><td>20.1&#215;"), std::string::npos);
+  EXPECT_NE(section.find("profile overhead (of wall time)</th><td>0.42%</td>"), std::string::npos);
+  EXPECT_EQ(section.find("Above the budget"), std::string::npos) << "0.42% is within the profile's 1%";
+
+  // Above the 1% budget: marked. Past eight parts, the rest of the critical path is one row.
+  r["profile"]["overhead"]["share_of_wall_time"] = 0.0114;
+  for (int i = 0; i < 6; ++i) r["profile"]["critical_path"]["parts"].push_back({{"self_wall_ms_per_sim_s", 0.5}});
+  Write(dir + "/results.json", r.dump());
+  WriteReport(dir);
+  const std::string over = Read(dir + "/report.html");
+  EXPECT_NE(over.find("<tr class=\"bad\"><th>profile overhead (of wall time)</th><td>1.14%"), std::string::npos);
+  EXPECT_NE(over.find("<td class=\"k\">2 more</td><td class=\"n\">1.00</td><td class=\"n\">2.0%</td>"),
+            std::string::npos);
+}
+
+TEST(Report, AResultsFileWithoutAProfileHasNoProfileSection) {
+  const std::string dir = Dir("no_profile");
+  json r = Results();
+  Write(dir + "/results.json", r.dump());
+  WriteReport(dir);
+  EXPECT_EQ(Read(dir + "/report.html").find("id=\"profile\""), std::string::npos);
+  r["profile"] = nullptr;
+  Write(dir + "/results.json", r.dump());
+  WriteReport(dir);
+  EXPECT_EQ(Read(dir + "/report.html").find("id=\"profile\""), std::string::npos);
+  r["profile"] = {{"enabled", false}, {"components", json::object()}};
+  Write(dir + "/results.json", r.dump());
+  WriteReport(dir);
+  const std::string html = Read(dir + "/report.html");
+  EXPECT_NE(html.find("The profile was switched off for this run"), std::string::npos);
+  EXPECT_EQ(html.find("Time per simulated second"), std::string::npos);
+}
+
+TEST(Report, AProfileFieldOfTheWrongTypeIsAnErrorNamingIt) {
+  const std::string dir = Dir("bad_profile");
+  auto error_of = [&](const json& profile) -> std::string {
+    json r = Results();
+    r["profile"] = profile;
+    Write(dir + "/results.json", r.dump());
+    try {
+      WriteReport(dir);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  json p = Profile();
+  p["components"]["icp.align"]["wall_ms_per_sim_s"] = "slow";
+  std::string e = error_of(p);
+  EXPECT_NE(e.find("field 'profile.components[\"icp.align\"].wall_ms_per_sim_s': expected a number"), std::string::npos)
+      << e;
+  p = Profile();
+  p["critical_path"]["parts"][1] = 12.0;
+  e = error_of(p);
+  EXPECT_NE(e.find("field 'profile.critical_path.parts[1]': expected an object"), std::string::npos) << e;
+  p = Profile();
+  p["overhead"]["share_of_wall_time"] = true;
+  e = error_of(p);
+  EXPECT_NE(e.find("field 'profile.overhead.share_of_wall_time'"), std::string::npos) << e;
+  p = Profile();
+  p["threads"] = json::array();
+  e = error_of(p);
+  EXPECT_NE(e.find("field 'profile.threads': expected an object"), std::string::npos) << e;
+  e = error_of(5);
+  EXPECT_NE(e.find("field 'profile': expected an object"), std::string::npos) << e;
 }
 
 TEST(Report, AbsentPartsAreNotInThisRun) {

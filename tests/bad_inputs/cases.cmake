@@ -142,6 +142,12 @@ bad_input(record_gt_rate_negative 2 "record_gt_rate_negative\\.yaml:9: record: g
   CMD "validate" "@IN@/scenario/record_gt_rate_negative.yaml")
 bad_input(record_lidar_negative 2 "record_lidar_negative\\.yaml:9: record: lidar_every_n_scans must be >= 0"
   CMD "validate" "@IN@/scenario/record_lidar_negative.yaml")
+bad_input(record_compression_unknown 2 "record_compression_unknown\\.yaml:9: record\\.mcap_compression: 'brotli' is not one of: zstd, lz4, none"
+  CMD "validate" "@IN@/scenario/record_compression_unknown.yaml")
+bad_input(record_zstd_level_30 2 "record_zstd_level_30\\.yaml:9: record: mcap_zstd_level = 30: must be -7\\.\\.22"
+  CMD "validate" "@IN@/scenario/record_zstd_level_30.yaml")
+bad_input(profile_sample_zero 2 "profile_sample_zero\\.yaml:9: profile: cpu_sample_every = 0: must be 1 to 1000000"
+  CMD "validate" "@IN@/scenario/profile_sample_zero.yaml")
 bad_input(record_bool_string 2 "record_bool_string\\.yaml:9: record\\.imu: expected a boolean, got 'maybe'"
   CMD "validate" "@IN@/scenario/record_bool_string.yaml")
 bad_input(render_huge 2 "render_huge\\.yaml:9: render: width/height must be within 64\\.\\.4096 pixels"

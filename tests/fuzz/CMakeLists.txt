@@ -20,7 +20,8 @@ add_library(fuzz_runner_scenario STATIC
   ${_runner}/src/scenario.cpp ${_runner}/src/scripted_driver.cpp ${_runner}/src/operator_link.cpp)
 target_include_directories(fuzz_runner_scenario PUBLIC ${_runner}/include PRIVATE ${_runner}/src)
 target_link_libraries(fuzz_runner_scenario PUBLIC waco_sim waco_manager waco_mpc waco_control waco_estimation
-                      waco_task_interface waco_rosbridge waco_planning fuzz_runner_results nlohmann_json::nlohmann_json)
+                      waco_task_interface waco_rosbridge waco_planning waco_mcap fuzz_runner_results
+                      nlohmann_json::nlohmann_json)
 
 # fuzz_<name>(SOURCE file DEPS ...): one libFuzzer executable.
 function(waco_fuzz_target name)

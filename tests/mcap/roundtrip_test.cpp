@@ -351,8 +351,14 @@ TEST(McapErrors, CannotCreateTheFile) {
 
 TEST(McapErrors, WriterRefusesBadParamsAndUnknownIds) {
   Writer::Params p;
-  p.zstd_level = 0;
-  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  for (int level : {kZstdMinLevel - 1, kZstdMaxLevel + 1}) {
+    p.zstd_level = level;
+    EXPECT_THROW(p.Validate(), std::invalid_argument) << level;
+  }
+  for (int level : {kZstdMinLevel, 0, kZstdMaxLevel}) {   // zstd's fast levels, its default (0), its slowest
+    p.zstd_level = level;
+    EXPECT_NO_THROW(p.Validate()) << level;
+  }
   p = {};
   p.chunk_size_bytes = 0;
   EXPECT_THROW(p.Validate(), std::invalid_argument);

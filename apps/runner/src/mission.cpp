@@ -16,6 +16,7 @@
 #include "mission_trace.hpp"
 #include "motion_metrics.hpp"
 #include "stack_recorder.hpp"
+#include "waco/common/profile.hpp"
 #include "waco/common/stats.hpp"
 #include "waco/runner/hil.hpp"
 #include "waco/runner/lockstep.hpp"
@@ -173,7 +174,11 @@ std::string MissionBody(const Scenario& s, const RunOptions& opt, const World& w
 }
 
 std::string RunMissionSim(const Scenario& s, const RunOptions& opt, json& r) {
-  const World world = LoadWorld(s);
+  static const common::profile::Section kLoadWorld("run.load_world");
+  const World world = [&] {
+    common::profile::Scope load(kLoadWorld);
+    return LoadWorld(s);
+  }();
   SimRig rig(world, s.sim, s.start, s.seed, s.record, opt.out_dir + "/log", opt.bus);
   SimTruth truth(rig.sim);
   LockstepExecutor exec(rig.sim);

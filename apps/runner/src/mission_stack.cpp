@@ -4,6 +4,7 @@
 
 #include "mission_tasks.hpp"
 #include "support/truth_estimate.hpp"
+#include "waco/common/profile.hpp"
 #include "waco/common/config.hpp"
 #include "waco/fine_localization/calibration.hpp"
 
@@ -31,6 +32,8 @@ void ManagerComponent::Tick(double t) {
 MissionStack::MissionStack(const Scenario& s, const World& world, hal::Multiplexer& mux,
                            const hal::HardwareInfo& info, const sim::SimRobot* sim, const Resume* resume)
     : tasks(MakeTaskInterface(s.stack_model)) {
+  static const common::profile::Section kSetup("run.stack_setup");
+  common::profile::Scope setup(kSetup);
   if (s.stack.localization == LocalizationSource::kEstimator) {
     estimator = std::make_unique<EstimatorComponent>(mux.NewClient("estimator"),
                                                      MakeEstimatorNode(s, world.robot, info.wheel_encoder_ticks_per_rev));

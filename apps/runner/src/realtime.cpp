@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "waco/common/profile.hpp"
 #include "waco/common/stats.hpp"
 
 namespace waco::runner {
@@ -29,12 +30,14 @@ void RealtimeExecutor::Add(const std::string& name, Component* component, double
   e.name = name;
   e.component = component;
   e.period_s = period_s;
+  e.section = &common::profile::Named("tick." + name);
   e.next_cycle = 1;   // the first cycle at one period, as in lockstep
   entries_.push_back(std::move(e));
 }
 
 void RealtimeExecutor::RunUntil(double t_end_s, const std::function<bool()>& stop) {
   if (entries_.empty()) return;
+  common::profile::NameThisThread("realtime");
   for (;;) {
     double next_due = std::numeric_limits<double>::infinity();
     for (const Entry& e : entries_) next_due = std::min(next_due, static_cast<double>(e.next_cycle) * e.period_s);
@@ -53,7 +56,10 @@ void RealtimeExecutor::RunUntil(double t_end_s, const std::function<bool()>& sto
       e.skipped += behind;
       e.missed += behind;
       const double due_now = due + static_cast<double>(behind) * e.period_s;
-      e.component->Tick(due_now);
+      {
+        common::profile::Scope tick(*e.section);
+        e.component->Tick(due_now);
+      }
       const double end = clock_.Now();
       ++e.cycles;
       e.cycle_ms.push_back(1e3 * (end - start));

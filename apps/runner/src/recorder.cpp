@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "waco/common/io.hpp"
+#include "waco/common/profile.hpp"
 #include "stack_recorder.hpp"
 #include "waco/foxglove/hal_messages.hpp"
 #include "waco/replay/run_info.hpp"
@@ -243,7 +244,11 @@ hal::Status RecordingRobot::Read(hal::Readings& out) noexcept {
   for (const auto& scan : out.lidar_scans) counts_.lidar_points += scan.points.size();
   // A failed bus write shows in cost(), a failed CSV write in the files.
   const auto mcap_failed = [this](const std::exception& e) { McapFailed(e); };
-  if (topics_) Timed(cost_.mcap_wall_s, [&] { TeeRead(out, st); }, mcap_failed);
+  if (topics_) {
+    static const common::profile::Section kTee("record.hal_tee");
+    common::profile::Scope tee(kTee);
+    Timed(cost_.mcap_wall_s, [&] { TeeRead(out, st); }, mcap_failed);
+  }
   if (params_.csv) Timed(cost_.csv_wall_s, [&] { WriteCsv(out); }, [](const std::exception&) {});
   return st;
 }

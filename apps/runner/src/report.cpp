@@ -100,6 +100,7 @@ std::string RenderReportHtml(const json& r, const std::string& dir, const std::s
   report::DotTable(h, results.dots);
   report::Plan(h, results, dir);
   report::Figures(h, results);
+  report::Profile(h, results);
   report::Tasks(h, results.tasks, results.stations);
   report::Deviations(h, results.surface_offsets);
   report::Events(h, results.events, results.events_total);

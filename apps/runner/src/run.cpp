@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "live_view.hpp"
+#include "profile_results.hpp"
 #include "waco/common/base_geometry.hpp"
 #include "waco/common/config.hpp"
 #include "waco/common/io.hpp"
@@ -205,7 +206,10 @@ class McapRecording {
   McapRecording(const RecordParams& record, const std::string& dir)
       : bus_(mcap::Bus::Params{record.bus_thread, kBusQueueBytes}) {
     if (!record.mcap) return;
-    writer_ = std::make_unique<mcap::Writer>(dir + "/" + kMcapFile);
+    mcap::Writer::Params params;
+    params.compression = record.mcap_compression;
+    params.zstd_level = record.mcap_zstd_level;
+    writer_ = std::make_unique<mcap::Writer>(dir + "/" + kMcapFile, params);
     timed_ = std::make_unique<TimedSink>(*writer_);
     bus_.Attach(timed_.get());
   }
@@ -297,6 +301,8 @@ void WriteRunInfo(mcap::Bus& bus, const Scenario& s, const RunOptions& opt) {
 // run's message bus in its options (RunOptions::bus).
 json RunAndWrite(const Scenario& s, const RunOptions& options,
                  const std::function<std::string(const Scenario&, const RunOptions&, json&)>& run) {
+  common::profile::Configure(s.profile);
+  common::profile::Reset();   // before the clock starts: its calibration is not the run's
   const auto wall0 = Clock::now();
   const std::unique_ptr<live::Server> live_view = StartLiveView(options);   // declared first: outlives the bus
   McapRecording recording(s.record, options.out_dir);
@@ -310,7 +316,14 @@ json RunAndWrite(const Scenario& s, const RunOptions& options,
   r["scenario_file"] = s.file;
   r["seed"] = s.seed;
   r["build"] = BuildInfo();
-  r["status"] = run(s, opt, r);
+  {
+    // The thread that runs the loop, under the executor's name from the start
+    // (setup and results included); "run" holds what no inner section does.
+    static const common::profile::Section kRun("run");
+    common::profile::NameThisThread(opt.robot == RobotKind::kSim ? "lockstep" : "realtime");
+    common::profile::Scope whole(kRun);
+    r["status"] = run(s, opt, r);
+  }
   // The file's last chunk and summary: part of the recording's wall time.
   const auto close0 = Clock::now();
   const json mcap = recording.Close();
@@ -321,6 +334,8 @@ json RunAndWrite(const Scenario& s, const RunOptions& options,
   RunThreadCost(r);
   const double wall_s = r["wall_time_s"].get<double>();
   r["real_time_factor"] = wall_s > 0 ? r["sim_time_s"].get<double>() / wall_s : 0.0;
+  // After the recording's close: its threads have ended and their CPU time is final.
+  r["profile"] = ProfileResults(common::profile::Take(), r["sim_time_s"].get<double>(), wall_s);
   if (live_view) r["live"] = StopLiveView(*live_view);   // after the run's wall time: not the run's cost
   common::WriteFileAtomic(opt.out_dir + "/results.json", r.dump(2) + "\n");
   return r;

@@ -1,6 +1,7 @@
 #include "waco/runner/scenario.hpp"
 
 #include "waco/common/posix_io.hpp"
+#include "waco/mcap/writer.hpp"
 
 #include <optional>
 #include <sstream>
@@ -28,6 +29,9 @@ using common::ConfigContext;
 
 void RecordParams::Validate() const {
   if (lidar_every_n_scans < 0) throw std::invalid_argument("lidar_every_n_scans must be >= 0");
+  if (mcap_zstd_level < mcap::kZstdMinLevel || mcap_zstd_level > mcap::kZstdMaxLevel)
+    throw std::invalid_argument("mcap_zstd_level = " + std::to_string(mcap_zstd_level) + ": must be " +
+                                std::to_string(mcap::kZstdMinLevel) + ".." + std::to_string(mcap::kZstdMaxLevel));
   common::RequirePositive(ground_truth_rate_hz, "ground_truth_rate_hz");
   if (!(flush_every_s >= 0.01 && flush_every_s <= 60.0))
     throw std::invalid_argument("flush_every_s must be within 0.01..60 s");
@@ -239,6 +243,7 @@ std::string ReadTopLevel(const YAML::Node& root, const ConfigContext& ctx, Scena
   RequireDriverActions(root["driver"], ctx.Child("driver"));
   r("driver", s.driver);
   r("record", s.record);
+  r("profile", s.profile);
   r("render", s.render);
   r("metrics", s.metrics);
   r("stations", s.stations);

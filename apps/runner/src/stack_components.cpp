@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "waco/common/io.hpp"
+#include "waco/common/profile.hpp"
 #include "waco/common/stats.hpp"
 
 namespace waco::runner {
@@ -22,8 +23,17 @@ std::unique_ptr<estimation::EstimatorNode> MakeEstimatorNode(const Scenario& s, 
 }
 
 void EstimatorComponent::Tick(double t) {
-  robot_.Read(readings_);
-  node_->Ingest(readings_);
+  static const common::profile::Section kRead("estimator.read_robot"), kIngest("estimator.ingest"),
+      kNode("estimator.node_tick");
+  {
+    common::profile::Scope read(kRead);
+    robot_.Read(readings_);
+  }
+  {
+    common::profile::Scope ingest(kIngest);
+    node_->Ingest(readings_);
+  }
+  common::profile::Scope tick(kNode);
   node_->Tick(t);
 }
 

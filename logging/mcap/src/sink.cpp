@@ -11,6 +11,8 @@
 #include <thread>
 #include <variant>
 
+#include "waco/common/profile.hpp"
+
 namespace waco::mcap {
 namespace {
 
@@ -123,11 +125,16 @@ struct Bus::Thread {
     thread = std::thread([this] { Loop(); });
   }
 
+  static inline const common::profile::Section kBatch{"record.encode_and_write"};
+  static inline const common::profile::Section kBlocked{"wait.recording_queue"};
+  static inline const common::profile::Section kDrain{"wait.recording_drain"};
+
   void Push(Call call, std::size_t bytes) {
     std::unique_lock<std::mutex> lock(mutex);
     // queued_bytes counts the batch the thread is running too: the memory bound.
     const auto fits = [&] { return queued_bytes == 0 || queued_bytes + bytes <= params.queue_bytes_limit; };
     if (!fits()) {
+      common::profile::Scope blocked(kBlocked);
       const auto t0 = SteadyClock::now();
       ++producer_waiting;
       work.notify_one();
@@ -147,6 +154,7 @@ struct Bus::Thread {
   }
 
   void Drain() {
+    common::profile::Scope drain(kDrain);
     std::unique_lock<std::mutex> lock(mutex);
     const std::uint64_t target = posted;
     ++producer_waiting;
@@ -171,6 +179,7 @@ struct Bus::Thread {
   }
 
   void Loop() {
+    common::profile::NameThisThread("recorder");
     for (;;) {
       std::deque<Queued> batch;
       {
@@ -189,6 +198,7 @@ struct Bus::Thread {
   }
 
   void RunBatch(std::deque<Queued>& batch) {
+    common::profile::Scope scope(kBatch);
     const auto t0 = SteadyClock::now();
     Errors errors;
     double encode_s = 0.0;

@@ -19,13 +19,12 @@
 #include <vector>
 
 #include "compression.hpp"
+#include "waco/common/profile.hpp"
 #include "wire.hpp"
 
 namespace waco::mcap {
 namespace {
 
-constexpr int kZstdMinLevel = 1;
-constexpr int kZstdMaxLevel = 22;
 constexpr std::uint64_t kMaxChunkSizeBytes = 1ull << 31;  // 2 GiB: far above any useful chunk
 constexpr double kNanosecondsPerSecond = 1e9;
 constexpr mode_t kFileMode = 0644;
@@ -57,7 +56,7 @@ void Writer::Params::Validate() const {
     fail("compression: unknown value " + std::to_string(static_cast<int>(compression)));
   }
   if (zstd_level < kZstdMinLevel || zstd_level > kZstdMaxLevel) {
-    fail("zstd_level: " + std::to_string(zstd_level) + " is outside 1..22");
+    fail("zstd_level: " + std::to_string(zstd_level) + " is outside " + std::to_string(kZstdMinLevel) + ".." + std::to_string(kZstdMaxLevel) + " (negative: zstd's fast levels)");
   }
   if (chunk_size_bytes == 0 || chunk_size_bytes > kMaxChunkSizeBytes) {
     fail("chunk_size_bytes: " + std::to_string(chunk_size_bytes) + " is outside 1..2^31");
@@ -166,6 +165,8 @@ void Writer::Impl::Finish() {
 }
 
 void Writer::Impl::Run() {
+  static const common::profile::Section kChunk("mcap.write_chunk");   // compression and the file write
+  common::profile::NameThisThread("mcap_writer");
   try {
     WriteHeader();
   } catch (const std::exception& e) {
@@ -183,6 +184,7 @@ void Writer::Impl::Run() {
     space.notify_one();
     if (!failed) {
       const auto t0 = std::chrono::steady_clock::now();
+      common::profile::Scope scope(kChunk);
       try {
         WriteChunk(chunk);
       } catch (const std::exception& e) {

@@ -1,5 +1,7 @@
 #include "waco/concurrency/background_worker.hpp"
 
+#include "waco/common/profile.hpp"
+
 namespace waco::concurrency {
 
 BackgroundWorker::BackgroundWorker() : thread_([this] { Run(); }) {}
@@ -27,6 +29,7 @@ void BackgroundWorker::Enqueue(std::function<void()> job) {
 }
 
 void BackgroundWorker::Run() {
+  common::profile::NameThisThread("worker");
   for (;;) {
     std::function<void()> job;
     {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "waco/common/profile.hpp"
 #include "waco/concurrency/background_worker.hpp"
 #include "waco/common/base_geometry.hpp"
 #include "waco/localization/deskew.hpp"
@@ -121,7 +122,18 @@ void EstimatorNode::NoteImuReject(const hal::ImuSample& s, ImuVerdict v) {
          sat ? "IMU sample at its range (saturated): rejected" : "IMU sample jumps past the plausibility gate: rejected");
 }
 
+namespace {
+namespace profile = common::profile;
+const profile::Section kSweepPrepare("estimator.sweep_prepare");
+const profile::Section kIcpFilter("icp.filter");
+const profile::Section kIcpDeskew("icp.deskew");
+const profile::Section kIcpAlign("icp.align");
+const profile::Section kWaitIcp("wait.icp");
+const profile::Section kMheUpdate("estimator.mhe_update");
+}  // namespace
+
 void EstimatorNode::ProcessScan(hal::LidarScan scan, double now) {
+  profile::Scope prepare(kSweepPrepare);
   ++stats_.scans;
   const double t_ref = scan.t_start_s;
   const auto guess = mhe_.StateAt(t_ref);
@@ -136,7 +148,18 @@ void EstimatorNode::ProcessScan(hal::LidarScan scan, double now) {
   auto job = [this, scan = std::move(scan), motion, T_guess, sigma] {
     const auto t0 = Clock::now();
     IcpOutcome o;
-    o.result = icp_.Align(localization::Deskew(icp_.FilterScan(scan), motion), T_guess, sigma);
+    hal::LidarScan filtered;
+    {
+      profile::Scope stage(kIcpFilter);
+      filtered = icp_.FilterScan(scan);
+    }
+    std::vector<Eigen::Vector3f> points;
+    {
+      profile::Scope stage(kIcpDeskew);
+      points = localization::Deskew(filtered, motion);
+    }
+    profile::Scope stage(kIcpAlign);
+    o.result = icp_.Align(points, T_guess, sigma);
     o.wall_ms = MsSince(t0);
     return o;
   };
@@ -175,7 +198,10 @@ void EstimatorNode::Tick(double t) {
   while (!pending_.empty() && pending_.front().due_s <= t + 1e-9) {
     PendingPose p = std::move(pending_.front());
     pending_.pop_front();
-    const IcpOutcome o = p.outcome.get();   // waits for the worker if it is behind
+    const IcpOutcome o = [&] {
+      profile::Scope wait(kWaitIcp);
+      return p.outcome.get();   // waits for the worker if it is behind
+    }();
     stats_.icp_ms.push_back(o.wall_ms);
     ++stats_.icp_status[localization::ToString(o.result.status)];
     bool applied = false;
@@ -197,6 +223,7 @@ void EstimatorNode::Tick(double t) {
   }
   if (changed) {
     const auto t0 = Clock::now();
+    profile::Scope update(kMheUpdate);
     mhe_.Optimize();
     stats_.update_ms.push_back(MsSince(t0));
     stats_.solve_ms.push_back(mhe_.stats().last_solve_ms);

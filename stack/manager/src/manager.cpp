@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "waco/common/config.hpp"
+#include "waco/common/profile.hpp"
 #include "waco/fine_localization/hal_poses.hpp"
 #include "waco/localization/deskew.hpp"
 #include "waco/mpc/approach.hpp"
@@ -533,10 +534,23 @@ bool Manager::WatchTracking(double t, const std::optional<hal::ArmVector>& torqu
   return false;
 }
 
+namespace {
+const common::profile::Section kReadRobot("manager.read_robot");
+const common::profile::Section kWatchEstimate("manager.watch_estimate");
+const common::profile::Section kModeTick("manager.mode_tick");
+}  // namespace
+
 void Manager::Tick(double t) {
-  ReadRobot(t);
+  {
+    common::profile::Scope read(kReadRobot);
+    ReadRobot(t);
+  }
   if (CheckDevices(t)) return;
-  if (!WatchEstimate(t)) return;
+  {
+    common::profile::Scope watch(kWatchEstimate);
+    if (!WatchEstimate(t)) return;
+  }
+  common::profile::Scope mode_tick(kModeTick);
   switch (mode_) {
     case Mode::kIdle:
       WriteHold();

@@ -7,6 +7,7 @@
 
 #include "waco/common/cpu_time.hpp"
 #include "waco/common/config.hpp"
+#include "waco/common/profile.hpp"
 
 namespace waco::manager {
 
@@ -162,12 +163,20 @@ void WholeBodyMotion::ScheduleReach(double t_s, const mpc::StateVector& x) {
   }
 }
 
+namespace {
+const common::profile::Section kMpcSolve("mpc.solve");
+const common::profile::Section kController("control.whole_body");
+}  // namespace
+
 bool WholeBodyMotion::SolveIfDue(double t_s, const mpc::StateVector& x) {
   if (!(t_s - t_last_solve_ >= params_.mpc_period_s - 1e-9 || !mpc_->has_solution())) return true;
   t_last_solve_ = t_s;
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = common::ThreadCpuMs();
-  const mpc::SolveInfo info = mpc_->Solve(t_s, x, reference_);
+  const mpc::SolveInfo info = [&] {
+    common::profile::Scope solve(kMpcSolve);
+    return mpc_->Solve(t_s, x, reference_);
+  }();
   solve_cpu_ms_.push_back(common::ThreadCpuMs() - cpu0);
   const auto t1 = std::chrono::steady_clock::now();
   solve_ms_.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
@@ -191,7 +200,10 @@ hal::Commands WholeBodyMotion::Control(const mpc::InputVector& u, const BaseStat
   m.arm = arm;
   m.arm_base = control::BaseMotion::Tilted(base.T_building_base.R * T_base_armbase_.R);
   const auto t2 = std::chrono::steady_clock::now();
-  hal::Commands cmd = controller_.Step(cref, m, dt);
+  hal::Commands cmd = [&] {
+    common::profile::Scope control(kController);
+    return controller_.Step(cref, m, dt);
+  }();
   controller_us_.push_back(
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t2).count());
   return cmd;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "waco/common/config.hpp"
+#include "waco/common/profile.hpp"
 
 namespace waco::planning {
 
@@ -68,11 +69,23 @@ std::string Navigator::GoalBeyondMap(const Pose2& start) const {
   return m.str();
 }
 
+namespace {
+namespace profile = common::profile;
+const profile::Section kPlan("planner.plan");
+const profile::Section kInsert("map.insert_scan");
+const profile::Section kClearFootprint("map.clear_footprint");
+const profile::Section kWaitMap("wait.map_update");
+const profile::Section kOnMap("navigator.on_map_update");
+}  // namespace
+
 PlanResult Navigator::PlanFrom(const Pose2& start, double t_s) {
   last_attempt_s_ = t_s;
   std::string far = GoalBeyondMap(start);
   PlanResult r;
-  if (far.empty()) r = planner_.Plan(map_.Grid(), start, *goal_);
+  if (far.empty()) {
+    profile::Scope plan(kPlan);
+    r = planner_.Plan(map_.Grid(), start, *goal_);
+  }
   else r.status = PlanStatus::kInvalidGoal;   // nothing planned: it costs no planning time
   escape_end_ = 0;
   if (r.status == PlanStatus::kSolved) {
@@ -137,14 +150,22 @@ void Navigator::UpdateProgress(const Pose2& pose) {
 Navigator::~Navigator() { Join(); }
 
 void Navigator::Join() const {
-  if (pending_.valid()) joined_ = pending_.get();
+  if (!pending_.valid()) return;
+  profile::Scope wait(kWaitMap);
+  joined_ = pending_.get();
 }
 
 Navigator::Inserted Navigator::Insert(const common::Rigidd& T_building_lidar,
                                       const std::vector<Eigen::Vector3f>& points_lidar, const Pose2& T_building_base) {
   Inserted r;
-  r.scan = map_.InsertScan(T_building_lidar, points_lidar);
-  if (params_.clear_own_footprint) r.footprint_cleared = map_.ClearFootprint(T_building_base, params_.planner.footprint.Bare());
+  {
+    profile::Scope insert(kInsert);
+    r.scan = map_.InsertScan(T_building_lidar, points_lidar);
+  }
+  if (params_.clear_own_footprint) {
+    profile::Scope clear(kClearFootprint);
+    r.footprint_cleared = map_.ClearFootprint(T_building_base, params_.planner.footprint.Bare());
+  }
   return r;
 }
 
@@ -193,6 +214,7 @@ NavUpdate Navigator::OnScan(const common::Rigidd& T_building_lidar, PointSource 
 
 NavUpdate Navigator::OnMapUpdated(const Pose2& pose, double t_s) {
   Join();
+  profile::Scope scope(kOnMap);
   NavUpdate u;
   if (goal_) {
     if (status_ == NavStatus::kFollowing) {

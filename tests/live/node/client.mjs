@@ -28,9 +28,10 @@ const PORT_TIMEOUT_MS = 120_000;   // world loading before the server starts
 const RUN_TIMEOUT_MS = 900_000;
 // results.json keys whose values are wall-clock measurements or about the live
 // view itself: everything else must be equal with and without --live.
-// (`recording`: the log's own wall times and sizes; the MCAP file holds the
-// stack's compute times, so its compressed size varies by a few bytes.)
-const NOT_DETERMINISTIC = /((^|_)(ms|us)(_|$)|wall_time|real_time_factor|^build$|^live$|^recording$|^scenario_file$|^images$|^renders$)/;
+// (`recording`: the log's own wall times and sizes; `profile`: wall and CPU
+// times; the MCAP file holds the stack's compute times, so its compressed size
+// varies by a few bytes.)
+const NOT_DETERMINISTIC = /((^|_)(ms|us)(_|$)|wall_time|real_time_factor|^build$|^live$|^recording$|^profile$|^scenario_file$|^images$|^renders$)/;
 
 const children = new Set();
 const killAll = () => { for (const c of children) c.kill("SIGKILL"); };

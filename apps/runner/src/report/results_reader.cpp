@@ -429,6 +429,91 @@ std::vector<Image> ReadImages(const json& r) {
   return images;
 }
 
+// ---------------------------------------------------------------------------
+// Profile.
+
+// The path of an entry keyed by a name that may hold dots: profile.components["icp.align"].
+std::string Keyed(const std::string& path, const std::string& key) { return path + "[\"" + key + "\"]"; }
+
+// `read(key, entry, path)` for each entry of the object profile.<field>, each checked to be an object.
+template <class Read>
+void ForEachProfileEntry(const json& p, const char* field, Read read) {
+  const json* entries = Obj(p, field, "profile");
+  if (!entries) return;
+  for (auto it = entries->begin(); it != entries->end(); ++it) {
+    const std::string path = Keyed(Join("profile", field), it.key());
+    RequireObject(it.value(), path);
+    read(it.key(), it.value(), path);
+  }
+}
+
+std::vector<ProfileComponent> ReadProfileComponents(const json& p) {
+  std::vector<ProfileComponent> out;
+  ForEachProfileEntry(p, "components", [&](const std::string& name, const json& c, const std::string& cp) {
+    ProfileComponent pc;
+    pc.name = name;
+    pc.thread = Str(c, "thread", cp).value_or("other");
+    pc.calls = Num(c, "calls", cp);
+    pc.wall_ms = Num(c, "wall_ms_per_sim_s", cp);
+    pc.self_wall_ms = Num(c, "self_wall_ms_per_sim_s", cp);
+    pc.cpu_ms = Num(c, "cpu_ms_per_sim_s", cp);
+    pc.mean_wall_us = Num(c, "mean_wall_us", cp);
+    Num(c, "cpu_samples", cp);  // checked, not shown
+    out.push_back(pc);
+  });
+  std::stable_sort(out.begin(), out.end(), [](const ProfileComponent& a, const ProfileComponent& b) {
+    return a.wall_ms.value_or(0.0) > b.wall_ms.value_or(0.0);
+  });
+  return out;
+}
+
+std::vector<ProfileThread> ReadProfileThreads(const json& p) {
+  std::vector<ProfileThread> out;
+  ForEachProfileEntry(p, "threads", [&](const std::string& name, const json& t, const std::string& tp) {
+    out.push_back({name, Num(t, "cpu_ms_per_sim_s", tp), Num(t, "in_sections_ms_per_sim_s", tp)});
+  });
+  return out;
+}
+
+std::optional<CriticalPath> ReadCriticalPath(const json& p) {
+  const std::string cp = "profile.critical_path";
+  const json* c = Obj(p, "critical_path", "profile");
+  if (!c) return std::nullopt;
+  CriticalPath path;
+  path.thread = Str(*c, "thread", cp).value_or("?");
+  path.wall_ms = Num(*c, "wall_ms_per_sim_s", cp);
+  path.in_sections_ms = Num(*c, "in_sections_ms_per_sim_s", cp);
+  path.waiting_ms = Num(*c, "waiting_ms_per_sim_s", cp);
+  path.outside_sections_ms = Num(*c, "outside_sections_ms_per_sim_s", cp);
+  if (const json* parts = Arr(*c, "parts", cp))
+    for (std::size_t i = 0; i < parts->size(); ++i) {
+      const std::string pp = Index(Join(cp, "parts"), i);
+      RequireObject((*parts)[i], pp);
+      path.parts.push_back({Str((*parts)[i], "component", pp).value_or("?"),
+                            Num((*parts)[i], "self_wall_ms_per_sim_s", pp)});
+    }
+  return path;
+}
+
+std::optional<RunProfile> ReadProfile(const json& r) {
+  const json* p = Obj(r, "profile", "");
+  if (!p) return std::nullopt;
+  RunProfile out;
+  out.enabled = Bool(*p, "enabled", "profile");
+  out.cpu_sample_every = Num(*p, "cpu_sample_every", "profile");
+  out.sim_time_s = Num(*p, "sim_time_s", "profile");
+  out.wall_time_s = Num(*p, "wall_time_s", "profile");
+  out.components = ReadProfileComponents(*p);
+  out.threads = ReadProfileThreads(*p);
+  out.critical_path = ReadCriticalPath(*p);
+  if (const json* o = Obj(*p, "overhead", "profile")) {
+    out.overhead_share = Num(*o, "share_of_wall_time", "profile.overhead");
+    out.overhead_ms = Num(*o, "estimated_ms", "profile.overhead");
+    out.overhead_scopes = Num(*o, "scopes", "profile.overhead");
+  }
+  return out;
+}
+
 }  // namespace
 
 // The fields are read (and checked) in the order the page shows them.
@@ -444,6 +529,7 @@ RunResults ReadResults(const json& r) {
   out.estimator = Figures(r, "estimator");
   out.realtime = Figures(r, "realtime");
   out.device_stop = Figures(r, "device_stop");
+  out.profile = ReadProfile(r);
   // The per-component tables are long; the card shows the manager's and the links'.
   if (out.realtime.is_object()) out.realtime.erase("components");
   ReadTasks(r, out);

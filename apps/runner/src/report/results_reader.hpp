@@ -106,6 +106,35 @@ struct Image {
   std::string file, caption;
 };
 
+// The run's always-on profile ("profile", docs/performance.md); every time is
+// in ms per simulated second. A figure the file leaves out is std::nullopt.
+struct ProfileComponent {
+  std::string name, thread;  // name as results.json keys it ("tick.manager", "icp.align@worker")
+  std::optional<double> calls, wall_ms, self_wall_ms, cpu_ms, mean_wall_us;  // wall_ms inclusive of nested ones
+};
+struct ProfileThread {
+  std::string name;
+  std::optional<double> cpu_ms, in_sections_ms;
+};
+struct CriticalPathPart {
+  std::string component;
+  std::optional<double> self_wall_ms;
+};
+// What the thread that owns simulated time spent its wall time on.
+struct CriticalPath {
+  std::string thread;
+  std::optional<double> wall_ms, in_sections_ms, waiting_ms, outside_sections_ms;
+  std::vector<CriticalPathPart> parts;  // as written (largest first)
+};
+struct RunProfile {
+  std::optional<bool> enabled;
+  std::optional<double> cpu_sample_every, sim_time_s, wall_time_s;
+  std::vector<ProfileComponent> components;  // by inclusive wall time, largest first
+  std::vector<ProfileThread> threads;        // in key order
+  std::optional<CriticalPath> critical_path;
+  std::optional<double> overhead_share, overhead_ms, overhead_scopes;  // share: of the run's wall time (0..1)
+};
+
 struct RunResults {
   RunInfo info;
   std::vector<Dot> dots;
@@ -122,6 +151,7 @@ struct RunResults {
   std::vector<Event> events;                   // at most kEventsShown
   std::size_t events_total = 0;
   std::vector<Image> images;  // "images", "renders", "station_renders", each file once
+  std::optional<RunProfile> profile;  // absent or null in older results
 };
 
 // Throws FieldError for a field of the wrong type (and whatever nlohmann::json

@@ -45,6 +45,11 @@ std::string StatusClass(const std::string& s) {
 
 std::string Badge(const std::string& s) { return "<span class=\"badge " + StatusClass(s) + "\">" + Esc(s) + "</span>"; }
 
+// A legend's colour sample (class "sw"); `style` adds to its colour, e.g. "height:4px".
+std::string Swatch(const std::string& colour, const std::string& style = "") {
+  return "<span class=\"sw\" style=\"background:" + colour + (style.empty() ? "" : ";" + style) + "\"></span>";
+}
+
 std::string GroupTitle(const std::string& g) { return g.empty() ? "all dots" : g; }
 
 const PaperLocation* Paper(const std::string& location) {
@@ -334,10 +339,10 @@ std::vector<PlanMarkGroup> DotMarks(const std::vector<Group>& groups, const std:
 
 void PlanLegend(std::ostringstream& h, const RunResults& r) {
   h << "<p class=\"legend\">";
-  if (!r.site.walls.empty()) h << "<span class=\"sw\" style=\"background:#334155;height:4px\"></span>walls";
+  if (!r.site.walls.empty()) h << Swatch("#334155", "height:4px") << "walls";
   else h << "walls: " << kNa;
   for (std::size_t i = 0; i < r.paths.size(); ++i)
-    h << "<span class=\"sw\" style=\"background:" << SeriesColour(i) << "\"></span>" << Esc(r.paths[i].label) << " ("
+    h << Swatch(SeriesColour(i)) << Esc(r.paths[i].label) << " ("
       << r.paths[i].xy.size() << " points)";
   if (r.paths.empty()) h << " &#183; robot paths: " << kNa;
   h << " &#183; &#9675; start, &#9679; end &#183; <span style=\"color:#15803d\">&#9670;</span> commanded dot "
@@ -493,6 +498,173 @@ void Figures(std::ostringstream& h, const RunResults& r) {
     << FiguresCard(r.realtime, "Real-time executor and links");
   if (!r.device_stop.is_null()) h << FiguresCard(r.device_stop, "Device stop");
   h << "</div>";
+}
+
+// ---------------------------------------------------------------------------
+// Profile: every time in ms per simulated second.
+
+namespace {
+
+constexpr double kPercent = 100.0;
+constexpr double kOverheadBudget = 0.01;   // the profile is to cost under 1% of the run's wall time (issue #27)
+constexpr int kMsSignificantDigits = 3, kMsMaxDecimals = 3;
+constexpr double kNestedTolerance = 1.005;  // wall above self by more than this factor: nested sections inside
+const char* const kThreadSwatchStyle = "height:10px";
+constexpr std::size_t kCriticalPartsShown = 8;  // the rest of the critical path's parts as one row
+
+// About three significant digits, at most three decimals: 51.3, 2.30, 0.025.
+std::string Ms(double v) {
+  if (!std::isfinite(v) || v == 0) return Fmt(v, 0);
+  const int magnitude = static_cast<int>(std::floor(std::log10(std::abs(v))));
+  return Fmt(v, std::clamp(kMsSignificantDigits - 1 - magnitude, 0, kMsMaxDecimals));
+}
+
+std::string MsCell(const std::optional<double>& v) { return "<td class=\"n\">" + (v ? Ms(*v) : kDash) + "</td>"; }
+
+// One colour per thread: the critical path's first, then the threads' order,
+// then any thread only a component names.
+std::map<std::string, std::string> ThreadColours(const RunProfile& p) {
+  std::vector<std::string> names;
+  auto add = [&](const std::string& n) {
+    if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+  };
+  if (p.critical_path) add(p.critical_path->thread);
+  for (const auto& t : p.threads) add(t.name);
+  for (const auto& c : p.components) add(c.thread);
+  std::map<std::string, std::string> colours;
+  for (std::size_t i = 0; i < names.size(); ++i) colours[names[i]] = SeriesColour(i);
+  return colours;
+}
+
+bool Nested(const ProfileComponent& c) {
+  return c.wall_ms && c.self_wall_ms && *c.wall_ms > *c.self_wall_ms * kNestedTolerance;
+}
+
+// Solid: self wall time; light behind it: inclusive wall time; dark line: CPU time.
+BarRow ComponentBar(const ProfileComponent& c, const std::map<std::string, std::string>& colours) {
+  BarRow row;
+  row.label = c.name;
+  row.colour = colours.at(c.thread);
+  row.value = c.self_wall_ms.value_or(c.wall_ms.value_or(0.0));
+  row.backdrop = c.wall_ms;
+  row.overlay = c.cpu_ms;
+  row.value_label = Ms(row.value) + (Nested(c) ? " (incl. " + Ms(*c.wall_ms) + ")" : "") +
+                    (c.cpu_ms ? " \xC2\xB7 CPU " + Ms(*c.cpu_ms) : "");
+  row.tooltip = c.name + " on " + c.thread + (c.calls ? ": " + FmtAuto(*c.calls) + " calls" : "") +
+                (c.mean_wall_us ? ", mean " + FmtAuto(*c.mean_wall_us) + " \xC2\xB5s" : "");
+  return row;
+}
+
+void ProfileChart(std::ostringstream& h, const RunProfile& p, const std::map<std::string, std::string>& colours) {
+  BarChartSpec spec;
+  spec.title = "Time per simulated second, by component";
+  spec.x_label = "ms per simulated second";
+  spec.empty_note = "no component was timed";
+  for (const auto& c : p.components) spec.rows.push_back(ComponentBar(c, colours));
+  h << "<div class=\"card\">" << BarChart(spec) << "<p class=\"legend\">Threads:";
+  for (const auto& [thread, colour] : colours) h << Swatch(colour, kThreadSwatchStyle) << Esc(thread);
+  h << "</p><p class=\"legend\">Sorted by wall time. Solid bar: the component's own (self) wall time, less the "
+       "sections nested in it, so the solid bars of one thread add up to its time in sections; light bar: wall "
+       "time including nested sections (shown as &#8220;incl.&#8221;); dark line: CPU time, including nested "
+       "sections"
+    << (p.cpu_sample_every ? ", sampled on one pass in " + FmtAuto(*p.cpu_sample_every) : std::string()) << ".</p></div>";
+}
+
+void ThreadTable(std::ostringstream& h, const RunProfile& p, const std::map<std::string, std::string>& colours) {
+  h << "<div class=\"card\"><h3>Threads</h3><table><thead><tr><th>Thread</th><th class=\"n\">CPU [ms/s]</th>"
+       "<th class=\"n\">in sections [ms/s]</th></tr></thead><tbody>";
+  double cpu_total = 0;
+  for (const auto& t : p.threads) {
+    cpu_total += t.cpu_ms.value_or(0.0);
+    h << "<tr><td class=\"nw\">" << Swatch(colours.at(t.name), kThreadSwatchStyle) << Esc(t.name) << "</td>"
+      << MsCell(t.cpu_ms) << MsCell(t.in_sections_ms) << "</tr>";
+  }
+  if (p.threads.empty()) h << "<tr><td colspan=\"3\">" << kNa << "</td></tr>";
+  else h << "<tr><th>all threads</th><th class=\"n\">" << Ms(cpu_total) << "</th><th></th></tr>";
+  h << "</tbody></table></div>";
+}
+
+void CriticalPathCard(std::ostringstream& h, const std::optional<CriticalPath>& cp) {
+  if (!cp) {
+    h << "<div class=\"card\"><h3>Critical path</h3><p>" << kNa << " (no thread owned simulated time)</p></div>";
+    return;
+  }
+  h << "<div class=\"card\"><h3>Critical path: the " << Esc(cp->thread) << " thread</h3><table class=\"kv\">";
+  auto kv = [&](const char* key, const std::optional<double>& v) {
+    h << "<tr><th>" << key << " [ms/s]</th>" << MsCell(v) << "</tr>";
+  };
+  kv("wall time", cp->wall_ms);
+  kv("in sections", cp->in_sections_ms);
+  kv("waiting (wait.*)", cp->waiting_ms);
+  kv("outside sections", cp->outside_sections_ms);
+  h << "</table><table><thead><tr><th>Part</th><th class=\"n\">self [ms/s]</th><th class=\"n\">of wall</th>"
+       "</tr></thead><tbody>";
+  auto share = [&](const std::optional<double>& ms) {
+    return "<td class=\"n\">" +
+           (ms && cp->wall_ms && *cp->wall_ms > 0 ? Fmt(kPercent * *ms / *cp->wall_ms, 1) + "%" : kDash) + "</td>";
+  };
+  double rest_ms = 0;
+  for (std::size_t i = 0; i < cp->parts.size(); ++i) {
+    const CriticalPathPart& part = cp->parts[i];
+    if (i < kCriticalPartsShown)
+      h << "<tr><td>" << Esc(part.component) << "</td>" << MsCell(part.self_wall_ms) << share(part.self_wall_ms) << "</tr>";
+    else
+      rest_ms += part.self_wall_ms.value_or(0.0);
+  }
+  if (cp->parts.size() > kCriticalPartsShown)
+    h << "<tr><td class=\"k\">" << cp->parts.size() - kCriticalPartsShown << " more</td>" << MsCell(rest_ms)
+      << share(rest_ms) << "</tr>";
+  h << "</tbody></table></div>";
+}
+
+// The real-time factor of the profiled span, else the run's; the profile's own cost.
+void ProfileCostCard(std::ostringstream& h, const RunProfile& p, const RunInfo& info) {
+  std::optional<double> rtf = info.real_time_factor;
+  if (p.sim_time_s && p.wall_time_s && *p.wall_time_s > 0) rtf = *p.sim_time_s / *p.wall_time_s;
+  const bool over = p.overhead_share && *p.overhead_share > kOverheadBudget;
+  h << "<div class=\"card\"><h3>Run and the profile's cost</h3><table class=\"kv\"><tr><th>real-time factor</th><td>"
+    << NaOr(rtf, 1, "&#215;") << "</td></tr><tr><th>simulated</th><td>" << NaOr(p.sim_time_s, 1, " s")
+    << "</td></tr><tr><th>wall time</th><td>" << NaOr(p.wall_time_s, 1, " s") << "</td></tr><tr"
+    << (over ? " class=\"bad\"" : "") << "><th>profile overhead (of wall time)</th><td>"
+    << (p.overhead_share ? Fmt(kPercent * *p.overhead_share, 2) + "%" : std::string(kNa)) << "</td></tr>"
+    << "<tr><th>profile overhead, estimated</th><td>" << NaOr(p.overhead_ms, 1, " ms") << "</td></tr>"
+    << "<tr><th>scopes timed</th><td>" << (p.overhead_scopes ? FmtAuto(*p.overhead_scopes) : kNa)
+    << "</td></tr></table>"
+    << (over ? "<p class=\"legend\">Above the budget of " + Fmt(kPercent * kOverheadBudget, 0) + "% (issue #27).</p>"
+             : std::string())
+    << "</div>";
+}
+
+void ComponentTable(std::ostringstream& h, const RunProfile& p) {
+  h << "<details><summary>All " << p.components.size() << " components</summary><div class=\"card\"><table><thead>"
+       "<tr><th>Component</th><th>Thread</th><th class=\"n\">calls</th><th class=\"n\">mean [&#181;s]</th>"
+       "<th class=\"n\">self [ms/s]</th><th class=\"n\">wall [ms/s]</th><th class=\"n\">CPU [ms/s]</th></tr>"
+       "</thead><tbody>";
+  for (const auto& c : p.components)
+    h << "<tr><td>" << Esc(c.name) << "</td><td>" << Esc(c.thread) << "</td><td class=\"n\">"
+      << (c.calls ? FmtAuto(*c.calls) : kDash) << "</td>" << MsCell(c.mean_wall_us) << MsCell(c.self_wall_ms)
+      << MsCell(c.wall_ms) << MsCell(c.cpu_ms) << "</tr>";
+  h << "</tbody></table></div></details>";
+}
+
+}  // namespace
+
+void Profile(std::ostringstream& h, const RunResults& r) {
+  if (!r.profile) return;
+  const RunProfile& p = *r.profile;
+  h << "<h2 id=\"profile\">Profile</h2>";
+  if (p.enabled && !*p.enabled) {
+    h << "<p>The profile was switched off for this run (profile.enabled: false).</p>";
+    return;
+  }
+  const auto colours = ThreadColours(p);
+  ProfileChart(h, p, colours);
+  h << "<div class=\"row\">";
+  ThreadTable(h, p, colours);
+  CriticalPathCard(h, p.critical_path);
+  ProfileCostCard(h, p, r.info);
+  h << "</div>";
+  if (!p.components.empty()) ComponentTable(h, p);
 }
 
 // ---------------------------------------------------------------------------

@@ -22,6 +22,10 @@ void DotTable(std::ostringstream& h, const std::vector<Dot>& dots);
 void Plan(std::ostringstream& h, const RunResults& r, const std::string& dir);
 // Navigation, MPC and estimator figures as key-value tables.
 void Figures(std::ostringstream& h, const RunResults& r);
+// The run's profile (nothing when results.json has none): wall and CPU time per
+// simulated second of each component as bars, the threads, the critical path,
+// the real-time factor and the profile's own cost.
+void Profile(std::ostringstream& h, const RunResults& r);
 // Task and station tables.
 void Tasks(std::ostringstream& h, const std::vector<TaskRow>& tasks, const std::vector<StationRow>& stations);
 // The surface offsets HAL settled on (nothing when there are none).

@@ -299,6 +299,72 @@ std::string LinePlot(const LinePlotSpec& spec) {
 }
 
 // ---------------------------------------------------------------------------
+// Bar chart.
+
+namespace {
+
+constexpr double kBarRowPx = 20, kBarPx = 12, kOverlayPx = 4;  // row pitch, bar and overlay thickness
+constexpr double kBarAxisPx = 440;                              // length of the value axis
+constexpr double kBarTopPx = 26, kBarBottomPx = 40;             // title above, axis labels below
+constexpr double kTickCharPx = 6.0, kNoteCharPx = 5.4;          // mean glyph widths of the tick and note fonts
+constexpr double kBarGapPx = 6, kMinLabelPx = 60, kMaxLabelPx = 260;
+constexpr double kTextBaselinePx = 3.5;                         // centres a tick-sized text on its row
+const char* const kBackdropOpacity = ".28";
+const char* const kOverlayFill = "fill=\"#0f172a\" fill-opacity=\".7\"";
+
+// A bar from x0 to x1 centred on cy; `fill` its fill attributes.
+void Bar(std::ostringstream& s, double x0, double x1, double cy, double thickness, const std::string& fill) {
+  s << "<rect x=\"" << P(x0) << "\" y=\"" << P(cy - thickness / 2) << "\" width=\"" << P(std::max(0.0, x1 - x0))
+    << "\" height=\"" << P(thickness) << "\" " << fill << "/>";
+}
+
+double Extent(const BarRow& row) { return std::max({row.value, row.backdrop.value_or(0.0), row.overlay.value_or(0.0)}); }
+
+// Width of the widest text of `rows` (label or value label), glyphs of `char_px`.
+template <class TextOf>
+double WidestPx(const std::vector<BarRow>& rows, double char_px, TextOf text) {
+  std::size_t chars = 0;
+  for (const auto& row : rows) chars = std::max(chars, text(row).size());
+  return static_cast<double>(chars) * char_px;
+}
+
+void BarRowElements(std::ostringstream& s, const Axis& x, double cy, const BarRow& row) {
+  s << "<g><title>" << Esc(row.tooltip.empty() ? row.label : row.tooltip) << "</title>";
+  Text(s, "tick", x.p0 - kBarGapPx, cy + kTextBaselinePx, "end", row.label);
+  if (row.backdrop)
+    Bar(s, x.Map(0), x.Map(*row.backdrop), cy, kBarPx,
+        "fill=\"" + row.colour + "\" fill-opacity=\"" + kBackdropOpacity + "\"");
+  Bar(s, x.Map(0), x.Map(row.value), cy, kBarPx, "fill=\"" + row.colour + "\"");
+  if (row.overlay) Bar(s, x.Map(0), x.Map(*row.overlay), cy, kOverlayPx, kOverlayFill);
+  Text(s, "note", x.Map(Extent(row)) + kBarGapPx, cy + kTextBaselinePx, "start", row.value_label);
+  s << "</g>";
+}
+
+}  // namespace
+
+std::string BarChart(const BarChartSpec& spec) {
+  const auto& rows = spec.rows;
+  const double l = std::clamp(WidestPx(rows, kTickCharPx, [](const BarRow& b) { return b.label; }) + 2 * kBarGapPx,
+                              kMinLabelPx, kMaxLabelPx);
+  const double r = WidestPx(rows, kNoteCharPx, [](const BarRow& b) { return b.value_label; }) + 2 * kBarGapPx;
+  const double plot_h = kBarRowPx * static_cast<double>(std::max<std::size_t>(1, rows.size()));
+  const double w = l + kBarAxisPx + r, h = kBarTopPx + plot_h + kBarBottomPx;
+  double top = 0;
+  for (const auto& row : rows) top = std::max(top, Extent(row));
+  const Axis x{0, NiceTop(top > 0 ? top : 1, 5), l, l + kBarAxisPx, false};
+  std::ostringstream s;
+  s << SvgOpen(w, h, spec.title);
+  PlotTitle(s, l, spec.title);
+  XGrid(s, x, kBarTopPx + plot_h, kBarTopPx, spec.x_label);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    BarRowElements(s, x, kBarTopPx + kBarRowPx * (static_cast<double>(i) + 0.5), rows[i]);
+  if (rows.empty()) Text(s, "note", l + kBarAxisPx / 2, kBarTopPx + plot_h / 2 + kTextBaselinePx, "middle", spec.empty_note);
+  Frame(s, l, kBarTopPx, l + kBarAxisPx, kBarTopPx + plot_h);
+  s << "</svg>";
+  return s.str();
+}
+
+// ---------------------------------------------------------------------------
 // Plan view.
 
 namespace {

@@ -50,6 +50,22 @@ struct LinePlotSpec {
 };
 std::string LinePlot(const LinePlotSpec& spec);
 
+// Horizontal bars on a linear axis from 0, one row per entry in the given order:
+// a light bar of length `backdrop` behind a solid bar of length `value`, a thin
+// dark bar of length `overlay` across them; the row's label left of the axis,
+// `value_label` right of its longest bar, `tooltip` on hover.
+struct BarRow {
+  std::string label, value_label, tooltip, colour;
+  double value = 0;
+  std::optional<double> backdrop, overlay;
+};
+struct BarChartSpec {
+  std::string title, x_label;
+  std::vector<BarRow> rows;
+  std::string empty_note = "nothing to show";  // written across the plot when there are no rows
+};
+std::string BarChart(const BarChartSpec& spec);
+
 // Plan view on equal scales in metres: walls, paths (open circle at the start,
 // filled at the end) and groups of diamond marks labelled at their centroid.
 struct PlanPath {

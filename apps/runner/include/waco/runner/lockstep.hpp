@@ -1,7 +1,9 @@
 #pragma once
 // Deterministic lockstep execution: one executor owns simulated time. Each physics
 // step it advances the simulator, then ticks every component whose period has
-// elapsed, in the order they were added. No threads, no wall clock: the same seed
+// elapsed, in the order they were added. No threads, and nothing it computes
+// reads the wall clock (the profile times each step as "sim.step" and each
+// tick as "tick.<name>", common/profile.hpp, and only reports): the same seed
 // on the same build gives bit-identical runs.
 //
 // A component is anything with a period and Tick(t): the scripted driver, the
@@ -12,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "waco/common/profile.hpp"
 #include "waco/sim/sim_robot.hpp"
 
 namespace waco::runner {
@@ -45,6 +48,7 @@ class LockstepExecutor final : public Executor {
     std::string name;
     Component* component;
     std::uint64_t every_steps;
+    const common::profile::Section* section;   // "tick.<name>" in the run's profile
   };
   sim::SimRobot& sim_;
   std::vector<Entry> entries_;

@@ -43,6 +43,7 @@ class RealtimeExecutor final : public Executor {
     std::string name;
     Component* component;
     double period_s;
+    const common::profile::Section* section = nullptr;   // "tick.<name>" in the profile
     std::uint64_t next_cycle = 0;
     std::uint64_t cycles = 0, missed = 0, skipped = 0;
     std::vector<double> cycle_ms, lateness_ms;

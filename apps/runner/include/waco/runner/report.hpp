@@ -9,6 +9,8 @@
 //   scenario, status, seed, sim_time_s, wall_time_s, real_time_factor, build,
 //   tasks (the dots), summary / summary_by_group (Table I figures),
 //   task_status, stations, navigation, mpc, estimator, events,
+//   profile (the always-on profile: a bar chart per component, the threads,
+//           the critical path; docs/performance.md),
 //   paths:  [{"label": str, "xy_m": [[x, y], ...]}]   robot base paths, building frame
 //   site:   {"walls": [[x0, y0, x1, y1], ...], "plan_image": "plan.png"}
 //   images: [{"file": "task_A.png", "caption": "..."}]  (also "renders",

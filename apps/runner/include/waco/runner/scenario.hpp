@@ -28,6 +28,8 @@
 #include <utility>
 #include <vector>
 
+#include "waco/common/profile.hpp"
+#include "waco/mcap/records.hpp"
 #include "waco/estimation/estimator_node.hpp"
 #include "waco/control/whole_body_controller.hpp"
 #include "waco/manager/manager.hpp"
@@ -41,12 +43,23 @@
 #include "waco/sim/sim_robot.hpp"
 #include "waco/sim/site.hpp"
 
+namespace waco::mcap {
+// record.mcap_compression's spellings (common/config.hpp reads enums by them).
+constexpr std::array<std::pair<Compression, const char*>, 3> EnumValues(Compression) {
+  return {{{Compression::kZstd, "zstd"}, {Compression::kLz4, "lz4"}, {Compression::kNone, "none"}}};
+}
+}  // namespace waco::mcap
+
 namespace waco::runner {
 
 // What a run records (docs/logs.md): DIR/run.mcap, and which streams go into
 // DIR/log/ as CSV and PLY.
 struct RecordParams {
   bool mcap = true;                     // DIR/run.mcap: every hal stream, the stack's outputs, ground truth
+  // run.mcap's chunk compression and zstd level (-7..22; negative: zstd's fast
+  // levels); size against CPU time measured in docs/performance.md.
+  mcap::Compression mcap_compression = mcap::Compression::kZstd;
+  int mcap_zstd_level = 1;
   bool csv = false;                     // the hal streams as DIR/log/*.csv, lidar/*.ply (the fields below pick)
   bool imu = true;                      // imu.csv
   bool wheel_encoders = true;           // wheel_encoders.csv
@@ -61,6 +74,8 @@ struct RecordParams {
   template <class V>
   void VisitFields(V& v) {
     v("mcap", mcap);
+    v("mcap_compression", mcap_compression);
+    v("mcap_zstd_level", mcap_zstd_level);
     v("csv", csv);
     v("imu", imu);
     v("wheel_encoders", wheel_encoders);
@@ -370,6 +385,7 @@ struct Scenario {
   sim::SimParams sim;
   std::vector<DriverStep> driver;
   RecordParams record;
+  common::profile::Params profile;   // results.json `profile` (docs/performance.md)
   RenderParams render;
   StackConfig stack;
   MetricsParams metrics;

@@ -35,11 +35,15 @@
 
 namespace waco::mcap {
 
+// The zstd levels a Writer takes: zstd's fast levels (--fast=7 is -7) to its slowest.
+inline constexpr int kZstdMinLevel = -7;
+inline constexpr int kZstdMaxLevel = 22;
+
 class Writer : public MessageSink {
  public:
   struct Params {
     Compression compression = Compression::kZstd;
-    int zstd_level = 1;                             // 1..22 (zstd's own range; 1: fastest)
+    int zstd_level = 1;                             // -7..22 (zstd's levels; negative: its fast ones)
     // A chunk is handed over once its records reach this size, or before a
     // message that would take it past this size (a larger message gets a chunk of its own).
     std::uint64_t chunk_size_bytes = 4ull << 20;
