@@ -20,6 +20,7 @@ waco_test(test_common
   SOURCES common/config_test.cpp common/building_model_test.cpp common/ray_caster_test.cpp common/stats_test.cpp
           common/posix_io_test.cpp common/ifc_file_test.cpp common/geometry_test.cpp common/io_test.cpp
           common/json_depth_test.cpp common/profile_test.cpp
+          common/thread_priority_test.cpp
   DEPS waco_common waco_test_support)
 
 waco_test(test_concurrency

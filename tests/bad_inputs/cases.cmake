@@ -148,6 +148,8 @@ bad_input(record_zstd_level_30 2 "record_zstd_level_30\\.yaml:9: record: mcap_zs
   CMD "validate" "@IN@/scenario/record_zstd_level_30.yaml")
 bad_input(profile_sample_zero 2 "profile_sample_zero\\.yaml:9: profile: cpu_sample_every = 0: must be 1 to 1000000"
   CMD "validate" "@IN@/scenario/profile_sample_zero.yaml")
+bad_input(record_thread_nice_25 2 "record_thread_nice_25\\.yaml:9: record: thread_nice = 25: must be 0\\.\\.19"
+  CMD "validate" "@IN@/scenario/record_thread_nice_25.yaml")
 bad_input(record_bool_string 2 "record_bool_string\\.yaml:9: record\\.imu: expected a boolean, got 'maybe'"
   CMD "validate" "@IN@/scenario/record_bool_string.yaml")
 bad_input(render_huge 2 "render_huge\\.yaml:9: render: width/height must be within 64\\.\\.4096 pixels"

@@ -204,11 +204,12 @@ class TimedSink final : public mcap::MessageSink {
 class McapRecording {
  public:
   McapRecording(const RecordParams& record, const std::string& dir)
-      : bus_(mcap::Bus::Params{record.bus_thread, kBusQueueBytes}) {
+      : bus_(mcap::Bus::Params{record.bus_thread, kBusQueueBytes, record.thread_nice}) {
     if (!record.mcap) return;
     mcap::Writer::Params params;
     params.compression = record.mcap_compression;
     params.zstd_level = record.mcap_zstd_level;
+    params.thread_nice = record.thread_nice;
     writer_ = std::make_unique<mcap::Writer>(dir + "/" + kMcapFile, params);
     timed_ = std::make_unique<TimedSink>(*writer_);
     bus_.Attach(timed_.get());

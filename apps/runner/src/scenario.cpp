@@ -1,6 +1,7 @@
 #include "waco/runner/scenario.hpp"
 
 #include "waco/common/posix_io.hpp"
+#include "waco/common/thread_priority.hpp"
 #include "waco/mcap/writer.hpp"
 
 #include <optional>
@@ -29,6 +30,9 @@ using common::ConfigContext;
 
 void RecordParams::Validate() const {
   if (lidar_every_n_scans < 0) throw std::invalid_argument("lidar_every_n_scans must be >= 0");
+  if (thread_nice < 0 || thread_nice > common::kNiceMax)
+    throw std::invalid_argument("thread_nice = " + std::to_string(thread_nice) + ": must be 0.." +
+                                std::to_string(common::kNiceMax));
   if (mcap_zstd_level < mcap::kZstdMinLevel || mcap_zstd_level > mcap::kZstdMaxLevel)
     throw std::invalid_argument("mcap_zstd_level = " + std::to_string(mcap_zstd_level) + ": must be " +
                                 std::to_string(mcap::kZstdMinLevel) + ".." + std::to_string(mcap::kZstdMaxLevel));

@@ -11,6 +11,8 @@
 #include <thread>
 #include <variant>
 
+#include "waco/common/thread_priority.hpp"
+
 #include "waco/common/profile.hpp"
 
 namespace waco::mcap {
@@ -180,6 +182,7 @@ struct Bus::Thread {
 
   void Loop() {
     common::profile::NameThisThread("recorder");
+    common::LowerThisThreadPriority(params.thread_nice);   // refused: the thread runs at the process's priority
     for (;;) {
       std::deque<Queued> batch;
       {
@@ -245,6 +248,9 @@ struct Bus::Thread {
 void Bus::Params::Validate() const {
   if (queue_bytes_limit == 0)
     throw std::invalid_argument("mcap::Bus::Params: queue_bytes_limit is 0; it must be > 0 bytes (e.g. 64 MiB)");
+  if (thread_nice < 0 || thread_nice > common::kNiceMax)
+    throw std::invalid_argument("mcap::Bus::Params: thread_nice = " + std::to_string(thread_nice) + ": must be 0.." +
+                                std::to_string(common::kNiceMax));
 }
 
 Bus::Bus() : Bus(Params{}) {}

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "compression.hpp"
+#include "waco/common/thread_priority.hpp"
 #include "waco/common/profile.hpp"
 #include "wire.hpp"
 
@@ -65,6 +66,8 @@ void Writer::Params::Validate() const {
     fail("max_chunk_span_s: " + std::to_string(max_chunk_span_s) + " must be finite and >= 0 (0: off)");
   }
   if (queue_chunks == 0) fail("queue_chunks: must be at least 1");
+  if (thread_nice < 0 || thread_nice > common::kNiceMax)
+    fail("thread_nice: " + std::to_string(thread_nice) + " is outside 0.." + std::to_string(common::kNiceMax));
 }
 
 struct Writer::Impl {
@@ -167,6 +170,7 @@ void Writer::Impl::Finish() {
 void Writer::Impl::Run() {
   static const common::profile::Section kChunk("mcap.write_chunk");   // compression and the file write
   common::profile::NameThisThread("mcap_writer");
+  common::LowerThisThreadPriority(params.thread_nice);   // refused: the thread runs at the process's priority
   try {
     WriteHeader();
   } catch (const std::exception& e) {

@@ -71,6 +71,10 @@ struct RecordParams {
   // Encode and write the run's bus (run.mcap, live view) on its own thread,
   // off the run's; false: inline (the same bytes, slower).
   bool bus_thread = true;
+  // Those threads' nice value (the recording thread's and the MCAP writer's,
+  // 0..19; 0: the run's priority): at 10 they yield the cores to the loop and
+  // the worker, and catch up in the gaps (performance.md).
+  int thread_nice = 10;
   template <class V>
   void VisitFields(V& v) {
     v("mcap", mcap);
@@ -85,6 +89,7 @@ struct RecordParams {
     v("ground_truth_rate_hz", ground_truth_rate_hz);
     v("flush_every_s", flush_every_s);
     v("bus_thread", bus_thread);
+    v("thread_nice", thread_nice);
   }
   void Validate() const;
 };

@@ -71,6 +71,7 @@ class Bus {
   struct Params {
     bool threaded = false;                          // run the sinks (and encoders) on the Bus's own thread
     std::size_t queue_bytes_limit = 64ull << 20;    // bytes queued for that thread before the producer blocks
+    int thread_nice = 0;                            // that thread's nice value (0..19; 0: the process's)
     // Throws std::invalid_argument naming the field and its value.
     void Validate() const;
   };

@@ -52,6 +52,7 @@ class Writer : public MessageSink {
     // of a run's data at 10x real time, so a thread starved for CPU by other
     // processes for that long does not stall the run).
     std::size_t queue_chunks = 8;
+    int thread_nice = 0;                            // the compressing thread's nice value (0..19; 0: the process's)
     std::string profile;                            // Header.profile ("" or e.g. "x-waco")
     std::string library = "waco-twin";              // Header.library
     // Throws std::invalid_argument naming the field and its value.
