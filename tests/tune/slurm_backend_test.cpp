@@ -116,7 +116,10 @@ class CancelWhenRunning {
   void Watch(int task) {
     while (!stop_) {
       std::string job;
-      std::istringstream lines(Shell("squeue -h -t R -o '%A %K' 2>/dev/null"));
+      // %F: the array's job id, the one `scancel F_K` takes (%A is the
+      // element's own id, which is the array's only for the element that
+      // keeps it: a cancel by it missed whenever the tasks started in another order).
+      std::istringstream lines(Shell("squeue -h -t R -o '%F %K' 2>/dev/null"));
       for (std::string a, k; lines >> a >> k;)
         if (k == std::to_string(task)) job = a;
       if (!job.empty()) {
