@@ -63,13 +63,19 @@ void BenchMapUpdates(const common::BuildingModel& model, const std::vector<Bench
   nlohmann::json per_policy = nlohmann::json::object();
   for (int every : opt.update_every_n) {
     OccupancyMap map(opt.map, &model);
-    std::vector<double> ms, wall_ms;
+    std::vector<double> ms, wall_ms, points, hits, rays, steps, tested, lookups;
     double sum = 0.0;
     for (std::size_t i = 0; i < sweeps.size(); ++i) {
       if (static_cast<int>(i) % std::max(1, every) != 0) continue;
       const ScanInsertStats st = map.InsertScan(sweeps[i].T_building_lidar, sweeps[i].points_lidar);
       ms.push_back(st.compute_ms);
       wall_ms.push_back(st.wall_ms);
+      points.push_back(st.returns_used);
+      hits.push_back(st.hit_voxels);
+      rays.push_back(st.rays);
+      steps.push_back(static_cast<double>(st.ray_steps));
+      tested.push_back(static_cast<double>(st.ray_tested));
+      lookups.push_back(st.ray_lookups);
       sum += st.compute_ms;
     }
     // The policy's cost per sweep of the drive, skipped sweeps included.
@@ -79,6 +85,13 @@ void BenchMapUpdates(const common::BuildingModel& model, const std::vector<Bench
       out["map_update_ms_median"] = Median(ms);
       out["map_update_ms_max"] = common::Max(ms);
       out["map_update_wall_ms_mean"] = common::Mean(wall_ms);
+      // What one sweep's insertion does, on average: the work the time buys.
+      out["map_update_returns_mean"] = common::Mean(points);
+      out["map_update_hit_voxels_mean"] = common::Mean(hits);
+      out["map_update_rays_mean"] = common::Mean(rays);
+      out["map_update_ray_steps_mean"] = common::Mean(steps);
+      out["map_update_ray_tested_mean"] = common::Mean(tested);
+      out["map_update_ray_lookups_mean"] = common::Mean(lookups);
     }
   }
   out["map_update_ms_per_sweep_every_n"] = per_policy;

@@ -3,12 +3,14 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 #include "waco/common/config.hpp"
+#include "waco/planning/ray_walk.hpp"
 
 namespace waco::planning {
 
@@ -52,6 +54,9 @@ double ThreadCpuMs() {
 }
 
 constexpr int kKeyOffset = 32768;   // octomap's tree_max_val at depth 16
+// Ray skipping (RayWalk): blocks of 2^kBlockShift columns a side, z slabs of
+// 2^kSlabShift voxels (docs/performance.md has the measured choice).
+constexpr int kBlockShift = 5, kSlabShift = 2;
 
 std::uint64_t Pack(const octomap::OcTreeKey& k) {
   return static_cast<std::uint64_t>(k[0]) | (static_cast<std::uint64_t>(k[1]) << 16) |
@@ -60,6 +65,20 @@ std::uint64_t Pack(const octomap::OcTreeKey& k) {
 octomap::OcTreeKey Unpack(std::uint64_t p) {
   return octomap::OcTreeKey(static_cast<octomap::key_type>(p & 0xFFFF), static_cast<octomap::key_type>((p >> 16) & 0xFFFF),
                             static_cast<octomap::key_type>((p >> 32) & 0xFFFF));
+}
+
+// OctoMap's coordToKeyChecked for one point, inline (the library's is an
+// out-of-line call per point): the same arithmetic, so the same keys.
+// inv_res = 1 / resolution, as the tree computes it.
+bool PackedKey(const Eigen::Vector3d& p, double inv_res, std::uint64_t* packed) {
+  std::uint64_t out = 0;
+  for (int a = 0; a < 3; ++a) {
+    const int k = static_cast<int>(std::floor(inv_res * p[a])) + kKeyOffset;
+    if (k < 0 || k >= 2 * kKeyOffset) return false;
+    out |= static_cast<std::uint64_t>(k) << (16 * a);
+  }
+  *packed = out;
+  return true;
 }
 
 // An open-addressing set of 64-bit keys for the per-sweep deduplication (the
@@ -166,71 +185,75 @@ std::uint64_t SplitMix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// A persistent open-addressing set with deletion (backward-shift, so no
-// tombstones): the voxels whose log-odds sit at the upper clamp.
-class SaturatedSet {
+// Key -> leaf of the octree, for the voxels the scans have touched: one probe
+// instead of a 16-level descent. Exact because the tree is never pruned (see
+// the header): a leaf, once created, stays where it is for the map's life.
+class NodeIndex {
  public:
-  SaturatedSet() : table_(1 << 16, kEmpty), mask_((1 << 16) - 1) {}
-  bool Contains(std::uint64_t k) const { return table_[Find(k)] == k; }
-  void Insert(std::uint64_t k) {
-    if (2 * (size_ + 1) > table_.size()) Grow();
-    const std::size_t i = Find(k);
-    if (table_[i] == k) return;
-    table_[i] = k;
-    ++size_;
+  NodeIndex() { Reserve(1 << 15); }
+  // Room for n leaves without growing (a growth rehashes every entry: tens of
+  // milliseconds at a million).
+  void Reserve(std::size_t n) {
+    std::size_t cap = 1 << 16;
+    while (cap < 2 * n) cap <<= 1;
+    if (cap > keys_.size()) Rehash(cap);
   }
-  void Erase(std::uint64_t k) {
-    std::size_t i = Find(k);
-    if (table_[i] != k) return;
-    table_[i] = kEmpty;
-    --size_;
-    for (std::size_t j = (i + 1) & mask_; table_[j] != kEmpty; j = (j + 1) & mask_) {
-      const std::size_t h = Home(table_[j]);
-      // Move the entry back into the hole unless its home lies in (i, j].
-      const bool stays = i <= j ? (h > i && h <= j) : (h > i || h <= j);
-      if (stays) continue;
-      table_[i] = table_[j];
-      table_[j] = kEmpty;
-      i = j;
-    }
+  // The leaf of key k, looked up in the tree (and remembered) on a first use;
+  // nullptr for a voxel the tree does not have.
+  octomap::OcTreeNode* Find(std::uint64_t k, const octomap::OcTree& tree) {
+    std::size_t i = Slot(k);
+    if (keys_[i] == k) return nodes_[i];
+    octomap::OcTreeNode* node = tree.search(Unpack(k));
+    if (node) Insert(k, node);
+    return node;
   }
-  std::size_t size() const { return size_; }
+  void Insert(std::uint64_t k, octomap::OcTreeNode* node) {
+    if (2 * (size_ + 1) > keys_.size()) Grow();
+    const std::size_t i = Slot(k);
+    if (keys_[i] != k) ++size_;
+    keys_[i] = k;
+    nodes_[i] = node;
+  }
 
  private:
   static constexpr std::uint64_t kEmpty = ~0ull;
-  std::size_t Home(std::uint64_t k) const { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
-  std::size_t Find(std::uint64_t k) const {
-    std::size_t i = Home(k);
-    while (table_[i] != kEmpty && table_[i] != k) i = (i + 1) & mask_;
+  std::size_t Slot(std::uint64_t k) const {
+    std::size_t i = static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20) & mask_;
+    while (keys_[i] != kEmpty && keys_[i] != k) i = (i + 1) & mask_;
     return i;
   }
-  void Grow() {
-    std::vector<std::uint64_t> old;
-    old.swap(table_);
-    table_.assign(old.size() * 2, kEmpty);
-    mask_ = table_.size() - 1;
+  void Grow() { Rehash(2 * keys_.size()); }
+  void Rehash(std::size_t cap) {
+    std::vector<std::uint64_t> old_keys;
+    std::vector<octomap::OcTreeNode*> old_nodes;
+    old_keys.swap(keys_);
+    old_nodes.swap(nodes_);
+    keys_.assign(cap, kEmpty);
+    nodes_.assign(cap, nullptr);
+    mask_ = keys_.size() - 1;
     size_ = 0;
-    for (std::uint64_t k : old)
-      if (k != kEmpty) Insert(k);
+    for (std::size_t i = 0; i < old_keys.size(); ++i)
+      if (old_keys[i] != kEmpty) Insert(old_keys[i], old_nodes[i]);
   }
-  std::vector<std::uint64_t> table_;
-  std::size_t mask_;
+  std::vector<std::uint64_t> keys_;
+  std::vector<octomap::OcTreeNode*> nodes_;
+  std::size_t mask_ = 0;
   std::size_t size_ = 0;
 };
 
 }  // namespace
 
-// Per-sweep scratch (kept to avoid reallocation) and the saturated-voxel index.
+// Per-sweep scratch (kept to avoid reallocation) and the index of touched leaves.
 struct OccupancyMap::Scratch {
   KeySet64 hits, lookups;
+  std::array<std::uint64_t, 256> recent_hits;   // see InsertScan
   KeyPick ray_cells;
   std::vector<Eigen::Vector3d> candidates, ray_ends;
   std::vector<char> candidate_hit;
   std::vector<char> ray_end_hit;
-  // Voxels at the upper clamp: a hit changes nothing there, and most hits of a
-  // static scene land on them, so they skip the octree lookup. Exact: entered
-  // when an update reaches the clamp, left on any miss.
-  SaturatedSet saturated;
+  // The leaves the scans have touched (most hits of a static scene land on
+  // the same voxels every sweep).
+  NodeIndex nodes;
 };
 
 OccupancyMap::OccupancyMap(const OccupancyMapParams& params, const common::BuildingModel* model)
@@ -259,6 +282,7 @@ OccupancyMap::OccupancyMap(const OccupancyMapParams& params, const common::Build
   const int ky1 = static_cast<int>(tree_.coordToKey(b.max().y() + m));
   InitColumns(kx0, ky0, kx1 - kx0 + 1, ky1 - ky0 + 1);
   RasterizeFloor(*model, excluded);
+  RebuildBlocks();   // the slabs start at the lowest band
   Seed(*model, excluded);
   seed_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -283,6 +307,41 @@ void OccupancyMap::InitColumns(int kx0, int ky0, int nx, int ny) {
   columns_.assign(static_cast<std::size_t>(nx) * ny, Column{});
   occupied_range_.assign(columns_.size(), kNoOccupied);
   for (auto& c : columns_) SetBand(c, params_.floor_z_m);
+  RebuildBlocks();
+}
+
+ColumnBlocks OccupancyMap::Blocks() const {
+  ColumnBlocks g;
+  g.kx0 = kx0_;
+  g.ky0 = ky0_;
+  g.nx = nx_;
+  g.ny = ny_;
+  g.block_shift = kBlockShift;
+  g.nbx = nbx_;
+  g.z_base = z_base_;
+  g.slab_shift = kSlabShift;
+  g.slabs = block_slabs_.data();
+  return g;
+}
+
+void OccupancyMap::MarkBlock(std::size_t column, int kz_lo, int kz_hi) {
+  const std::size_t ix = column % static_cast<std::size_t>(nx_), iy = column / static_cast<std::size_t>(nx_);
+  block_slabs_[(iy >> kBlockShift) * static_cast<std::size_t>(nbx_) + (ix >> kBlockShift)] |=
+      Blocks().SlabMask(kz_lo, kz_hi);
+}
+
+void OccupancyMap::RebuildBlocks() {
+  const int side = 1 << kBlockShift;
+  nbx_ = (nx_ + side - 1) >> kBlockShift;
+  const int nby = (ny_ + side - 1) >> kBlockShift;
+  // The slabs start at the lowest band: nothing below it is ever cleared.
+  z_base_ = 0xFFFF;
+  for (const Column& c : columns_) z_base_ = std::min<int>(z_base_, c.band_lo);
+  block_slabs_.assign(static_cast<std::size_t>(nbx_) * nby, 0);
+  for (std::size_t ci = 0; ci < occupied_range_.size(); ++ci) {
+    const std::uint32_t r = occupied_range_[ci];
+    if ((r & 0xFFFF) <= (r >> 16)) MarkBlock(ci, static_cast<int>(r & 0xFFFF), static_cast<int>(r >> 16));
+  }
 }
 
 long OccupancyMap::ColumnIndex(int kx, int ky) const {
@@ -312,6 +371,7 @@ std::size_t OccupancyMap::EnsureColumn(int kx, int ky) {
       columns_[to] = old[static_cast<std::size_t>(iy) * onx + ix];
       occupied_range_[to] = old_range[static_cast<std::size_t>(iy) * onx + ix];
     }
+  RebuildBlocks();
   ++version_;   // the snapshot's extent changes
   return static_cast<std::size_t>(ColumnIndex(kx, ky));
 }
@@ -400,6 +460,8 @@ void OccupancyMap::Seed(const common::BuildingModel& model, const std::vector<bo
   // Never pruned (see the octree's invariant in the header): inner nodes only.
   tree_.updateInnerOccupancy();
   seeded_voxels_ = keys.keys().size();
+  // Room for as many touched leaves as seeded ones: a drive touches fewer.
+  scratch_->nodes.Reserve(seeded_voxels_);
   ++version_;
 }
 
@@ -431,10 +493,10 @@ ScanInsertStats OccupancyMap::InsertScan(const common::Rigidd& T_building_sensor
   return InsertScan(T_building_sensor.p, pts);
 }
 
-// Longer than the project's 80 lines on purpose: one pass over a sweep's rays
-// (the hot path, about 6 ms a sweep) whose per-sweep caches (column ranges, the
-// last key of each ray) live in locals; split, they would go through members or
-// long argument lists. The steps are marked by the comments inside.
+// Longer than the project's 80 lines on purpose: one pass over a sweep's
+// returns, rays and updates (the hot path, about 3 ms a sweep) whose per-sweep
+// state lives in locals; split, it would go through members or long argument
+// lists. The steps are marked by the comments inside.
 ScanInsertStats OccupancyMap::InsertScan(const Eigen::Vector3d& o, const std::vector<Eigen::Vector3f>& points) {
   const auto t0 = Clock::now();
   const double cpu0 = ThreadCpuMs();
@@ -453,6 +515,8 @@ ScanInsertStats OccupancyMap::InsertScan(const Eigen::Vector3d& o, const std::ve
   s.ray_ends.clear();
   s.ray_end_hit.clear();
   const double rmin = params_.min_range_m, rmax = params_.max_range_m, rv = params_.ray_voxel_m;
+  const double inv_res = 1.0 / tree_.getResolution();
+  s.recent_hits.fill(~0ull);
   // The ray cell grid moves by a low-discrepancy offset each sweep.
   const double j = static_cast<double>(scans_);
   const Eigen::Vector3d jitter(std::fmod(j * 0.6180339887, 1.0) * rv, std::fmod(j * 0.7548776662, 1.0) * rv,
@@ -465,10 +529,16 @@ ScanInsertStats OccupancyMap::InsertScan(const Eigen::Vector3d& o, const std::ve
     if (!(r >= rmin)) continue;   // also NaN
     const bool hit = r <= rmax;
     const Eigen::Vector3d e = hit ? pt : Eigen::Vector3d(o + d * (rmax / r));
-    octomap::OcTreeKey k;
-    if (!tree_.coordToKeyChecked(e.x(), e.y(), e.z(), k)) continue;
+    std::uint64_t pk;
+    if (!PackedKey(e, inv_res, &pk)) continue;
     ++st.returns_used;
-    if (hit) s.hits.Insert(Pack(k));
+    // Neighbouring returns share voxels: a small direct-mapped filter of
+    // recent keys spares most repeats the probe of the sweep's hit set.
+    std::uint64_t& recent = s.recent_hits[(pk * 0x9E3779B97F4A7C15ull) >> 56];
+    if (hit && recent != pk) {
+      recent = pk;
+      s.hits.Insert(pk);
+    }
     const Eigen::Vector3d cell = ((e + jitter) / rv).array().floor();
     const std::uint64_t ck = (static_cast<std::uint64_t>(static_cast<std::int64_t>(cell.x()) & 0x1FFFFF)) |
                              (static_cast<std::uint64_t>(static_cast<std::int64_t>(cell.y()) & 0x1FFFFF) << 21) |
@@ -490,86 +560,40 @@ ScanInsertStats OccupancyMap::InsertScan(const Eigen::Vector3d& o, const std::ve
   st.status = ScanInsertStatus::kInserted;
   st.hit_voxels = static_cast<int>(s.hits.keys().size());
 
-  // Free space: 3-D DDA (Amanatides & Woo) in key space from the sensor voxel to
-  // each ray end. Each crossed voxel is tested against its column's range of
-  // clearable heights (4 bytes per column); only voxels in that range are
-  // looked up in the octree. Per-axis scalars keep the loop in registers.
+  // Free space: the voxels each ray crosses (RayWalk), tested against their
+  // column's range of clearable heights (4 bytes per column); only voxels in
+  // that range are looked up in the octree. The walk jumps over blocks of
+  // columns whose union range the ray misses, so free space costs little.
   s.lookups.Reset(4096);
-  const double res = params_.resolution_m;
   const std::uint32_t* range = occupied_range_.data();
-  const double inf = std::numeric_limits<double>::infinity();
   const unsigned unx = static_cast<unsigned>(nx_), uny = static_cast<unsigned>(ny_);
+  const ColumnBlocks blocks = Blocks();
+  RaySegment seg;
+  seg.from = {ko[0], ko[1], ko[2]};
+  seg.o_m = o;
+  seg.resolution_m = params_.resolution_m;
+  seg.key_offset = kKeyOffset;
+  auto test = [&](int kx, int ky, int kz) {
+    ++st.ray_tested;
+    const unsigned ix = static_cast<unsigned>(kx - kx0_), iy = static_cast<unsigned>(ky - ky0_);
+    if (ix >= unx || iy >= uny) return;
+    const std::uint32_t rg = range[static_cast<std::size_t>(iy) * unx + ix];
+    if (kz < static_cast<int>(rg & 0xFFFF) || kz > static_cast<int>(rg >> 16)) return;
+    const std::uint64_t pk = static_cast<std::uint64_t>(kx) | (static_cast<std::uint64_t>(ky) << 16) |
+                             (static_cast<std::uint64_t>(kz) << 32);
+    if (!s.hits.Contains(pk)) s.lookups.Insert(pk);
+  };
   for (std::size_t r = 0; r < s.ray_ends.size(); ++r) {
     const Eigen::Vector3d& e = s.ray_ends[r];
-    octomap::OcTreeKey ke;
-    tree_.coordToKeyChecked(e.x(), e.y(), e.z(), ke);
-    const Eigen::Vector3d dir = e - o;
-    auto setup = [&](int a, int& left, int& step, double& tmax, double& tdelta) {
-      const int dk = static_cast<int>(ke[a]) - static_cast<int>(ko[a]);
-      left = std::abs(dk);
-      step = dk > 0 ? 1 : -1;
-      if (dk == 0 || std::abs(dir[a]) < 1e-12) {
-        tmax = tdelta = inf;
-        left = 0;
-        return;
-      }
-      tmax = ((static_cast<int>(ko[a]) - kKeyOffset + (step > 0 ? 1 : 0)) * res - o[a]) / dir[a];
-      tdelta = res / std::abs(dir[a]);
-    };
-    int lx, ly, lz, sx, sy, sz;
-    double tx, ty, tz, dx, dy, dz;
-    setup(0, lx, sx, tx, dx);
-    setup(1, ly, sy, ty, dy);
-    setup(2, lz, sz, tz, dz);
+    std::uint64_t pe = 0;
+    PackedKey(e, inv_res, &pe);   // in range: checked when the end was taken
+    const octomap::OcTreeKey ke = Unpack(pe);
+    seg.to = {ke[0], ke[1], ke[2]};
+    seg.dir_m = e - o;
     // The end voxel is cleared only when the ray ends without a return.
-    int visits = lx + ly + lz + (s.ray_end_hit[r] ? 0 : 1);
+    seg.visit_end = !s.ray_end_hit[r];
     ++st.rays;
-    st.ray_steps += visits;
-    int kx = ko[0], ky = ko[1], kz = ko[2];
-    unsigned ix = static_cast<unsigned>(kx - kx0_), iy = static_cast<unsigned>(ky - ky0_);
-    // From the signed offsets: the sensor may start outside the grid.
-    long ci = static_cast<long>(ky - ky0_) * nx_ + static_cast<long>(kx - kx0_);
-    bool inside = ix < unx && iy < uny;
-    while (visits-- > 0) {
-      if (inside) {
-        const std::uint32_t rg = range[ci];
-        if (kz >= static_cast<int>(rg & 0xFFFF) && kz <= static_cast<int>(rg >> 16)) {
-          const std::uint64_t pk = static_cast<std::uint64_t>(kx) | (static_cast<std::uint64_t>(ky) << 16) |
-                                   (static_cast<std::uint64_t>(kz) << 32);
-          if (!s.hits.Contains(pk)) s.lookups.Insert(pk);
-        }
-      }
-      if (lx + ly + lz == 0) break;
-      // Smallest tmax among the axes with steps left (exhausted ones are inf).
-      if (tx <= ty && tx <= tz && lx) {
-        kx += sx;
-        ix += sx;
-        ci += sx;
-        tx = --lx ? tx + dx : inf;
-        inside = ix < unx && iy < uny;
-      } else if (ty <= tz && ly) {
-        ky += sy;
-        iy += sy;
-        ci += sy * static_cast<long>(nx_);
-        ty = --ly ? ty + dy : inf;
-        inside = ix < unx && iy < uny;
-      } else if (lz) {
-        kz += sz;
-        tz = --lz ? tz + dz : inf;
-      } else if (lx) {   // rounding: tmax said another axis, but only this one has steps left
-        kx += sx;
-        ix += sx;
-        ci += sx;
-        tx = --lx ? tx + dx : inf;
-        inside = ix < unx && iy < uny;
-      } else {
-        ky += sy;
-        iy += sy;
-        ci += sy * static_cast<long>(nx_);
-        ty = --ly ? ty + dy : inf;
-        inside = ix < unx && iy < uny;
-      }
-    }
+    st.ray_steps += RayWalk(seg).Walk(&blocks, test);
   }
   st.ray_lookups = static_cast<int>(s.lookups.keys().size());
   // Updates in place on the leaves found (the tree is never pruned, so a found
@@ -577,24 +601,23 @@ ScanInsertStats OccupancyMap::InsertScan(const Eigen::Vector3d& o, const std::ve
   const float miss = tree_.getProbMissLog(), hit = tree_.getProbHitLog();
   const float clamp_max = tree_.getClampingThresMaxLog();
   for (std::uint64_t pk : s.lookups.keys()) {
-    octomap::OcTreeNode* node = tree_.search(Unpack(pk));
+    octomap::OcTreeNode* node = s.nodes.Find(pk, tree_);
     if (!node || !tree_.isNodeOccupied(node)) continue;
-    s.saturated.Erase(pk);
     tree_.updateNodeLogOdds(node, miss);
     if (!tree_.isNodeOccupied(node)) OnFlip(Unpack(pk), false, &st);
   }
   // Endpoints last, so that a voxel both crossed and hit in this sweep is hit.
   for (std::uint64_t pk : s.hits.keys()) {
-    if (s.saturated.Contains(pk)) continue;   // a hit changes nothing
+    octomap::OcTreeNode* node = s.nodes.Find(pk, tree_);
+    if (node && node->getLogOdds() >= clamp_max) continue;   // at the clamp: a hit changes nothing
     const octomap::OcTreeKey k = Unpack(pk);
-    octomap::OcTreeNode* node = tree_.search(k);
     const bool before = node && tree_.isNodeOccupied(node);
     if (node) {
       tree_.updateNodeLogOdds(node, hit);
     } else {
       node = tree_.updateNode(k, hit, /*lazy_eval=*/true);
+      s.nodes.Insert(pk, node);
     }
-    if (node->getLogOdds() >= clamp_max) s.saturated.Insert(pk);
     if (!before && tree_.isNodeOccupied(node)) OnFlip(k, true, &st);
   }
   inner_stale_ = true;
@@ -622,11 +645,6 @@ void OccupancyMap::SetBox(const Eigen::AlignedBox3d& box, bool occupied) {
         const bool before = node && tree_.isNodeOccupied(node);
         if (!occupied && !node) continue;   // unknown is free already
         tree_.setNodeValue(k, value, /*lazy_eval=*/true);
-        if (occupied) {
-          scratch_->saturated.Insert(Pack(k));
-        } else {
-          scratch_->saturated.Erase(Pack(k));
-        }
         if (before != occupied) OnFlip(k, occupied, nullptr);
       }
   inner_stale_ = true;
@@ -658,7 +676,6 @@ int OccupancyMap::ClearFootprint(const Pose2& pose, const FootprintParams& fp) {
         const octomap::OcTreeNode* node = tree_.search(k);
         if (!node || !tree_.isNodeOccupied(node)) continue;
         tree_.setNodeValue(k, free_value, /*lazy_eval=*/true);
-        scratch_->saturated.Erase(Pack(k));
         OnFlip(k, false, nullptr);
         ++cleared;
       }

@@ -73,12 +73,10 @@ class Crc32 {
  public:
   void Update(const void* data, std::size_t n);
   void Update(std::string_view bytes) { Update(bytes.data(), bytes.size()); }
-  std::uint32_t Value() const { return state_ ^ kFinalXor; }
+  std::uint32_t Value() const { return value_; }
 
  private:
-  static constexpr std::uint32_t kInit = 0xFFFFFFFFu;
-  static constexpr std::uint32_t kFinalXor = 0xFFFFFFFFu;
-  std::uint32_t state_ = kInit;
+  std::uint32_t value_ = 0;   // the CRC of the bytes so far (0: none)
 };
 std::uint32_t ComputeCrc32(std::string_view bytes);
 

@@ -17,7 +17,8 @@
 // counts as free, so a miss only matters on a voxel that is occupied; the rays
 // therefore test each voxel they cross against a per-column range of occupied
 // heights and look up and update only those (insertPointCloud updates every
-// voxel it crosses). Rays are cast to one endpoint per `ray_voxel_m` cell,
+// voxel it crosses), skipping blocks of columns with nothing occupied at the
+// heights they cross (RayWalk). Rays are cast to one endpoint per `ray_voxel_m` cell,
 // drawn afresh every sweep on a cell grid shifted every sweep, so that
 // successive sweeps clear along different rays. A return beyond `max_range_m`
 // clears up to the cap and marks nothing; returns closer than `min_range_m`
@@ -55,6 +56,7 @@
 #include "waco/common/building_model.hpp"
 #include "waco/common/geometry.hpp"
 #include "waco/planning/obstacle_grid.hpp"
+#include "waco/planning/ray_walk.hpp"
 
 namespace waco::planning {
 
@@ -114,6 +116,7 @@ struct ScanInsertStats {
   int hit_voxels = 0;         // distinct voxels hit
   int rays = 0;               // free-space rays cast
   long ray_steps = 0;         // voxels the rays crossed
+  long ray_tested = 0;        // of those, tested against their column (the others were in skipped blocks)
   int ray_lookups = 0;        // of those, looked up in the octree (in an occupied column range)
   int newly_occupied = 0;     // voxels that turned occupied
   int cleared = 0;            // voxels that turned free
@@ -178,12 +181,19 @@ class OccupancyMap {
   // to the highest voxel ever occupied. Kept apart from Column so that the
   // rays' inner loop reads 4 bytes per column.
   static constexpr std::uint32_t kNoOccupied = 0x0000FFFFu;
+  // The rays skip blocks of columns whose marked z slabs they miss (RayWalk):
+  // block_slabs_ holds, per block (row-major), the slabs of its columns'
+  // occupied ranges.
   void ExtendOccupiedRange(std::size_t column, std::uint16_t kz) {
     if (kz < columns_[column].band_lo) return;
     std::uint32_t& r = occupied_range_[column];
     const std::uint16_t lo = std::min<std::uint16_t>(r & 0xFFFF, kz), hi = std::max<std::uint16_t>(r >> 16, kz);
     r = lo | (static_cast<std::uint32_t>(hi) << 16);
+    MarkBlock(column, lo, hi);
   }
+  void MarkBlock(std::size_t column, int kz_lo, int kz_hi);
+  void RebuildBlocks();
+  ColumnBlocks Blocks() const;
   void InitColumns(int kx0, int ky0, int nx, int ny);
   long ColumnIndex(int kx, int ky) const;           // -1 outside
   std::size_t EnsureColumn(int kx, int ky);         // grows the grid
@@ -200,6 +210,8 @@ class OccupancyMap {
   int kx0_ = 0, ky0_ = 0, nx_ = 0, ny_ = 0;   // column keys covered: [kx0, kx0 + nx)
   std::vector<Column> columns_;
   std::vector<std::uint32_t> occupied_range_;
+  int nbx_ = 0, z_base_ = 0;
+  std::vector<std::uint64_t> block_slabs_;
   std::uint64_t version_ = 0;
   mutable std::uint64_t grid_version_ = ~0ull;
   mutable std::shared_ptr<const ObstacleGrid> grid_;
