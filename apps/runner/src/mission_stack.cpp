@@ -43,7 +43,10 @@ MissionStack::MissionStack(const Scenario& s, const World& world, hal::Multiplex
     if (!sim) throw common::ConfigError(s.file + ": stack.localization: truth needs the in-process simulator (--robot sim)");
     source = test::GroundTruthEstimate(*sim);
   }
-  manager = std::make_unique<manager::Manager>(mux.NewClient("manager"), mux.NewClient("station"), world.robot,
+  // The station work reads only at stations and uses arm states and laser
+  // distances: it takes nothing else (no sweeps held through a drive).
+  hal::RobotInterface& station = mux.NewClient("station", hal::Streams::kArm | hal::Streams::kLaserDistance);
+  manager = std::make_unique<manager::Manager>(mux.NewClient("manager"), station, world.robot,
                                                &s.stack_model, s.stack.mpc, s.stack.control, s.stack.manager, source);
   if (!s.stack.calibration_file.empty())
     manager->SetHeadCalibration(fine_localization::LoadHeadCalibration(s.stack.calibration_file));

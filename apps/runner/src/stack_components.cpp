@@ -31,7 +31,7 @@ void EstimatorComponent::Tick(double t) {
   }
   {
     common::profile::Scope ingest(kIngest);
-    node_->Ingest(readings_);
+    node_->Ingest(std::move(readings_));   // the next Read refills it
   }
   common::profile::Scope tick(kNode);
   node_->Tick(t);

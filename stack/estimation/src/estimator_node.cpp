@@ -90,6 +90,25 @@ bool Trusted(const hal::Readings& r, hal::Device d) {
 }  // namespace
 
 void EstimatorNode::Ingest(const hal::Readings& r) {
+  IngestSamples(r);
+  if (Trusted(r, hal::Device::kLidar)) {
+    for (const auto& s : r.lidar_scans) scans_.emplace_back(r.t_s, s);
+  } else {
+    stats_.ignored_samples += static_cast<int>(r.lidar_scans.size());
+  }
+}
+
+void EstimatorNode::Ingest(hal::Readings&& r) {
+  IngestSamples(r);
+  if (Trusted(r, hal::Device::kLidar)) {
+    for (auto& s : r.lidar_scans) scans_.emplace_back(r.t_s, std::move(s));
+  } else {
+    stats_.ignored_samples += static_cast<int>(r.lidar_scans.size());
+  }
+  r.lidar_scans.clear();
+}
+
+void EstimatorNode::IngestSamples(const hal::Readings& r) {
   if (Trusted(r, hal::Device::kImu)) {
     for (const auto& s : r.imu) {
       const ImuVerdict v = imu_gate_.Check(s);
@@ -103,11 +122,6 @@ void EstimatorNode::Ingest(const hal::Readings& r) {
     for (const auto& s : r.wheel_encoders) mhe_.AddWheelEncoders(s);
   } else {
     stats_.ignored_samples += static_cast<int>(r.wheel_encoders.size());
-  }
-  if (Trusted(r, hal::Device::kLidar)) {
-    for (const auto& s : r.lidar_scans) scans_.emplace_back(r.t_s, s);
-  } else {
-    stats_.ignored_samples += static_cast<int>(r.lidar_scans.size());
   }
 }
 

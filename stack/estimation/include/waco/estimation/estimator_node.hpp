@@ -137,7 +137,10 @@ class EstimatorNode {
   EstimatorNode& operator=(const EstimatorNode&) = delete;
   // Starts the estimator at t with a rough start pose (global localization is out of scope).
   void Initialize(double t_s, const common::Rigidd& T_building_base);
+  // Takes in one Read's readings; the rvalue form moves the LiDAR sweeps in
+  // (about 0.6 MB each) instead of copying them and leaves none in `readings`.
   void Ingest(const hal::Readings& readings);
+  void Ingest(hal::Readings&& readings);
   // Runs what is due at t: keyframes, ICP of arrived sweeps, ICP results whose
   // latency has elapsed, an estimator update.
   void Tick(double t_s);
@@ -174,6 +177,7 @@ class EstimatorNode {
   std::deque<PendingPose> pending_;
   // Health: evaluated at the end of every Tick; events on every change.
   void UpdateHealth(double t);
+  void IngestSamples(const hal::Readings& r);   // all but the LiDAR sweeps
   void NoteImuReject(const hal::ImuSample& s, ImuVerdict v);
   void Report(double t, const std::string& kind, const std::string& detail) { faults_.push_back({t, kind, detail}); }
   ImuGate imu_gate_;
