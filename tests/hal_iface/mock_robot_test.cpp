@@ -170,5 +170,31 @@ TEST(Multiplexer, EveryClientSeesTheLatestDeviceHealthAndItsOwnTriggers) {
   EXPECT_EQ(rb.laser_distances[0].trigger_id, id);
 }
 
+TEST(Multiplexer, AClientGetsOnlyTheStreamsItNamesAndTheOthersLoseNothing) {
+  MockRobot robot;
+  Multiplexer mux(robot);
+  RobotInterface& all = mux.NewClient("all");
+  RobotInterface& station = mux.NewClient("station", Streams::kArm | Streams::kLaserDistance);   // last: takes by move
+  ASSERT_EQ(all.Configure(), Status::kOk);
+  ASSERT_EQ(all.Activate(), Status::kOk);
+  robot.Advance(0.1);
+  std::uint32_t id = 0;
+  ASSERT_EQ(station.TriggerLaserDistance(id), Status::kOk);
+  robot.Advance(0.1);
+  Readings ra, rs;
+  all.Read(ra);
+  station.Read(rs);
+  EXPECT_EQ(ra.imu.size(), 51u);
+  EXPECT_FALSE(ra.wheel_encoders.empty());
+  EXPECT_TRUE(ra.arm.has_value());
+  ASSERT_EQ(ra.laser_distances.size(), 1u);
+  EXPECT_TRUE(rs.imu.empty()) << "not named";
+  EXPECT_TRUE(rs.wheel_encoders.empty()) << "not named";
+  EXPECT_TRUE(rs.arm.has_value());
+  ASSERT_EQ(rs.laser_distances.size(), 1u);
+  EXPECT_EQ(rs.laser_distances[0].trigger_id, id);
+  EXPECT_EQ(rs.t_s, ra.t_s);
+}
+
 }  // namespace
 }  // namespace waco::hal
