@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -111,19 +112,28 @@ class CancelWhenRunning {
     thread_.join();
   }
   bool cancelled() const { return cancelled_; }
+  // The scancel command and what it printed.
+  std::string scancel_output() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return scancel_output_;
+  }
 
  private:
   void Watch(int task) {
     while (!stop_) {
       std::string job;
-      // %F: the array's job id, the one `scancel F_K` takes (%A is the
-      // element's own id, which is the array's only for the element that
-      // keeps it: a cancel by it missed whenever the tasks started in another order).
-      std::istringstream lines(Shell("squeue -h -t R -o '%F %K' 2>/dev/null"));
+      // %A: the running element's own job id, which names exactly that task
+      // to scancel (`scancel %A_%K` missed whenever the element's id was not
+      // the array's; `%F_%K` missed once in a clean-clone CI, not understood).
+      std::istringstream lines(Shell("squeue -h -t R -o '%A %K' 2>/dev/null"));
       for (std::string a, k; lines >> a >> k;)
         if (k == std::to_string(task)) job = a;
       if (!job.empty()) {
-        Shell("scancel " + job + "_" + std::to_string(task));
+        const std::string said = Shell("scancel " + job + " 2>&1");
+        {
+          std::lock_guard<std::mutex> lock(mu_);
+          scancel_output_ = "scancel " + job + ": '" + said + "'";
+        }
         cancelled_ = true;
         return;
       }
@@ -131,7 +141,9 @@ class CancelWhenRunning {
     }
   }
   std::atomic<bool> stop_{false}, cancelled_{false};
-  std::thread thread_;
+  mutable std::mutex mu_;
+  std::string scancel_output_;
+  std::thread thread_;   // last: starts once the members above exist
 };
 
 // True when the queue is empty within kDrainS (a cancelled job completes
@@ -215,6 +227,7 @@ TEST(SlurmBackend, RunsRetriesAndReportsEachRunOnARealCluster) {
   std::vector<BatchProgress> seen;
   std::vector<std::string> ended;
   std::vector<RunOutcome> out;
+  std::string scancel_said;
   {
     CancelWhenRunning cancel(3);
     out = backend.RunBatch(specs, [&](const BatchProgress& p) {
@@ -223,6 +236,7 @@ TEST(SlurmBackend, RunsRetriesAndReportsEachRunOnARealCluster) {
       ended.push_back(p.ended->key);
     });
     EXPECT_TRUE(cancel.cancelled()) << "task 3 was never seen running";
+    scancel_said = cancel.scancel_output();
   }
   ASSERT_EQ(out.size(), specs.size());
   for (std::size_t i = 0; i < specs.size(); ++i) EXPECT_EQ(out[i].key, specs[i].key);
@@ -241,7 +255,7 @@ TEST(SlurmBackend, RunsRetriesAndReportsEachRunOnARealCluster) {
   EXPECT_NE(out[2].error.find("no_such_key"), std::string::npos) << "the error carries the run's stderr: " << out[2].error;
   EXPECT_TRUE(out[2].results_path.empty());
   EXPECT_EQ(out[3].state, RunState::kOk) << "the cancelled task is lost, then retried: " << out[3].error;
-  EXPECT_EQ(out[3].attempts, 2);
+  EXPECT_EQ(out[3].attempts, 2) << scancel_said;
   ASSERT_EQ(seen.size(), specs.size()) << "progress once per run, when it ends for good";
   EXPECT_EQ(seen.back().done, 4u);
   EXPECT_EQ(seen.back().failed, 1u);
