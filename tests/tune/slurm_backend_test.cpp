@@ -102,8 +102,8 @@ RunSpec Spec(const std::string& work, const std::string& key, std::uint64_t seed
 // A run of about 5 s: the smoke scene standing still for 150 simulated seconds.
 std::vector<std::string> LongRun() { return {"driver=[{action: stop, duration_s: 150}]", "duration_s=151"}; }
 
-// Cancels array task `task` (of whichever job has it) the first time squeue
-// shows it running: what a preempted task or a failed node looks like.
+// Kills array task `task` (of whichever job has it) the first time squeue
+// shows it running: what a failed node looks like.
 class CancelWhenRunning {
  public:
   explicit CancelWhenRunning(int task) : thread_([this, task] { Watch(task); }) {}
@@ -119,23 +119,27 @@ class CancelWhenRunning {
   }
 
  private:
+  // Kills every process of the task (the batch shell too, so no exit marker
+  // is written) with SIGKILL, as a failed node would, and repeats it while the
+  // same job still shows running: a signal sent while Slurm is still launching
+  // the task reaches nothing (`scancel` without a signal let the run finish,
+  // under load, in a clean-clone CI of feb24b6). %A is the element's own job id.
   void Watch(int task) {
+    std::string job;
     while (!stop_) {
-      std::string job;
-      // %A: the running element's own job id, which names exactly that task
-      // to scancel (`scancel %A_%K` missed whenever the element's id was not
-      // the array's; `%F_%K` missed once in a clean-clone CI, not understood).
+      std::string running;
       std::istringstream lines(Shell("squeue -h -t R -o '%A %K' 2>/dev/null"));
       for (std::string a, k; lines >> a >> k;)
-        if (k == std::to_string(task)) job = a;
-      if (!job.empty()) {
-        const std::string said = Shell("scancel " + job + " 2>&1");
+        if (k == std::to_string(task) && (job.empty() || a == job)) running = a;
+      if (running.empty() && !job.empty()) return;   // the killed job has ended
+      if (!running.empty()) {
+        job = running;
+        const std::string said = Shell("scancel --signal=KILL --full " + job + " 2>&1");
         {
           std::lock_guard<std::mutex> lock(mu_);
-          scancel_output_ = "scancel " + job + ": '" + said + "'";
+          scancel_output_ += "scancel --signal=KILL --full " + job + ": '" + said + "'; ";
         }
         cancelled_ = true;
-        return;
       }
       std::this_thread::sleep_for(std::chrono::duration<double>(kWatchPeriodS));
     }
