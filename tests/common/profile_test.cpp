@@ -87,7 +87,7 @@ TEST(Profile, ASleepingPassCostsWallTimeNotCpu) {
   const SectionFigures* f = Find(s, "test.outer");
   ASSERT_TRUE(f);
   EXPECT_GE(f->wall_ms, 20.0);
-  EXPECT_LT(f->cpu_ms, 5.0);
+  EXPECT_LT(f->cpu_ms, 5.0);   // accounting, not speed: a sleep is wall time without CPU
   Configure({});
 }
 

@@ -90,12 +90,8 @@ bool Trusted(const hal::Readings& r, hal::Device d) {
 }  // namespace
 
 void EstimatorNode::Ingest(const hal::Readings& r) {
-  IngestSamples(r);
-  if (Trusted(r, hal::Device::kLidar)) {
-    for (const auto& s : r.lidar_scans) scans_.emplace_back(r.t_s, s);
-  } else {
-    stats_.ignored_samples += static_cast<int>(r.lidar_scans.size());
-  }
+  hal::Readings copy = r;
+  Ingest(std::move(copy));
 }
 
 void EstimatorNode::Ingest(hal::Readings&& r) {
